@@ -1,0 +1,103 @@
+//! `harness bench-train`: seconds per train step (model + behaviour update) and per acting step, on
+//! synthetic replay data (the timing does not depend on pixel values), for any method and preset.
+
+use crate::agent::{Policy, Racer, View};
+use crate::config::DlcConfig;
+use crate::replay::{Episode, Replay};
+use crate::seeds::Rng;
+use crate::train::Trainer;
+use serde::Serialize;
+use std::time::Instant;
+
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchResult {
+    pub method: String,
+    pub preset: String,
+    pub threads: usize,
+    pub params: usize,
+    pub batch: usize,
+    pub seq_len: usize,
+    pub horizon: usize,
+    pub image_size: usize,
+    pub train_steps_timed: usize,
+    /// Median seconds per train step (model + behaviour update).
+    pub train_step_s: f64,
+    pub train_step_min_s: f64,
+    /// Median seconds per acting step of two cars (one batched forward).
+    pub act_step_s: f64,
+    pub peak_rss_mb: f64,
+}
+
+fn peak_rss_mb() -> f64 {
+    let s = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    s.lines()
+        .find(|l| l.starts_with("VmHWM:"))
+        .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        .map(|kb| kb / 1024.0)
+        .unwrap_or(0.0)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    v[v.len() / 2]
+}
+
+/// A replay of random frames long enough for one batch.
+pub fn synthetic_replay(cfg: &DlcConfig, rng: &mut Rng) -> Replay {
+    let s = cfg.image_size;
+    let mut r = Replay::new(4);
+    for _ in 0..2 {
+        let frame = |rng: &mut Rng| (0..s * s * 3).map(|_| (rng.next_u64() & 255) as u8).collect::<Vec<u8>>();
+        let mut e = Episode::new(s, [frame(rng), frame(rng)]);
+        for _ in 0..cfg.seq_len + 4 {
+            let a = [[rng.uniform() as f32 * 2.0 - 1.0; 3], [rng.uniform() as f32 * 2.0 - 1.0; 3]];
+            e.push([frame(rng), frame(rng)], a, [rng.uniform() as f32, rng.uniform() as f32]);
+        }
+        r.add(e);
+    }
+    r
+}
+
+/// Times `steps` train steps (after one warm-up) and 50 acting steps.
+pub fn bench_train(cfg: &DlcConfig, steps: usize) -> BenchResult {
+    let device = crate::default_device();
+    let mut rng = Rng::new(cfg.seed);
+    let replay = synthetic_replay(cfg, &mut rng);
+    let mut tr = Trainer::new(cfg.clone(), device.clone());
+    let mut times = vec![];
+    for i in 0..steps + 1 {
+        let batch = replay.sample(cfg.batch, cfg.seq_len, &mut rng);
+        let t0 = Instant::now();
+        let m = tr.train_step(&batch, &mut rng);
+        let dt = t0.elapsed().as_secs_f64();
+        eprintln!("bench step {i}: {dt:.3}s model_loss {:.2}", m.model_loss);
+        if i > 0 {
+            times.push(dt);
+        }
+    }
+    let mut racer = Racer::new(Policy::new(cfg, &device, &tr.nets.world, &tr.nets.actor), 2, true);
+    let frame: Vec<u8> = (0..96 * 96 * 3).map(|i| (i % 253) as u8).collect();
+    let mut at = vec![];
+    for _ in 0..51 {
+        let t0 = Instant::now();
+        let views = [View { own: &frame, opponent: Some((&frame, [0.0; 3])) }, View { own: &frame, opponent: Some((&frame, [0.0; 3])) }];
+        racer.act(&views, &mut rng);
+        at.push(t0.elapsed().as_secs_f64());
+    }
+    at.remove(0);
+    BenchResult {
+        method: cfg.method.name().into(),
+        preset: cfg.preset.clone(),
+        threads: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+        params: tr.nets.num_params(),
+        batch: cfg.batch,
+        seq_len: cfg.seq_len,
+        horizon: cfg.horizon,
+        image_size: cfg.image_size,
+        train_steps_timed: times.len(),
+        train_step_min_s: times.iter().cloned().fold(f64::INFINITY, f64::min),
+        train_step_s: median(times),
+        act_step_s: median(at),
+        peak_rss_mb: peak_rss_mb(),
+    }
+}

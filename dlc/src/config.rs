@@ -1,0 +1,372 @@
+//! Every hyperparameter of DLC and its baselines in one struct, with named presets.
+//!
+//! `paper` is exactly `dlc.md` (the paper's appendix table, Algorithm 1, protocol stages). `quick` and
+//! `smoke` keep the same pipeline with smaller numbers; whatever preset runs, its full config is written
+//! beside the outputs (`config.json`), so a smaller preset can never claim the paper's numbers.
+
+use serde::{Deserialize, Serialize};
+
+/// Which of the three methods (dlc.md §1). One code path; this switch picks the transition and the inputs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Hash, PartialOrd, Ord)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// One RSSM per agent over its own latent state (parameters shared by the two cars: self-play).
+    Individual,
+    /// One joint RSSM over both agents; when racing it sees the opponent's true image (privileged).
+    Joint,
+    /// Joint RSSM plus the observer head that predicts the opponent's embedding from the ego image.
+    Dlc,
+}
+
+impl Method {
+    pub const ALL: [Method; 3] = [Method::Individual, Method::Joint, Method::Dlc];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Individual => "individual",
+            Method::Joint => "joint",
+            Method::Dlc => "dlc",
+        }
+    }
+
+    pub fn parse(s: &str) -> Result<Self, String> {
+        match s {
+            "individual" => Ok(Method::Individual),
+            "joint" => Ok(Method::Joint),
+            "dlc" => Ok(Method::Dlc),
+            _ => Err(format!("unknown method {s:?}: expected individual, joint or dlc")),
+        }
+    }
+
+    /// Agents inside one RSSM cell: 2 for the joint transition, 1 for `individual`.
+    pub fn cell_agents(self) -> usize {
+        match self {
+            Method::Individual => 1,
+            Method::Joint | Method::Dlc => 2,
+        }
+    }
+
+    pub fn is_joint(self) -> bool {
+        self.cell_agents() == 2
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One conv / transposed-conv layer: kernel, stride, output padding (transposed only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ConvLayer {
+    pub kernel: usize,
+    pub stride: usize,
+    #[serde(default)]
+    pub out_pad: usize,
+}
+
+const fn cl(kernel: usize, stride: usize, out_pad: usize) -> ConvLayer {
+    ConvLayer { kernel, stride, out_pad }
+}
+
+/// Encoder and decoder layer geometry for an image size.
+///
+/// * 96 (paper, dlc.md §2): encoder k4 s3, k4 s2 ×3 → 31, 14, 6, 2 (2×2×8d = 1024 for d = 32); decoder
+///   1 → k5 s2 → 5 → k5 s2 → 13 → k6 s2 (+output_padding 1, dlc.md's [choice]) → 31 → k6 s3 → 96.
+/// * 32 (`quick`, `smoke`: the env's 96×96 frame block-averaged 3×3) **[choice]**: encoder k4 s2 ×3 then
+///   k2 s1 → 15, 6, 2, 1 (1×1×8d); decoder 1 → 5 → 13 → 30 (k5 s2, k5 s2, k6 s2, as Dreamer's 64×64
+///   decoder) → k3 s1 → 32. Same depth of layers as the paper so the code path is the same, only smaller.
+pub fn conv_geometry(image_size: usize) -> Option<([ConvLayer; 4], [ConvLayer; 4])> {
+    match image_size {
+        96 => Some(([cl(4, 3, 0), cl(4, 2, 0), cl(4, 2, 0), cl(4, 2, 0)], [cl(5, 2, 0), cl(5, 2, 0), cl(6, 2, 1), cl(6, 3, 0)])),
+        32 => Some(([cl(4, 2, 0), cl(4, 2, 0), cl(4, 2, 0), cl(2, 1, 0)], [cl(5, 2, 0), cl(5, 2, 0), cl(6, 2, 0), cl(3, 1, 0)])),
+        _ => None,
+    }
+}
+
+/// All hyperparameters. Field docs give the paper value and the dlc.md section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DlcConfig {
+    /// Preset name this config started from (informational; the fields are what counts).
+    pub preset: String,
+    pub method: Method,
+    /// Master seed: every RNG of training derives from it (see `seeds::derive`).
+    pub seed: u64,
+
+    // ---- images and networks (dlc.md §2) ----
+    /// Side of the square image the networks see; env frames (96) are block-averaged down to it.
+    pub image_size: usize,
+    /// Conv depth multiplier d: encoder channels d, 2d, 4d, 8d; decoder 4d, 2d, d, 3 (paper 32).
+    pub cnn_depth: usize,
+    /// Deterministic state per agent (paper 200; the joint model has 2× this).
+    pub deter: usize,
+    /// Stochastic state per agent (paper 30).
+    pub stoch: usize,
+    /// RSSM dense width per agent (paper: 600 joint = 2 × 300; individual 300).
+    pub rssm_hidden: usize,
+    /// Width of the reward / value / action MLPs (paper 400).
+    pub head_units: usize,
+    /// Minimum std of the RSSM Gaussians: std = softplus(x) + min_std (paper 0.1).
+    pub min_std: f64,
+    /// Run the joint cell in both agent orders and average (dlc.md §2 order independence).
+    pub symmetrize: bool,
+
+    // ---- losses (dlc.md §3, §4) ----
+    pub free_nats: f64,
+    pub kl_scale: f64,
+    /// Weights of the three embedding combinations (z¹,z²), (z¹,z̃²), (z̃¹,z²) for `dlc` (paper 2:1:1).
+    pub combo_weights: [f64; 3],
+    pub horizon: usize,
+    pub gamma: f64,
+    pub lambda: f64,
+    pub model_lr: f64,
+    pub value_lr: f64,
+    pub actor_lr: f64,
+    /// Adam ε **[choice]**: 1e-7, the TF/Keras default that Dreamer v1's optimizer used.
+    pub adam_eps: f64,
+    /// Global-norm gradient clipping per optimizer (paper 100).
+    pub grad_clip: f64,
+    /// Action model: mean = scale·tanh(m/scale) (Dreamer 5).
+    pub action_mean_scale: f64,
+    /// Action model: initial std (Dreamer 5): std = softplus(s + softplus⁻¹(init)) + min.
+    pub action_init_std: f64,
+    pub action_min_std: f64,
+
+    // ---- data and loop (dlc.md §6, protocol.md) ----
+    /// Sequences per batch (paper 50).
+    pub batch: usize,
+    /// Sequence length (paper 50).
+    pub seq_len: usize,
+    /// Train steps after every race (paper S = 200).
+    pub train_steps: usize,
+    /// Self-play training races K (paper 500).
+    pub races: usize,
+    /// Env steps per race (paper T = 1000).
+    pub race_steps: u32,
+    /// Agent acts every `action_repeat` env steps, rewards summed (paper 1).
+    pub action_repeat: usize,
+    /// Random-action races that fill the replay first (paper 5).
+    pub prefill_races: usize,
+    /// Exploration noise std added to the sampled action while training (Dreamer 0.3, clipped).
+    pub expl_noise: f64,
+    /// Keep at most this many races in replay (oldest dropped) **[choice]**: the paper's 500 races of
+    /// 96×96 frames (27 GB) do not fit the 24 GB machine, so `paper` keeps the newest 200 (11 GB).
+    pub replay_races: usize,
+    /// Checkpoint stages, in races trained (protocol.md: 0, 50, …, 500).
+    pub checkpoint_every: usize,
+    /// A resumable checkpoint is also written after every `resume_every` races (kill -9 loses at most
+    /// that many races of work; 1 = every race).
+    pub resume_every: usize,
+}
+
+impl DlcConfig {
+    /// Exactly dlc.md and protocol.md.
+    pub fn paper(method: Method, seed: u64) -> Self {
+        Self {
+            preset: "paper".into(),
+            method,
+            seed,
+            image_size: 96,
+            cnn_depth: 32,
+            deter: 200,
+            stoch: 30,
+            rssm_hidden: 300,
+            head_units: 400,
+            min_std: 0.1,
+            symmetrize: true,
+            free_nats: 3.0,
+            kl_scale: 1.0,
+            combo_weights: [2.0, 1.0, 1.0],
+            horizon: 15,
+            gamma: 0.99,
+            lambda: 0.95,
+            model_lr: 6e-4,
+            value_lr: 6e-4,
+            actor_lr: 8e-5,
+            adam_eps: 1e-7,
+            grad_clip: 100.0,
+            action_mean_scale: 5.0,
+            action_init_std: 5.0,
+            action_min_std: 1e-4,
+            batch: 50,
+            seq_len: 50,
+            train_steps: 200,
+            races: 500,
+            race_steps: 1000,
+            action_repeat: 1,
+            prefill_races: 5,
+            expl_noise: 0.3,
+            replay_races: 200,
+            checkpoint_every: 50,
+            resume_every: 1,
+        }
+    }
+
+    /// A few minutes per method on 2 cores, still learning: 32×32 images, quarter-width networks,
+    /// short races with action repeat 2, few train steps. **[choice]** numbers measured to fit.
+    pub fn quick(method: Method, seed: u64) -> Self {
+        Self {
+            preset: "quick".into(),
+            image_size: 32,
+            cnn_depth: 8,
+            deter: 64,
+            stoch: 16,
+            rssm_hidden: 64,
+            head_units: 64,
+            horizon: 10,
+            batch: 12,
+            seq_len: 16,
+            train_steps: 12,
+            races: 16,
+            race_steps: 300,
+            action_repeat: 2,
+            prefill_races: 2,
+            model_lr: 1e-3,
+            value_lr: 1e-3,
+            actor_lr: 3e-4,
+            replay_races: 1000,
+            checkpoint_every: 4,
+            resume_every: 1,
+            ..Self::paper(method, seed)
+        }
+    }
+
+    /// Under a minute, for CI: tiny networks, a handful of steps. Not expected to learn.
+    pub fn smoke(method: Method, seed: u64) -> Self {
+        Self {
+            preset: "smoke".into(),
+            image_size: 32,
+            cnn_depth: 4,
+            deter: 16,
+            stoch: 4,
+            rssm_hidden: 16,
+            head_units: 16,
+            horizon: 4,
+            batch: 3,
+            seq_len: 6,
+            train_steps: 2,
+            races: 2,
+            race_steps: 40,
+            action_repeat: 2,
+            prefill_races: 1,
+            replay_races: 1000,
+            checkpoint_every: 1,
+            resume_every: 1,
+            ..Self::paper(method, seed)
+        }
+    }
+
+    pub fn preset(name: &str, method: Method, seed: u64) -> Result<Self, String> {
+        match name {
+            "paper" => Ok(Self::paper(method, seed)),
+            "quick" => Ok(Self::quick(method, seed)),
+            "smoke" => Ok(Self::smoke(method, seed)),
+            _ => Err(format!("unknown preset {name:?}: expected paper, quick or smoke")),
+        }
+    }
+
+    pub const PRESETS: [&'static str; 3] = ["paper", "quick", "smoke"];
+
+    /// Embedding size of one encoder (8d·side², the last conv's output flattened).
+    pub fn embed_size(&self) -> usize {
+        let (enc, _) = conv_geometry(self.image_size).expect("validated image size");
+        let mut side = self.image_size;
+        for l in enc {
+            side = (side - l.kernel) / l.stride + 1;
+        }
+        8 * self.cnn_depth * side * side
+    }
+
+    /// Feature of one agent for the heads: deter + stoch (paper 230).
+    pub fn feat_size(&self) -> usize {
+        self.deter + self.stoch
+    }
+
+    /// Agent steps in one race.
+    pub fn agent_steps(&self) -> usize {
+        (self.race_steps as usize).div_ceil(self.action_repeat)
+    }
+
+    /// Every field checked; the message names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        if conv_geometry(self.image_size).is_none() {
+            return Err(format!("image_size must be 96 or 32 (got {})", self.image_size));
+        }
+        let pos = [
+            ("cnn_depth", self.cnn_depth),
+            ("deter", self.deter),
+            ("stoch", self.stoch),
+            ("rssm_hidden", self.rssm_hidden),
+            ("head_units", self.head_units),
+            ("horizon", self.horizon),
+            ("batch", self.batch),
+            ("seq_len", self.seq_len),
+            ("action_repeat", self.action_repeat),
+            ("replay_races", self.replay_races),
+            ("checkpoint_every", self.checkpoint_every),
+            ("resume_every", self.resume_every),
+            ("race_steps", self.race_steps as usize),
+        ];
+        for (name, v) in pos {
+            if v == 0 {
+                return Err(format!("{name} must be at least 1"));
+            }
+        }
+        if self.horizon < 2 {
+            return Err("horizon must be at least 2 (λ-returns need a bootstrap step)".into());
+        }
+        if self.prefill_races == 0 {
+            return Err("prefill_races must be at least 1 (training needs data)".into());
+        }
+        if self.seq_len > self.agent_steps() + 1 {
+            return Err(format!(
+                "seq_len {} is longer than a race ({} agent steps + the first frame)",
+                self.seq_len,
+                self.agent_steps()
+            ));
+        }
+        for (name, v) in [("gamma", self.gamma), ("lambda", self.lambda)] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(format!("{name} must be in [0, 1] (got {v})"));
+            }
+        }
+        for (name, v) in [("model_lr", self.model_lr), ("value_lr", self.value_lr), ("actor_lr", self.actor_lr), ("grad_clip", self.grad_clip), ("min_std", self.min_std)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{name} must be a positive number (got {v})"));
+            }
+        }
+        Ok(())
+    }
+
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("config serialises")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_validate_and_roundtrip() {
+        for p in DlcConfig::PRESETS {
+            for m in Method::ALL {
+                let c = DlcConfig::preset(p, m, 7).unwrap();
+                c.validate().unwrap();
+                let back: DlcConfig = serde_json::from_str(&c.to_json()).unwrap();
+                assert_eq!(back, c);
+            }
+        }
+    }
+
+    #[test]
+    fn paper_matches_spec() {
+        let c = DlcConfig::paper(Method::Dlc, 0);
+        assert_eq!((c.image_size, c.deter, c.stoch, c.feat_size(), c.embed_size()), (96, 200, 30, 230, 1024));
+        assert_eq!((c.train_steps, c.batch, c.seq_len, c.horizon, c.race_steps), (200, 50, 50, 15, 1000));
+        assert_eq!((c.model_lr, c.value_lr, c.actor_lr, c.free_nats, c.grad_clip), (6e-4, 6e-4, 8e-5, 3.0, 100.0));
+        assert_eq!((c.gamma, c.lambda, c.prefill_races, c.checkpoint_every, c.races), (0.99, 0.95, 5, 50, 500));
+    }
+}

@@ -1,0 +1,39 @@
+//! Deep Latent Competition (Schwarting et al., CoRL 2020) and its two baselines, on burn.
+//!
+//! DLC is Dreamer v1 extended to two agents: a world model learned from both cars' pixels (a joint
+//! RSSM, with an observer head that predicts the opponent's embedding from the ego image), and an
+//! action model learned by imagined self-play through that model. `../shared/spec/dlc.md` is the
+//! specification; its section numbers are cited throughout, and every choice it leaves open is marked
+//! **[choice]** where the code makes it.
+//!
+//! Map: [`config`] (hyperparameters and presets) → [`nets`], [`rssm`], [`model`] (networks) →
+//! [`train`] (losses and one train step) with [`optim`] (Adam, global-norm clipping) and [`replay`] →
+//! [`agent`] (acting) → [`train_loop`] (Algorithm 1) with [`checkpoint`] (exact resume) and
+//! [`bench`] (timings).
+
+pub mod agent;
+pub mod bench;
+pub mod checkpoint;
+pub mod config;
+pub mod model;
+pub mod nets;
+pub mod optim;
+pub mod replay;
+pub mod rssm;
+pub mod seeds;
+pub mod train;
+pub mod train_loop;
+
+pub use config::{DlcConfig, Method};
+
+use burn::tensor::Device;
+
+/// The compute device: burn's pure-Rust `flex` CPU backend with autodiff (issue 4). With the `gpu`
+/// feature and `MCR_DLC_DEVICE=wgpu`, burn's wgpu backend instead.
+pub fn default_device() -> Device {
+    #[cfg(feature = "gpu")]
+    if std::env::var("MCR_DLC_DEVICE").as_deref() == Ok("wgpu") {
+        return Device::wgpu(Default::default()).autodiff();
+    }
+    Device::flex().autodiff()
+}

@@ -1,0 +1,122 @@
+//! The three parameter groups (dlc.md §2, §4): the world model (encoder, observer head for `dlc`, RSSM,
+//! decoder, reward), the value model and the action model. Each group is one burn `Module` with its own
+//! Adam, so "three optimizers with disjoint parameters" holds by construction.
+
+use crate::config::{DlcConfig, Method, conv_geometry};
+use crate::nets::{Decoder, Encoder, GlorotInit, Mlp};
+use crate::rssm::{ACT, Rssm};
+use crate::seeds::Rng;
+use burn::module::Module;
+use burn::tensor::activation::{softplus, tanh};
+use burn::tensor::{Device, Tensor};
+
+#[derive(Module, Debug)]
+pub struct WorldModel {
+    /// Ego embedding z^i from the agent's own image.
+    pub encoder: Encoder,
+    /// `dlc` only: a second conv stack on the ego image giving the predicted opponent embedding z̃^¬i.
+    pub observer: Option<Encoder>,
+    pub rssm: Rssm,
+    /// Per-agent observation model (shared by the two agents).
+    pub decoder: Decoder,
+    /// Per-agent reward model: Dense 230→400 ELU, 400→400 ELU, 400→1.
+    pub reward: Mlp,
+}
+
+impl WorldModel {
+    pub fn new(c: &DlcConfig, d: &Device) -> Self {
+        let (enc, dec) = conv_geometry(c.image_size).expect("validated image size");
+        let f = c.feat_size();
+        Self {
+            encoder: Encoder::new(c.cnn_depth, &enc, d),
+            observer: (c.method == Method::Dlc).then(|| Encoder::new(c.cnn_depth, &enc, d)),
+            rssm: Rssm::new(c.method.cell_agents(), c.deter, c.stoch, c.rssm_hidden, c.embed_size(), c.min_std, c.symmetrize, d),
+            decoder: Decoder::new(f, c.cnn_depth, &dec, d),
+            reward: Mlp::new(&[f, c.head_units, c.head_units, 1], false, d),
+        }
+    }
+}
+
+/// Value model: Dense 230→400 ELU, two more 400→400 ELU, 400→1.
+#[derive(Module, Debug)]
+pub struct ValueModel {
+    pub mlp: Mlp,
+}
+
+impl ValueModel {
+    pub fn new(c: &DlcConfig, d: &Device) -> Self {
+        let u = c.head_units;
+        Self { mlp: Mlp::new(&[c.feat_size(), u, u, u, 1], false, d) }
+    }
+
+    /// [N, F] → [N].
+    pub fn forward(&self, f: Tensor<2>) -> Tensor<1> {
+        let n = f.dims()[0];
+        self.mlp.forward(f).reshape([n])
+    }
+}
+
+/// Action model: Dense 230→400 ELU, three more 400→400 ELU, 400→(mean 3, std 3); Dreamer's tanh-normal.
+#[derive(Module, Debug)]
+pub struct ActorModel {
+    pub mlp: Mlp,
+    pub mean_scale: f64,
+    /// softplus⁻¹(init_std), added before the softplus so the initial std is `init_std`.
+    pub raw_init_std: f64,
+    pub min_std: f64,
+}
+
+impl ActorModel {
+    pub fn new(c: &DlcConfig, d: &Device) -> Self {
+        let u = c.head_units;
+        Self {
+            mlp: Mlp::new(&[c.feat_size(), u, u, u, u, 2 * ACT], false, d),
+            mean_scale: c.action_mean_scale,
+            raw_init_std: (c.action_init_std.exp() - 1.0).ln(),
+            min_std: c.action_min_std,
+        }
+    }
+
+    /// Pre-tanh Gaussian: mean = s·tanh(m/s), std = softplus(x + softplus⁻¹(init)) + min.
+    pub fn dist(&self, f: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+        let x = self.mlp.forward(f);
+        let m = tanh(x.clone().narrow(1, 0, ACT).div_scalar(self.mean_scale)).mul_scalar(self.mean_scale);
+        let s = softplus(x.narrow(1, ACT, ACT).add_scalar(self.raw_init_std), 1.0).add_scalar(self.min_std);
+        (m, s)
+    }
+
+    /// Reparameterised sample tanh(mean + std·eps), in [−1, 1]³.
+    pub fn sample(&self, f: Tensor<2>, eps: Tensor<2>) -> Tensor<2> {
+        let (m, s) = self.dist(f);
+        tanh(m + s * eps)
+    }
+
+    /// The mode used in evaluation **[choice]**: tanh(mean). Dreamer v1 picks the most likely of 100
+    /// samples; tanh of the pre-tanh mean is the common deterministic stand-in and costs one pass.
+    pub fn mode(&self, f: Tensor<2>) -> Tensor<2> {
+        tanh(self.dist(f).0)
+    }
+}
+
+/// All parameters of one learner.
+#[derive(Clone, Debug)]
+pub struct Nets {
+    pub world: WorldModel,
+    pub value: ValueModel,
+    pub actor: ActorModel,
+}
+
+impl Nets {
+    /// Builds and initialises from `derive(seed, "init", 0)`: the weights depend only on the config.
+    pub fn new(c: &DlcConfig, d: &Device) -> Self {
+        let mut rng = Rng::derived(c.seed, "init", 0);
+        let world = WorldModel::new(c, d).map(&mut GlorotInit { rng: &mut rng });
+        let value = ValueModel::new(c, d).map(&mut GlorotInit { rng: &mut rng });
+        let actor = ActorModel::new(c, d).map(&mut GlorotInit { rng: &mut rng });
+        Self { world, value, actor }
+    }
+
+    pub fn num_params(&self) -> usize {
+        self.world.num_params() + self.value.num_params() + self.actor.num_params()
+    }
+}

@@ -1,0 +1,292 @@
+//! Building blocks (dlc.md §2): dense stacks, a one-step GRU cell, the conv encoder, the deconv decoder,
+//! Gaussian helpers, and the module mappers that initialise, freeze and read parameters.
+//!
+//! Tensors are `burn::Tensor<D>` on whatever device the model was built on (flex CPU by default).
+
+use crate::config::ConvLayer;
+use crate::seeds::Rng;
+use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
+use burn::nn::conv::{Conv2d, Conv2dConfig, ConvTranspose2d, ConvTranspose2dConfig};
+use burn::nn::{Linear, LinearConfig};
+use burn::tensor::activation::{elu, relu, sigmoid, softplus, tanh};
+use burn::tensor::{Device, Tensor, TensorData};
+
+/// Dense layers with ELU between them (Dreamer v1's `act=tf.nn.elu`); the last layer is linear
+/// unless `act_last`.
+#[derive(Module, Debug)]
+pub struct Mlp {
+    pub layers: Vec<Linear>,
+    pub act_last: bool,
+}
+
+impl Mlp {
+    pub fn new(dims: &[usize], act_last: bool, d: &Device) -> Self {
+        let layers = dims.windows(2).map(|w| LinearConfig::new(w[0], w[1]).init(d)).collect();
+        Self { layers, act_last }
+    }
+
+    pub fn forward(&self, mut x: Tensor<2>) -> Tensor<2> {
+        let n = self.layers.len();
+        for (i, l) in self.layers.iter().enumerate() {
+            x = l.forward(x);
+            if i + 1 < n || self.act_last {
+                x = elu(x, 1.0);
+            }
+        }
+        x
+    }
+}
+
+/// A GRU cell stepped once (burn's `Gru` runs whole sequences). Keras' `GRUCell` with
+/// `reset_after=True`, which Dreamer v1 used: r = σ(W_r x + U_r h), z = σ(W_z x + U_z h),
+/// n = tanh(W_n x + r ⊙ (U_n h)), h' = z ⊙ h + (1 − z) ⊙ n. Two fused matmuls per step.
+#[derive(Module, Debug)]
+pub struct GruCell {
+    pub input: Linear,
+    pub hidden: Linear,
+    pub size: usize,
+}
+
+impl GruCell {
+    pub fn new(d_in: usize, size: usize, d: &Device) -> Self {
+        Self { input: LinearConfig::new(d_in, 3 * size).init(d), hidden: LinearConfig::new(size, 3 * size).init(d), size }
+    }
+
+    pub fn forward(&self, x: Tensor<2>, h: Tensor<2>) -> Tensor<2> {
+        let n = self.size;
+        let gx = self.input.forward(x);
+        let gh = self.hidden.forward(h.clone());
+        let r = sigmoid(gx.clone().narrow(1, 0, n) + gh.clone().narrow(1, 0, n));
+        let z = sigmoid(gx.clone().narrow(1, n, n) + gh.clone().narrow(1, n, n));
+        let c = tanh(gx.narrow(1, 2 * n, n) + r * gh.narrow(1, 2 * n, n));
+        z.clone() * h + (z.neg().add_scalar(1.0)) * c
+    }
+}
+
+/// Output side of a conv stack with these layers.
+pub fn conv_out_side(mut side: usize, layers: &[ConvLayer]) -> usize {
+    for l in layers {
+        side = (side - l.kernel) / l.stride + 1;
+    }
+    side
+}
+
+/// Output side of a transposed-conv stack: (in − 1)·s + k + output_padding (padding 0).
+pub fn deconv_out_side(mut side: usize, layers: &[ConvLayer]) -> usize {
+    for l in layers {
+        side = (side - 1) * l.stride + l.kernel + l.out_pad;
+    }
+    side
+}
+
+/// Conv encoder: 4 layers, channels d, 2d, 4d, 8d, ReLU after each, flattened (dlc.md §2).
+#[derive(Module, Debug)]
+pub struct Encoder {
+    pub convs: Vec<Conv2d>,
+}
+
+impl Encoder {
+    pub fn new(depth: usize, layers: &[ConvLayer; 4], d: &Device) -> Self {
+        let ch = [3, depth, 2 * depth, 4 * depth, 8 * depth];
+        let convs = (0..4)
+            .map(|i| {
+                Conv2dConfig::new([ch[i], ch[i + 1]], [layers[i].kernel; 2]).with_stride([layers[i].stride; 2]).init(d)
+            })
+            .collect();
+        Self { convs }
+    }
+
+    /// [N, 3, S, S] (pixels/255 − 0.5) → [N, embed].
+    pub fn forward(&self, mut x: Tensor<4>) -> Tensor<2> {
+        for c in &self.convs {
+            x = relu(c.forward(x));
+        }
+        x.flatten(1, 3)
+    }
+}
+
+/// Observation model: Dense(feat → 32d) → 1×1×32d → 4 transposed convs (ReLU between, none at the end).
+/// The output is the mean of a unit-variance Gaussian over pixels (dlc.md §2).
+#[derive(Module, Debug)]
+pub struct Decoder {
+    pub fc: Linear,
+    pub deconvs: Vec<ConvTranspose2d>,
+    pub width: usize,
+}
+
+impl Decoder {
+    pub fn new(feat: usize, depth: usize, layers: &[ConvLayer; 4], d: &Device) -> Self {
+        let width = 32 * depth;
+        let ch = [width, 4 * depth, 2 * depth, depth, 3];
+        let deconvs = (0..4)
+            .map(|i| {
+                ConvTranspose2dConfig::new([ch[i], ch[i + 1]], [layers[i].kernel; 2])
+                    .with_stride([layers[i].stride; 2])
+                    .with_padding_out([layers[i].out_pad; 2])
+                    .init(d)
+            })
+            .collect();
+        Self { fc: LinearConfig::new(feat, width).init(d), deconvs, width }
+    }
+
+    /// [N, feat] → [N, 3, S, S].
+    pub fn forward(&self, feat: Tensor<2>) -> Tensor<4> {
+        let n = feat.dims()[0];
+        let mut y: Tensor<4> = self.fc.forward(feat).reshape([n, self.width, 1, 1]);
+        let last = self.deconvs.len() - 1;
+        for (i, dc) in self.deconvs.iter().enumerate() {
+            y = dc.forward(y);
+            if i < last {
+                y = relu(y);
+            }
+        }
+        y
+    }
+}
+
+/// Splits [N, 2k] into (mean [N, k], std [N, k]) with std = softplus(x) + min_std (dlc.md §2).
+pub fn mean_std(x: Tensor<2>, k: usize, min_std: f64) -> (Tensor<2>, Tensor<2>) {
+    let m = x.clone().narrow(1, 0, k);
+    let s = softplus(x.narrow(1, k, k), 1.0).add_scalar(min_std);
+    (m, s)
+}
+
+/// Analytic KL(q‖p) between diagonal Gaussians, per dimension (not summed): [N, k].
+pub fn kl_diag(qm: Tensor<2>, qs: Tensor<2>, pm: Tensor<2>, ps: Tensor<2>) -> Tensor<2> {
+    let vq = qs.clone().powi_scalar(2);
+    let vp = ps.clone().powi_scalar(2);
+    ps.log() - qs.log() + (vq + (qm - pm).powi_scalar(2)) / vp.mul_scalar(2.0) - 0.5
+}
+
+/// Swaps the two agent halves of the last dimension: [N, 2k] → [N, 2k] with halves exchanged.
+pub fn swap_halves(x: Tensor<2>) -> Tensor<2> {
+    let k = x.dims()[1] / 2;
+    Tensor::cat(vec![x.clone().narrow(1, k, k), x.narrow(1, 0, k)], 1)
+}
+
+/// A tensor from host data.
+pub fn tensor2(data: Vec<f32>, shape: [usize; 2], d: &Device) -> Tensor<2> {
+    Tensor::from_data(TensorData::new(data, shape), d)
+}
+
+pub fn tensor3(data: Vec<f32>, shape: [usize; 3], d: &Device) -> Tensor<3> {
+    Tensor::from_data(TensorData::new(data, shape), d)
+}
+
+pub fn tensor4(data: Vec<f32>, shape: [usize; 4], d: &Device) -> Tensor<4> {
+    Tensor::from_data(TensorData::new(data, shape), d)
+}
+
+pub fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().try_into_vec_as::<f32>().expect("f32 tensor")
+}
+
+pub fn scalar(t: Tensor<1>) -> f64 {
+    t.into_scalar::<f32>() as f64
+}
+
+/// Re-initialises every parameter from a seeded stream, independent of burn's device RNG (so two
+/// models built in parallel tests are still reproducible): Glorot-uniform weights (TF's default, which
+/// Dreamer v1 used) and zero biases. Fan-in + fan-out of a weight [a, b, k…] is (a + b)·Πk, the same for
+/// Linear ([in, out]), Conv2d ([out, in, k, k]) and ConvTranspose2d ([in, out, k, k]).
+pub struct GlorotInit<'a> {
+    pub rng: &'a mut Rng,
+}
+
+impl ModuleMapper for GlorotInit<'_> {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let (id, t, mapper) = param.consume();
+        let dims = t.dims();
+        let n: usize = dims.iter().product();
+        let vals: Vec<f32> = if D == 1 {
+            vec![0.0; n]
+        } else {
+            let rf: usize = dims[2..].iter().product();
+            let limit = (6.0 / ((dims[0] + dims[1]) * rf) as f64).sqrt();
+            (0..n).map(|_| ((self.rng.uniform() * 2.0 - 1.0) * limit) as f32).collect()
+        };
+        let req = t.is_require_grad();
+        let mut nt: Tensor<D> = Tensor::from_data(TensorData::new(vals, dims), &t.device());
+        if req {
+            nt = nt.require_grad();
+        }
+        Param::from_mapped_value(id, nt, mapper)
+    }
+}
+
+/// A copy whose parameters are constants: the graph still flows *through* ops that use them (so the
+/// actor's gradient passes through the dynamics, dlc.md §4) but no gradient is recorded *for* them.
+pub struct Freeze;
+
+impl ModuleMapper for Freeze {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let (id, t, mapper) = param.consume();
+        Param::from_mapped_value(id, Tensor::from_inner(t.inner()), mapper)
+    }
+}
+
+pub fn frozen<M: Module>(m: &M) -> M {
+    m.clone().map(&mut Freeze)
+}
+
+/// Every float parameter's values, in visit order (used by checkpoints and tests).
+#[derive(Default)]
+pub struct ReadParams {
+    pub tensors: Vec<(Vec<usize>, Vec<f32>)>,
+}
+
+impl ModuleVisitor for ReadParams {
+    fn visit_float<const D: usize>(&mut self, p: &Param<Tensor<D>>) {
+        let t = p.val();
+        self.tensors.push((t.dims().to_vec(), to_vec(t)));
+    }
+}
+
+pub fn read_params<M: Module>(m: &M) -> Vec<(Vec<usize>, Vec<f32>)> {
+    let mut v = ReadParams::default();
+    m.visit(&mut v);
+    v.tensors
+}
+
+/// Replaces every float parameter's values, in visit order; the shapes must match (checked).
+pub struct WriteParams {
+    pub tensors: std::vec::IntoIter<(Vec<usize>, Vec<f32>)>,
+    pub error: Option<String>,
+    pub index: usize,
+}
+
+impl ModuleMapper for WriteParams {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let i = self.index;
+        self.index += 1;
+        let Some((shape, vals)) = self.tensors.next() else {
+            self.error.get_or_insert(format!("parameter {i}: missing from the file"));
+            return param;
+        };
+        let (id, t, mapper) = param.consume();
+        let dims = t.dims();
+        if shape != dims.to_vec() || vals.len() != dims.iter().product::<usize>() {
+            self.error.get_or_insert(format!("parameter {i}: shape {shape:?} in the file, {dims:?} in the model"));
+            return Param::from_mapped_value(id, t, mapper);
+        }
+        let req = t.is_require_grad();
+        let mut nt: Tensor<D> = Tensor::from_data(TensorData::new(vals, dims), &t.device());
+        if req {
+            nt = nt.require_grad();
+        }
+        Param::from_mapped_value(id, nt, mapper)
+    }
+}
+
+pub fn write_params<M: Module>(m: M, tensors: Vec<(Vec<usize>, Vec<f32>)>) -> Result<M, String> {
+    let n = tensors.len();
+    let mut w = WriteParams { tensors: tensors.into_iter(), error: None, index: 0 };
+    let m = m.map(&mut w);
+    if let Some(e) = w.error {
+        return Err(e);
+    }
+    if w.index != n {
+        return Err(format!("{n} parameters in the file, {} in the model", w.index));
+    }
+    Ok(m)
+}

@@ -1,0 +1,193 @@
+//! The recurrent state-space model (dlc.md §2): one cell that is either *joint* (both agents' latent
+//! states in one GRU, `joint` and `dlc`) or *individual* (one agent per cell; the two cars are two rows
+//! of the batch and never interact).
+//!
+//! Layouts. A cell holds `n = method.cell_agents()` agents; a state is `deter [M, n·deter]`,
+//! `stoch [M, n·stoch]` with agent halves side by side (agent 1 first). For the heads every agent's
+//! feature is one row: [`Rssm::agent_feats`] returns `[2·J, deter + stoch]`, **agent-major** (all agent-1
+//! rows, then all agent-2 rows), where J is the number of two-car samples. For `individual` M = 2J and
+//! rows are already agent-major; for the joint cell M = J. [`Rssm::to_cell`] is the inverse layout
+//! change for per-agent inputs (actions, embeddings).
+
+use crate::nets::{GruCell, Mlp, kl_diag, mean_std, swap_halves};
+use burn::module::Module;
+use burn::nn::{Linear, LinearConfig};
+use burn::tensor::activation::elu;
+use burn::tensor::{Device, Tensor};
+
+/// Filter state of M cells.
+#[derive(Clone, Debug)]
+pub struct State {
+    pub deter: Tensor<2>,
+    pub stoch: Tensor<2>,
+    pub mean: Tensor<2>,
+    pub std: Tensor<2>,
+}
+
+impl State {
+    pub fn detach(self) -> State {
+        State { deter: self.deter.detach(), stoch: self.stoch.detach(), mean: self.mean.detach(), std: self.std.detach() }
+    }
+
+    pub fn rows(&self) -> usize {
+        self.deter.dims()[0]
+    }
+
+    /// Concatenate states along the batch.
+    pub fn cat(v: Vec<State>) -> State {
+        let mut d = vec![];
+        let mut s = vec![];
+        let mut m = vec![];
+        let mut sd = vec![];
+        for x in v {
+            d.push(x.deter);
+            s.push(x.stoch);
+            m.push(x.mean);
+            sd.push(x.std);
+        }
+        State { deter: Tensor::cat(d, 0), stoch: Tensor::cat(s, 0), mean: Tensor::cat(m, 0), std: Tensor::cat(sd, 0) }
+    }
+}
+
+#[derive(Module, Debug)]
+pub struct Rssm {
+    /// Dense(n·(stoch + 3) → n·hidden, ELU) before the GRU.
+    pub img_in: Linear,
+    /// GRU(n·hidden → n·deter).
+    pub gru: GruCell,
+    /// Dense(n·deter → n·hidden, ELU) → Dense(→ mean n·stoch, std n·stoch): the prior.
+    pub img_out: Mlp,
+    /// Dense(n·deter + n·embed → n·hidden, ELU) → Dense(→ mean, std): the posterior.
+    pub obs_out: Mlp,
+    pub agents: usize,
+    pub deter: usize,
+    pub stoch: usize,
+    pub min_std: f64,
+    pub symmetrize: bool,
+}
+
+/// Action size per agent (steer, gas, brake).
+pub const ACT: usize = 3;
+
+impl Rssm {
+    pub fn new(agents: usize, deter: usize, stoch: usize, hidden: usize, embed: usize, min_std: f64, symmetrize: bool, d: &Device) -> Self {
+        let n = agents;
+        Self {
+            img_in: LinearConfig::new(n * (stoch + ACT), n * hidden).init(d),
+            gru: GruCell::new(n * hidden, n * deter, d),
+            img_out: Mlp::new(&[n * deter, n * hidden, 2 * n * stoch], false, d),
+            obs_out: Mlp::new(&[n * deter + n * embed, n * hidden, 2 * n * stoch], false, d),
+            agents,
+            deter,
+            stoch,
+            min_std,
+            symmetrize: symmetrize && agents == 2,
+        }
+    }
+
+    /// Zero state for `m` cells (Dreamer's initial state).
+    pub fn initial(&self, m: usize, d: &Device) -> State {
+        let n = self.agents;
+        State {
+            deter: Tensor::zeros([m, n * self.deter], d),
+            stoch: Tensor::zeros([m, n * self.stoch], d),
+            mean: Tensor::zeros([m, n * self.stoch], d),
+            std: Tensor::ones([m, n * self.stoch], d),
+        }
+    }
+
+    /// Runs `f` in both agent orders and averages (dlc.md §2): inputs are stacked with their halves
+    /// swapped along the batch, one cell call of 2M rows, the second half swapped back.
+    fn symmetric<const K: usize>(&self, inputs: [Tensor<2>; K], f: impl Fn([Tensor<2>; K]) -> Vec<Tensor<2>>) -> Vec<Tensor<2>> {
+        if !self.symmetrize {
+            return f(inputs);
+        }
+        let m = inputs[0].dims()[0];
+        let stacked = inputs.map(|x| Tensor::cat(vec![x.clone(), swap_halves(x)], 0));
+        f(stacked)
+            .into_iter()
+            .map(|y| (y.clone().narrow(0, 0, m) + swap_halves(y.narrow(0, m, m))).mul_scalar(0.5))
+            .collect()
+    }
+
+    /// One prior step without sampling: (stoch, action, deter) → (deter', mean, std).
+    pub fn prior_params(&self, stoch: Tensor<2>, act: Tensor<2>, deter: Tensor<2>) -> (Tensor<2>, Tensor<2>, Tensor<2>) {
+        let k = self.agents * self.stoch;
+        let mut out = self.symmetric([stoch, act, deter], |[s, a, h]| {
+            // Keep each agent's (stoch, action) together so that swapping halves swaps agents.
+            let x = if self.agents == 2 {
+                let (ks, ka) = (self.stoch, ACT);
+                Tensor::cat(vec![s.clone().narrow(1, 0, ks), a.clone().narrow(1, 0, ka), s.narrow(1, ks, ks), a.narrow(1, ka, ka)], 1)
+            } else {
+                Tensor::cat(vec![s, a], 1)
+            };
+            let x = elu(self.img_in.forward(x), 1.0);
+            let h = self.gru.forward(x, h);
+            let (m, sd) = mean_std(self.img_out.forward(h.clone()), k, self.min_std);
+            vec![h, m, sd]
+        });
+        let sd = out.pop().unwrap();
+        let m = out.pop().unwrap();
+        let h = out.pop().unwrap();
+        (h, m, sd)
+    }
+
+    /// Prior step ("imagine 1 step"): reparameterised sample stoch = mean + std·eps.
+    pub fn img_step(&self, prev: &State, act: Tensor<2>, eps: Tensor<2>) -> State {
+        let (deter, mean, std) = self.prior_params(prev.stoch.clone(), act, prev.deter.clone());
+        let stoch = mean.clone() + std.clone() * eps;
+        State { deter, stoch, mean, std }
+    }
+
+    /// Posterior parameters from the prior's deter and the embeddings (per-agent halves for joint).
+    pub fn post_params(&self, deter: Tensor<2>, emb: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+        let k = self.agents * self.stoch;
+        let mut out = self.symmetric([deter, emb], |[h, e]| {
+            let x = if self.agents == 2 {
+                let (kd, ke) = (self.deter, e.dims()[1] / 2);
+                Tensor::cat(vec![h.clone().narrow(1, 0, kd), e.clone().narrow(1, 0, ke), h.narrow(1, kd, kd), e.narrow(1, ke, ke)], 1)
+            } else {
+                Tensor::cat(vec![h, e], 1)
+            };
+            let (m, sd) = mean_std(self.obs_out.forward(x), k, self.min_std);
+            vec![m, sd]
+        });
+        let sd = out.pop().unwrap();
+        let m = out.pop().unwrap();
+        (m, sd)
+    }
+
+    /// Posterior step ("observe 1 step"): keeps the prior's deter.
+    pub fn obs_step(&self, prior: &State, emb: Tensor<2>, eps: Tensor<2>) -> State {
+        let (mean, std) = self.post_params(prior.deter.clone(), emb);
+        let stoch = mean.clone() + std.clone() * eps;
+        State { deter: prior.deter.clone(), stoch, mean, std }
+    }
+
+    /// Per-agent features [2J, deter + stoch], agent-major (see the module doc).
+    pub fn agent_feats(&self, s: &State) -> Tensor<2> {
+        if self.agents == 1 {
+            return Tensor::cat(vec![s.deter.clone(), s.stoch.clone()], 1);
+        }
+        let (kd, ks) = (self.deter, self.stoch);
+        let f1 = Tensor::cat(vec![s.deter.clone().narrow(1, 0, kd), s.stoch.clone().narrow(1, 0, ks)], 1);
+        let f2 = Tensor::cat(vec![s.deter.clone().narrow(1, kd, kd), s.stoch.clone().narrow(1, ks, ks)], 1);
+        Tensor::cat(vec![f1, f2], 0)
+    }
+
+    /// Per-agent rows [2J, k] (agent-major) → cell layout [M, n·k].
+    pub fn to_cell(&self, x: Tensor<2>) -> Tensor<2> {
+        if self.agents == 1 {
+            return x;
+        }
+        let j = x.dims()[0] / 2;
+        Tensor::cat(vec![x.clone().narrow(0, 0, j), x.narrow(0, j, j)], 1)
+    }
+
+    /// KL(post‖prior) summed over each agent's... summed over the cell's dims: [M] (dlc.md §3: the 60
+    /// joint dims for the joint cell, the 30 of one agent for `individual`).
+    pub fn kl(&self, post: &State, prior: &State) -> Tensor<1> {
+        let m = post.rows();
+        kl_diag(post.mean.clone(), post.std.clone(), prior.mean.clone(), prior.std.clone()).sum_dim(1).reshape([m])
+    }
+}

@@ -1,0 +1,103 @@
+//! Seeds and random numbers. No global RNG: every stream is a ChaCha8 generator whose seed derives from
+//! (master seed, purpose, index) by [`derive`], so any race or train step can be recomputed anywhere
+//! (protocol.md "Seeds of everything derive from (master seed, unit, race index)").
+//!
+//! Because every stream is re-derived at race boundaries, and checkpoints are taken only at race
+//! boundaries, a checkpoint's RNG state is exactly (master seed, race index): nothing else to store.
+
+use rand_chacha::ChaCha8Rng;
+use rand_core::{RngCore, SeedableRng};
+
+/// SplitMix64 finaliser: a bijective 64-bit mixer.
+pub fn mix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The documented seed function: `derive(master, purpose, index)`
+/// = mix64(mix64(mix64(master) ^ fnv1a(purpose)) ^ index). Purposes used by the trainer:
+/// `"init"` (weights), `"track"` (env reset seed of race k), `"explore"` (acting noise of race k),
+/// `"sample"` (replay sampling after race k), `"noise"` (reparameterisation noise after race k),
+/// `"prefill"` (random actions of prefill race k).
+pub fn derive(master: u64, purpose: &str, index: u64) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in purpose.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    mix64(mix64(mix64(master) ^ h) ^ index)
+}
+
+/// A seeded stream with the samplers the agent needs.
+#[derive(Clone, Debug)]
+pub struct Rng(ChaCha8Rng);
+
+impl Rng {
+    pub fn new(seed: u64) -> Self {
+        Rng(ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    pub fn derived(master: u64, purpose: &str, index: u64) -> Self {
+        Self::new(derive(master, purpose, index))
+    }
+
+    pub fn next_u64(&mut self) -> u64 {
+        self.0.next_u64()
+    }
+
+    /// Uniform in [0, 1) with 53 bits.
+    pub fn uniform(&mut self) -> f64 {
+        (self.0.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// Uniform integer in [0, n) (rejection-free multiply-shift; bias < 2⁻³² for our n).
+    pub fn below(&mut self, n: usize) -> usize {
+        assert!(n > 0);
+        ((self.0.next_u64() >> 32) * n as u64 >> 32) as usize
+    }
+
+    /// Fills `out` with standard normals (Box–Muller, both outputs used).
+    pub fn fill_normal(&mut self, out: &mut [f32]) {
+        let mut i = 0;
+        while i < out.len() {
+            let u1 = 1.0 - self.uniform(); // (0, 1]
+            let u2 = self.uniform();
+            let r = (-2.0 * u1.ln()).sqrt();
+            let t = std::f64::consts::TAU * u2;
+            out[i] = (r * t.cos()) as f32;
+            if i + 1 < out.len() {
+                out[i + 1] = (r * t.sin()) as f32;
+            }
+            i += 2;
+        }
+    }
+
+    pub fn normals(&mut self, n: usize) -> Vec<f32> {
+        let mut v = vec![0.0; n];
+        self.fill_normal(&mut v);
+        v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn derive_separates_purposes_and_indices() {
+        assert_ne!(derive(1, "track", 0), derive(1, "explore", 0));
+        assert_ne!(derive(1, "track", 0), derive(1, "track", 1));
+        assert_ne!(derive(1, "track", 0), derive(2, "track", 0));
+        assert_eq!(derive(5, "noise", 9), derive(5, "noise", 9));
+    }
+
+    #[test]
+    fn normals_have_unit_moments() {
+        let v = Rng::new(3).normals(100_001);
+        let m = v.iter().map(|&x| x as f64).sum::<f64>() / v.len() as f64;
+        let s = v.iter().map(|&x| (x as f64 - m).powi(2)).sum::<f64>() / v.len() as f64;
+        assert!(m.abs() < 0.01 && (s - 1.0).abs() < 0.02, "{m} {s}");
+    }
+}

@@ -1,0 +1,297 @@
+//! One train step (dlc.md §3–4): representation learning on a replay batch, then behaviour learning by
+//! imagined self-play from every posterior state, with three Adam optimizers.
+//!
+//! One forward pass builds all three losses and one backward pass computes every gradient. The groups
+//! stay disjoint because imagination runs through *frozen* copies of the RSSM, reward and value models
+//! (constants in the graph: gradients flow through them into the actions, never into them), the start
+//! states are detached, and the value loss sees detached features. So the world model's gradient is
+//! exactly ∇ model loss, the actor's is ∇ actor loss through the learned dynamics (analytic value
+//! gradients), and the value model's is ∇ value loss, as in Dreamer v1's three gradient tapes.
+
+use crate::config::{DlcConfig, Method};
+use crate::model::{ActorModel, Nets, ValueModel, WorldModel};
+use crate::nets::{frozen, scalar, tensor3, tensor4};
+use crate::optim::Adam;
+use crate::replay::Batch;
+use crate::rssm::{ACT, State};
+use crate::seeds::Rng;
+use burn::optim::GradientsParams;
+use burn::tensor::{Device, Tensor};
+use serde::{Deserialize, Serialize};
+
+/// Scalars of one train step (the train.csv columns are per-race means of these).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StepMetrics {
+    /// Total world-model loss (weighted over embedding combinations).
+    pub model_loss: f64,
+    /// ½·Σ pixel squared error per image, summed over the two agents; weighted mean over combinations.
+    pub image_loss: f64,
+    /// ½·(r − r̂)², summed over agents; weighted mean over combinations.
+    pub reward_loss: f64,
+    /// KL(post‖prior) before free nats (joint: over the 60 joint dims; individual: summed per agent).
+    pub kl: f64,
+    /// `dlc` only: image loss of the combinations with a predicted opponent embedding (else 0).
+    pub image_loss_pred: f64,
+    pub actor_loss: f64,
+    pub value_loss: f64,
+    /// Mean imagined reward per agent step (diagnostic).
+    pub imag_reward: f64,
+    pub model_grad_norm: f64,
+    pub actor_grad_norm: f64,
+    pub value_grad_norm: f64,
+}
+
+/// The learner: parameters, optimizers, counters.
+#[derive(Clone, Debug)]
+pub struct Trainer {
+    pub cfg: DlcConfig,
+    pub device: Device,
+    pub nets: Nets,
+    pub opt_model: Adam,
+    pub opt_value: Adam,
+    pub opt_actor: Adam,
+    pub steps: u64,
+}
+
+/// Everything the behaviour losses produce (exposed for the gradient tests).
+pub struct Behaviour {
+    pub actor_loss: Tensor<1>,
+    pub value_loss: Tensor<1>,
+    pub imag_reward: Tensor<1>,
+}
+
+/// The world-model forward pass over a batch.
+pub struct Representation {
+    pub model_loss: Tensor<1>,
+    pub image_loss: Tensor<1>,
+    pub reward_loss: Tensor<1>,
+    pub kl: Tensor<1>,
+    pub image_loss_pred: Option<Tensor<1>>,
+    /// Posterior states that start imagination (combination (z¹, z²) only), not yet detached.
+    pub starts: State,
+}
+
+fn mean_all<const D: usize>(x: Tensor<D>) -> Tensor<1> {
+    x.mean()
+}
+
+impl Trainer {
+    pub fn new(cfg: DlcConfig, device: Device) -> Self {
+        cfg.validate().expect("valid config");
+        let nets = Nets::new(&cfg, &device);
+        let opt_model = Adam::new(cfg.model_lr, cfg.adam_eps, cfg.grad_clip);
+        let opt_value = Adam::new(cfg.value_lr, cfg.adam_eps, cfg.grad_clip);
+        let opt_actor = Adam::new(cfg.actor_lr, cfg.adam_eps, cfg.grad_clip);
+        Self { cfg, device, nets, opt_model, opt_value, opt_actor, steps: 0 }
+    }
+
+    /// Embedding combinations filtered for this method (dlc.md §3) and their weights.
+    pub fn combos(&self) -> Vec<f64> {
+        match self.cfg.method {
+            Method::Dlc => self.cfg.combo_weights.to_vec(),
+            Method::Joint | Method::Individual => vec![1.0],
+        }
+    }
+
+    /// Representation loss (paper Eq. 2) with the 2:1:1 weighting and free nats.
+    pub fn representation(&self, world: &WorldModel, batch: &Batch, rng: &mut Rng) -> Representation {
+        let c = &self.cfg;
+        let d = &self.device;
+        let (b, l, s) = (batch.b, batch.l, batch.size);
+        let rssm = &world.rssm;
+        let n = rssm.agents;
+        let x = 3 * s * s;
+        let imgs = tensor4(batch.images.clone(), [2 * l * b, 3, s, s], d);
+        let emb = world.encoder.forward(imgs.clone());
+        let e = emb.dims()[1];
+        let agent = |t: &Tensor<2>, i: usize| -> Tensor<3> { t.clone().narrow(0, i * l * b, l * b).reshape([l, b, e]) };
+        let (e1, e2) = (agent(&emb, 0), agent(&emb, 1));
+        let acts: Tensor<3> = tensor3(batch.actions.clone(), [l, b, 2 * ACT], d);
+        let weights = self.combos();
+        let nc = weights.len();
+        // Cell inputs [L, M, n·k]; rows m = combo·B + b (joint) or agent·B + b (individual).
+        let (cell_emb, cell_act): (Tensor<3>, Tensor<3>) = match c.method {
+            Method::Individual => {
+                let a: Tensor<4> = acts.reshape([l, b, 2, ACT]).swap_dims(1, 2);
+                (Tensor::cat(vec![e1, e2], 1), a.reshape([l, 2 * b, ACT]))
+            }
+            Method::Joint => (Tensor::cat(vec![e1, e2], 2), acts),
+            Method::Dlc => {
+                let obs = world.observer.as_ref().expect("dlc has an observer");
+                let pred = obs.forward(imgs.clone());
+                // The observer on car 1's image predicts car 2's embedding, and vice versa.
+                let (p2, p1) = (agent(&pred, 0), agent(&pred, 1));
+                let first = Tensor::cat(vec![e1.clone(), e1, p1], 1);
+                let second = Tensor::cat(vec![e2.clone(), p2, e2], 1);
+                (Tensor::cat(vec![first, second], 2), Tensor::cat(vec![acts.clone(), acts.clone(), acts], 1))
+            }
+        };
+        let m = cell_emb.dims()[1];
+        let ks = n * c.stoch;
+        let eps = tensor3(rng.normals(l * m * ks), [l, m, ks], d);
+        let mut state = rssm.initial(m, d);
+        let (mut hs, mut ss, mut qms, mut qss, mut pms, mut pss) = (vec![], vec![], vec![], vec![], vec![], vec![]);
+        for t in 0..l {
+            let a_t: Tensor<2> = cell_act.clone().narrow(0, t, 1).reshape([m, n * ACT]);
+            let e_t: Tensor<2> = cell_emb.clone().narrow(0, t, 1).reshape([m, n * e]);
+            let eps_t: Tensor<2> = eps.clone().narrow(0, t, 1).reshape([m, ks]);
+            let (h, pm, ps) = rssm.prior_params(state.stoch, a_t, state.deter);
+            let (qm, qs) = rssm.post_params(h.clone(), e_t);
+            let st = qm.clone() + qs.clone() * eps_t;
+            hs.push(h.clone());
+            ss.push(st.clone());
+            qms.push(qm.clone());
+            qss.push(qs.clone());
+            pms.push(pm);
+            pss.push(ps);
+            state = State { deter: h, stoch: st, mean: qm, std: qs };
+        }
+        let post = State { deter: Tensor::cat(hs, 0), stoch: Tensor::cat(ss, 0), mean: Tensor::cat(qms, 0), std: Tensor::cat(qss, 0) };
+        let prior_mean = Tensor::cat(pms, 0);
+        let prior_std = Tensor::cat(pss, 0);
+        let kl_rows = crate::nets::kl_diag(post.mean.clone(), post.std.clone(), prior_mean, prior_std).sum_dim(1); // [L·M, 1]
+        // Groups for KL: combos (joint) or agents (individual), each averaged over time and batch.
+        let g = if n == 2 { nc } else { 2 };
+        let kl_g: Tensor<1> = kl_rows.reshape([l, g, b]).mean_dim(2).mean_dim(0).reshape([g]);
+        let kl_free = kl_g.clone().clamp_min(c.free_nats);
+
+        let feats = rssm.agent_feats(&post);
+        let rows = feats.dims()[0];
+        let dec: Tensor<2> = world.decoder.forward(feats.clone()).reshape([rows, x]);
+        let rew: Tensor<1> = world.reward.forward(feats).reshape([rows]);
+        let tgt_img: Tensor<3> = imgs.reshape([2, l * b, x]);
+        let tgt_rew: Tensor<2> = Tensor::<2>::from_data(burn::tensor::TensorData::new(batch.rewards.clone(), [2, l * b]), d);
+        let lb = (l * b) as f64;
+        // Per-combination image and reward losses: sum over agents and pixels, mean over time and batch.
+        let (mut recs, mut rews) = (vec![], vec![]);
+        if n == 2 {
+            let dec5: Tensor<4> = dec.reshape([2, l, nc, b * x]);
+            let rew4: Tensor<3> = rew.reshape([2, l, nc * b]);
+            for ci in 0..nc {
+                let dc: Tensor<3> = dec5.clone().narrow(2, ci, 1).reshape([2, l * b, x]);
+                recs.push((dc - tgt_img.clone()).powi_scalar(2).sum().mul_scalar(0.5 / lb));
+                let rc: Tensor<2> = rew4.clone().reshape([2, l, nc, b]).narrow(2, ci, 1).reshape([2, l * b]);
+                rews.push((rc - tgt_rew.clone()).powi_scalar(2).sum().mul_scalar(0.5 / lb));
+            }
+        } else {
+            let dc: Tensor<3> = dec.reshape([l, 2, b * x]).swap_dims(0, 1).reshape([2, l * b, x]);
+            recs.push((dc - tgt_img).powi_scalar(2).sum().mul_scalar(0.5 / lb));
+            let rc: Tensor<2> = rew.reshape([l, 2, b]).swap_dims(0, 1).reshape([2, l * b]);
+            rews.push((rc - tgt_rew).powi_scalar(2).sum().mul_scalar(0.5 / lb));
+        }
+        let wsum: f64 = weights.iter().sum();
+        let (model_loss, image_loss, reward_loss, kl) = if n == 2 {
+            let mut total: Option<Tensor<1>> = None;
+            let mut im: Option<Tensor<1>> = None;
+            let mut rw: Option<Tensor<1>> = None;
+            for (ci, &w) in weights.iter().enumerate() {
+                let klc = kl_free.clone().narrow(0, ci, 1).mul_scalar(c.kl_scale);
+                let term = (recs[ci].clone() + rews[ci].clone() + klc).mul_scalar(w);
+                total = Some(match total { None => term, Some(t) => t + term });
+                let iw = recs[ci].clone().mul_scalar(w / wsum);
+                im = Some(match im { None => iw, Some(t) => t + iw });
+                let rw_ = rews[ci].clone().mul_scalar(w / wsum);
+                rw = Some(match rw { None => rw_, Some(t) => t + rw_ });
+            }
+            let klw = kl_g.clone().mul(Tensor::<1>::from_data(burn::tensor::TensorData::new(weights.iter().map(|&w| (w / wsum) as f32).collect::<Vec<_>>(), [nc]), d)).sum();
+            (total.unwrap(), im.unwrap(), rw.unwrap(), klw)
+        } else {
+            let total = recs[0].clone() + rews[0].clone() + kl_free.sum().mul_scalar(c.kl_scale);
+            (total, recs[0].clone(), rews[0].clone(), kl_g.clone().sum())
+        };
+        let image_loss_pred = (nc == 3).then(|| (recs[1].clone() + recs[2].clone()).mul_scalar(0.5));
+        // Imagination starts from every posterior state of combination (z¹, z²): rows (t, combo, b).
+        let starts = if n == 2 && nc > 1 {
+            let pick = |t: Tensor<2>| -> Tensor<2> {
+                let k = t.dims()[1];
+                t.reshape([l, nc, b, k]).narrow(1, 0, 1).reshape([l * b, k])
+            };
+            State { deter: pick(post.deter), stoch: pick(post.stoch), mean: pick(post.mean), std: pick(post.std) }
+        } else {
+            post
+        };
+        Representation { model_loss, image_loss, reward_loss, kl, image_loss_pred, starts }
+    }
+
+    /// Imagined self-play (paper Eq. 3–4) from detached `starts`: both agents' actions from the same
+    /// action model (the opponent's on its half of the joint state), H prior steps through frozen
+    /// dynamics, λ-returns, actor and value losses.
+    pub fn behaviour(&self, world: &WorldModel, value: &ValueModel, actor: &ActorModel, starts: State, rng: &mut Rng) -> Behaviour {
+        let c = &self.cfg;
+        let d = &self.device;
+        let rssm = frozen(&world.rssm);
+        let reward = frozen(&world.reward);
+        let value_frozen = frozen(value);
+        let h = c.horizon;
+        let cells = starts.rows();
+        let ks = rssm.agents * c.stoch;
+        let r_rows = cells * rssm.agents; // agent rows per step
+        let eps_s = tensor3(rng.normals(h * cells * ks), [h, cells, ks], d);
+        let eps_a = tensor3(rng.normals(h * r_rows * ACT), [h, r_rows, ACT], d);
+        let mut st = starts.detach();
+        let mut feats = Vec::with_capacity(h);
+        for k in 0..h {
+            let f = rssm.agent_feats(&st);
+            let ea: Tensor<2> = eps_a.clone().narrow(0, k, 1).reshape([r_rows, ACT]);
+            let a = actor.sample(f, ea);
+            let es: Tensor<2> = eps_s.clone().narrow(0, k, 1).reshape([cells, ks]);
+            st = rssm.img_step(&st, rssm.to_cell(a), es);
+            feats.push(rssm.agent_feats(&st));
+        }
+        let all = Tensor::cat(feats, 0); // [H·R, F]
+        let r: Tensor<2> = reward.forward(all.clone()).reshape([h, r_rows]);
+        let v: Tensor<2> = value_frozen.forward(all.clone()).reshape([h, r_rows]);
+        let (gamma, lambda) = (c.gamma, c.lambda);
+        let row = |t: &Tensor<2>, k: usize| t.clone().narrow(0, k, 1);
+        // R_{H−2} = r_{H−2} + γ·v_{H−1};  R_k = r_k + γ·((1−λ)·v_{k+1} + λ·R_{k+1})   (states 1..H)
+        let mut rets: Vec<Tensor<2>> = vec![row(&r, h - 2) + row(&v, h - 1).mul_scalar(gamma)];
+        for k in (0..h - 2).rev() {
+            let next = row(&v, k + 1).mul_scalar(1.0 - lambda) + rets.last().unwrap().clone().mul_scalar(lambda);
+            rets.push(row(&r, k) + next.mul_scalar(gamma));
+        }
+        rets.reverse();
+        // Weights w_k = γ^k for the H−1 returns (a stop-gradient constant, as Dreamer's discount).
+        let n_ret = (h - 1) as f64;
+        let mut actor_terms = Vec::with_capacity(h - 1);
+        let mut value_terms = Vec::with_capacity(h - 1);
+        let v_live: Tensor<2> = value.forward(all.detach()).reshape([h, r_rows]);
+        for (k, ret) in rets.into_iter().enumerate() {
+            let w = gamma.powi(k as i32);
+            actor_terms.push(ret.clone().mean().mul_scalar(w));
+            let err = row(&v_live, k) - ret.detach();
+            value_terms.push(err.powi_scalar(2).mean().mul_scalar(0.5 * w));
+        }
+        let actor_loss = Tensor::cat(actor_terms, 0).sum().mul_scalar(-1.0 / n_ret);
+        let value_loss = Tensor::cat(value_terms, 0).sum().mul_scalar(1.0 / n_ret);
+        Behaviour { actor_loss, value_loss, imag_reward: mean_all(r.detach()) }
+    }
+
+    /// One train step on `batch`: model update, then behaviour update (dlc.md §6 step 3).
+    pub fn train_step(&mut self, batch: &Batch, rng: &mut Rng) -> StepMetrics {
+        let rep = self.representation(&self.nets.world, batch, rng);
+        let beh = self.behaviour(&self.nets.world, &self.nets.value, &self.nets.actor, rep.starts.clone(), rng);
+        let total = rep.model_loss.clone() + beh.actor_loss.clone() + beh.value_loss.clone();
+        let mut grads = total.backward();
+        let g_world = GradientsParams::from_module(&mut grads, &self.nets.world);
+        let g_value = GradientsParams::from_module(&mut grads, &self.nets.value);
+        let g_actor = GradientsParams::from_module(&mut grads, &self.nets.actor);
+        let (world, gw) = self.opt_model.step(self.nets.world.clone(), g_world);
+        let (value, gv) = self.opt_value.step(self.nets.value.clone(), g_value);
+        let (actor, ga) = self.opt_actor.step(self.nets.actor.clone(), g_actor);
+        self.nets = Nets { world, value, actor };
+        self.steps += 1;
+        StepMetrics {
+            model_loss: scalar(rep.model_loss),
+            image_loss: scalar(rep.image_loss),
+            reward_loss: scalar(rep.reward_loss),
+            kl: scalar(rep.kl),
+            image_loss_pred: rep.image_loss_pred.map(scalar).unwrap_or(0.0),
+            actor_loss: scalar(beh.actor_loss),
+            value_loss: scalar(beh.value_loss),
+            imag_reward: scalar(beh.imag_reward),
+            model_grad_norm: gw,
+            actor_grad_norm: ga,
+            value_grad_norm: gv,
+        }
+    }
+}
