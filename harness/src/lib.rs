@@ -1,0 +1,5 @@
+//! mcr-bench's harness: everything the `harness` binary does, as a library so tests can call it.
+//! Each subcommand lives in `commands/<name>.rs` with its clap `Args` and a `run` function.
+
+pub mod commands;
+pub mod io;

@@ -1,0 +1,37 @@
+//! `harness`: the mcr-bench command line. A thin layer: parsing here, work in `harness::commands`.
+
+use clap::{Parser, Subcommand};
+use harness::commands;
+
+#[derive(Parser)]
+#[command(name = "harness", version, about = "mcr-bench: MultiCarRacing-v0 in Rust, DLC, and the paper's experiments")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Generate a track for a seed (gym-0.17 seeding) and print it as JSON / draw it.
+    Track(commands::track::Args),
+    /// Run a race from an actions CSV and print one state row per car per step.
+    Trace(commands::trace::Args),
+    /// Measure env steps per second and reset time on one thread.
+    BenchEnv(commands::bench_env::Args),
+    /// Redraw one car's 96x96 observation of a recorded scene (e.g. a golden frame's state).
+    Render(commands::render::Args),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Track(a) => commands::track::run(a),
+        Command::Trace(a) => commands::trace::run(a),
+        Command::BenchEnv(a) => commands::bench_env::run(a),
+        Command::Render(a) => commands::render::run(a),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(2);
+    }
+}
