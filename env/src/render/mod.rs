@@ -4,6 +4,7 @@
 pub mod font;
 mod font_table;
 pub mod raster;
+pub mod recorded;
 pub mod scene;
 pub mod topdown;
 
