@@ -1,0 +1,182 @@
+//! `harness trace --seed S --agents N --actions FILE --csv [--observations-hash] [--flat road|grass]
+//! [--observations-dir DIR]`: a race driven by actions from a CSV, one state row per car per step.
+
+use anyhow::{bail, Context, Result};
+use env::{Action, Direction, EnvConfig, Flat, MultiCarRacing, StartOrder};
+use sha2::{Digest, Sha256};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    #[arg(long, default_value_t = 1)]
+    pub agents: usize,
+    /// CSV of actions: `car,steer,gas,brake` (one row per car per step) or `steer,gas,brake` (one car).
+    #[arg(long)]
+    pub actions: PathBuf,
+    /// Print CSV rows (the only output format).
+    #[arg(long)]
+    pub csv: bool,
+    /// Append `obs_hash` (SHA-256 of the car's 96×96×3 observation) to each row.
+    #[arg(long)]
+    pub observations_hash: bool,
+    /// Replace the track by an unbounded road or grass surface, one car at the origin (dynamics.json).
+    #[arg(long, value_parser = ["road", "grass"])]
+    pub flat: Option<String>,
+    /// Write every observation as step{K}_car{C}.png (K = 0 is the reset observation).
+    #[arg(long)]
+    pub observations_dir: Option<PathBuf>,
+    #[arg(long, value_parser = ["ccw", "cw"], default_value = "ccw")]
+    pub direction: String,
+    #[arg(long, value_parser = ["identity", "random"], default_value = "identity")]
+    pub start_order: String,
+}
+
+/// Reads an actions CSV into per-step action vectors. A header row is allowed.
+pub fn read_actions(path: &Path, agents: usize) -> Result<Vec<Vec<Action>>> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading actions file {}", path.display()))?;
+    let mut rows: Vec<Vec<f64>> = Vec::new();
+    for (lineno, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() {
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        let parsed: Result<Vec<f64>, _> = fields.iter().map(|f| f.parse::<f64>()).collect();
+        match parsed {
+            Ok(v) => rows.push(v),
+            Err(_) if rows.is_empty() && lineno == 0 => continue, // header
+            Err(_) => bail!("{}:{}: expected numbers, got `{line}`", path.display(), lineno + 1),
+        }
+    }
+    let width = rows.first().map_or(0, Vec::len);
+    if rows.is_empty() {
+        bail!("{}: no actions", path.display());
+    }
+    if let Some((i, r)) = rows.iter().enumerate().find(|(_, r)| r.len() != width) {
+        bail!("{}: row {} has {} fields, the first row has {width}", path.display(), i + 1, r.len());
+    }
+    match width {
+        3 if agents == 1 => Ok(rows.iter().map(|r| vec![Action::new(r[0], r[1], r[2])]).collect()),
+        3 => bail!("{}: `steer,gas,brake` rows drive one car; with --agents {agents} use `car,steer,gas,brake`", path.display()),
+        4 => {
+            if rows.len() % agents != 0 {
+                bail!("{}: {} rows is not a whole number of steps for {agents} cars", path.display(), rows.len());
+            }
+            let mut steps = Vec::new();
+            for (s, chunk) in rows.chunks(agents).enumerate() {
+                let mut step = vec![Action::default(); agents];
+                let mut seen = vec![false; agents];
+                for r in chunk {
+                    let car = r[0];
+                    if car < 0.0 || car.fract() != 0.0 || car as usize >= agents {
+                        bail!("{}: step {}: car index {car} is not in 0..{agents}", path.display(), s + 1);
+                    }
+                    let c = car as usize;
+                    if seen[c] {
+                        bail!("{}: step {}: car {c} appears twice", path.display(), s + 1);
+                    }
+                    seen[c] = true;
+                    step[c] = Action::new(r[1], r[2], r[3]);
+                }
+                steps.push(step);
+            }
+            Ok(steps)
+        }
+        w => bail!("{}: rows need 3 (steer,gas,brake) or 4 (car,steer,gas,brake) fields, got {w}", path.display()),
+    }
+}
+
+pub fn hash_obs(obs: &[u8]) -> String {
+    let d = Sha256::digest(obs);
+    d.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+fn write_obs(dir: &Path, step: u32, obs: &[Vec<u8>]) -> Result<()> {
+    for (c, o) in obs.iter().enumerate() {
+        let p = dir.join(format!("step{step}_car{c}.png"));
+        env::render::raster::write_png(&p, env::OBS_W, env::OBS_H, o).with_context(|| format!("writing {}", p.display()))?;
+    }
+    Ok(())
+}
+
+pub fn run(a: Args) -> Result<()> {
+    if !a.csv {
+        bail!("pass --csv (the trace is printed as CSV)");
+    }
+    let steps = read_actions(&a.actions, if a.flat.is_some() { 1 } else { a.agents })?;
+    let mut env = match a.flat.as_deref() {
+        Some(surface) => {
+            if a.agents != 1 {
+                bail!("--flat runs one car; got --agents {}", a.agents);
+            }
+            MultiCarRacing::new_flat(if surface == "road" { Flat::Road } else { Flat::Grass })
+        }
+        None => {
+            let config = EnvConfig {
+                num_agents: a.agents,
+                use_random_direction: false,
+                direction: if a.direction == "cw" { Direction::Cw } else { Direction::Ccw },
+                start_order: if a.start_order == "random" { StartOrder::Random } else { StartOrder::Identity },
+                render_observations: a.observations_hash || a.observations_dir.is_some(),
+                ..Default::default()
+            };
+            let mut env = MultiCarRacing::new(config)?;
+            let obs = env.reset(Some(a.seed))?;
+            if let Some(dir) = &a.observations_dir {
+                std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+                write_obs(dir, 0, &obs)?;
+            }
+            env
+        }
+    };
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    let mut header = "step,car,x,y,angle,speed,vx,vy,angvel,omega0,omega1,omega2,omega3,joint0,joint1,reward,total_reward,tiles,terminated,truncated".to_string();
+    if a.observations_hash {
+        header.push_str(",obs_hash");
+    }
+    writeln!(out, "{header}")?;
+    for actions in &steps {
+        let r = env.step(actions)?;
+        let s = env.state();
+        for (c, car) in s.cars.iter().enumerate() {
+            write!(
+                out,
+                "{},{c},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                r.info.step,
+                car.position[0],
+                car.position[1],
+                car.angle,
+                car.speed,
+                car.velocity[0],
+                car.velocity[1],
+                car.angular_velocity,
+                car.wheel_omega[0],
+                car.wheel_omega[1],
+                car.wheel_omega[2],
+                car.wheel_omega[3],
+                car.joint_angles[0],
+                car.joint_angles[1],
+                r.rewards[c],
+                car.total_reward,
+                car.tiles_visited,
+                r.terminated[c],
+                r.truncated[c]
+            )?;
+            if a.observations_hash {
+                write!(out, ",{}", hash_obs(&r.observations[c]))?;
+            }
+            writeln!(out)?;
+        }
+        if let Some(dir) = &a.observations_dir {
+            write_obs(dir, r.info.step, &r.observations)?;
+        }
+        if r.terminated[0] || r.truncated[0] {
+            break;
+        }
+    }
+    Ok(())
+}
