@@ -1,1 +1,308 @@
-//! TODO
+//! The training loop (paper Algorithm 1, dlc.md §6):
+//!
+//! 1. fill the replay with `prefill_races` random-action races;
+//! 2. for each of K races: a self-play race with both cars driven by the current learner (each car its
+//!    own decentralised filter, exploration noise on), store both cars' transitions;
+//! 3. after each race, S train steps (batch B × L), each a model update then a behaviour update;
+//! 4. checkpoint at the protocol's stages (and a resumable checkpoint every `resume_every` races).
+//!
+//! Env details mirrored from the paper: colours and start positions randomised every race
+//! (`randomize_colors`, `StartOrder::Random`), no backwards-driving penalty (the env has none).
+//!
+//! Output directory layout: `config.json`, `train.csv`, `episodes/*.ep` (the replay),
+//! `checkpoints/ckpt-NNNNN.ckpt` (stages, after N races), `checkpoints/resume.ckpt`.
+//! Rerunning the same command on the same directory resumes from `resume.ckpt` and ends with the same
+//! `train.csv` (except the `wall_s` column) and the same weights as an uninterrupted run.
+
+use crate::agent::{Policy, Racer, View, to_env_action};
+use crate::checkpoint::{self, CheckpointMeta, RESUME, RaceRow};
+use crate::config::DlcConfig;
+use crate::replay::{Episode, Replay, downsample};
+use crate::rssm::ACT;
+use crate::seeds::{Rng, derive};
+use crate::train::{StepMetrics, Trainer};
+use anyhow::{Context, Result, bail};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// What the loop needs from a two-car race env (frames are 96×96×3 HWC u8).
+pub trait RaceEnv {
+    /// New race from `seed` (track, colours, start slots); each car's first frame.
+    fn reset(&mut self, seed: u64) -> Result<[Vec<u8>; 2]>;
+    /// One env step with env-space actions (steer, gas, brake); frames, rewards, race over.
+    fn step(&mut self, actions: [[f32; 3]; 2]) -> Result<([Vec<u8>; 2], [f64; 2], bool)>;
+}
+
+/// The real env, configured as the paper's training races (dlc.md §6).
+#[cfg(feature = "env")]
+pub struct McrEnv(pub env::MultiCarRacing);
+
+#[cfg(feature = "env")]
+impl McrEnv {
+    pub fn training(race_steps: u32) -> Result<Self> {
+        let cfg = env::EnvConfig {
+            num_agents: 2,
+            randomize_colors: true,
+            start_order: env::StartOrder::Random,
+            max_episode_steps: race_steps,
+            ..Default::default()
+        };
+        Ok(McrEnv(env::MultiCarRacing::new(cfg).map_err(|e| anyhow::anyhow!("{e}"))?))
+    }
+}
+
+#[cfg(feature = "env")]
+fn two(v: Vec<Vec<u8>>) -> Result<[Vec<u8>; 2]> {
+    let n = v.len();
+    <[Vec<u8>; 2]>::try_from(v).map_err(|_| anyhow::anyhow!("expected 2 observations, got {n}"))
+}
+
+#[cfg(feature = "env")]
+impl RaceEnv for McrEnv {
+    fn reset(&mut self, seed: u64) -> Result<[Vec<u8>; 2]> {
+        two(self.0.reset(Some(seed)).map_err(|e| anyhow::anyhow!("{e}"))?)
+    }
+
+    fn step(&mut self, a: [[f32; 3]; 2]) -> Result<([Vec<u8>; 2], [f64; 2], bool)> {
+        let acts: Vec<env::Action> = a.iter().map(|x| env::Action::new(x[0] as f64, x[1] as f64, x[2] as f64)).collect();
+        let r = self.0.step(&acts).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let done = r.terminated.iter().chain(&r.truncated).any(|&d| d);
+        Ok((two(r.observations)?, [r.rewards[0], r.rewards[1]], done))
+    }
+}
+
+/// Who drives a race.
+pub enum Driver<'a> {
+    /// Uniform random actions in policy space (Dreamer's prefill).
+    Random,
+    Learner(&'a mut Racer),
+}
+
+/// One race of at most `cfg.agent_steps()` agent steps; returns the episode and both cars' scores
+/// (cumulative env reward, −100 included) and the env steps taken.
+pub fn run_race(cfg: &DlcConfig, envr: &mut dyn RaceEnv, driver: Driver, track_seed: u64, rng: &mut Rng) -> Result<(Episode, [f64; 2], u64)> {
+    let s = cfg.image_size;
+    let mut frames = envr.reset(track_seed)?;
+    let small = |f: &[Vec<u8>; 2]| [downsample(&f[0], 96, s), downsample(&f[1], 96, s)];
+    let mut ep = Episode::new(s, small(&frames));
+    let mut scores = [0.0f64; 2];
+    let mut env_steps = 0u64;
+    let mut prev: [[f32; ACT]; 2] = [[0.0; ACT]; 2];
+    let mut racer = match driver {
+        Driver::Random => None,
+        Driver::Learner(r) => {
+            r.reset();
+            Some(r)
+        }
+    };
+    for _ in 0..cfg.agent_steps() {
+        let acts: [[f32; ACT]; 2] = match racer.as_mut() {
+            None => std::array::from_fn(|_| std::array::from_fn(|_| (rng.uniform() * 2.0 - 1.0) as f32)),
+            Some(r) => {
+                let views = [
+                    View { own: &frames[0], opponent: Some((&frames[1], prev[1])) },
+                    View { own: &frames[1], opponent: Some((&frames[0], prev[0])) },
+                ];
+                let a = r.act(&views, rng);
+                [a[0], a[1]]
+            }
+        };
+        let env_a = [to_env_action(acts[0]), to_env_action(acts[1])];
+        let mut rew = [0.0f64; 2];
+        let mut done = false;
+        for _ in 0..cfg.action_repeat {
+            let (f, r, d) = envr.step(env_a)?;
+            env_steps += 1;
+            frames = f;
+            rew[0] += r[0];
+            rew[1] += r[1];
+            if d {
+                done = true;
+                break;
+            }
+        }
+        scores[0] += rew[0];
+        scores[1] += rew[1];
+        ep.push(small(&frames), acts, [rew[0] as f32, rew[1] as f32]);
+        prev = acts;
+        if done {
+            break;
+        }
+    }
+    Ok((ep, scores, env_steps))
+}
+
+fn mean_metrics(v: &[StepMetrics]) -> StepMetrics {
+    let n = v.len().max(1) as f64;
+    let mut m = StepMetrics::default();
+    for x in v {
+        m.model_loss += x.model_loss / n;
+        m.image_loss += x.image_loss / n;
+        m.reward_loss += x.reward_loss / n;
+        m.kl += x.kl / n;
+        m.image_loss_pred += x.image_loss_pred / n;
+        m.actor_loss += x.actor_loss / n;
+        m.value_loss += x.value_loss / n;
+        m.imag_reward += x.imag_reward / n;
+        m.model_grad_norm += x.model_grad_norm / n;
+        m.actor_grad_norm += x.actor_grad_norm / n;
+        m.value_grad_norm += x.value_grad_norm / n;
+    }
+    m
+}
+
+/// Options of one `train` call that are not part of the config.
+pub struct TrainOptions {
+    pub out: PathBuf,
+    /// Print one progress line per race to stderr.
+    pub progress: bool,
+    /// Stop (as if killed) after this many races of this call — for resume tests.
+    pub stop_after: Option<usize>,
+}
+
+/// Summary of a finished `train` call.
+#[derive(Debug, Clone)]
+pub struct TrainSummary {
+    pub races_done: usize,
+    pub env_steps: u64,
+    pub train_steps: u64,
+    pub rows: Vec<RaceRow>,
+}
+
+fn write_csv(path: &Path, rows: &[RaceRow]) -> Result<()> {
+    let mut s = String::from(RaceRow::HEADER);
+    s.push('\n');
+    for r in rows {
+        s.push_str(&r.csv());
+        s.push('\n');
+    }
+    checkpoint::write_atomic(path, s.as_bytes())
+}
+
+/// Runs (or resumes) Algorithm 1 in `opts.out` with `env_factory` building the race env.
+pub fn train(cfg: &DlcConfig, opts: &TrainOptions, env_factory: &mut dyn FnMut() -> Result<Box<dyn RaceEnv>>) -> Result<TrainSummary> {
+    cfg.validate().map_err(|e| anyhow::anyhow!("invalid config: {e}"))?;
+    let out = &opts.out;
+    let ck_dir = out.join("checkpoints");
+    let ep_dir = out.join("episodes");
+    std::fs::create_dir_all(&ck_dir).with_context(|| format!("creating {}", ck_dir.display()))?;
+    std::fs::create_dir_all(&ep_dir).with_context(|| format!("creating {}", ep_dir.display()))?;
+    let cfg_path = out.join("config.json");
+    if cfg_path.exists() {
+        let old: DlcConfig = serde_json::from_slice(&std::fs::read(&cfg_path)?)
+            .with_context(|| format!("{}: not a DLC config", cfg_path.display()))?;
+        if old != *cfg {
+            bail!("{}: this directory was trained with a different config (method {}, preset {}, seed {}); use another --out", cfg_path.display(), old.method, old.preset, old.seed);
+        }
+    } else {
+        checkpoint::write_atomic(&cfg_path, cfg.to_json().as_bytes())?;
+    }
+    let device = crate::default_device();
+    let mut envr = env_factory()?;
+    let resume_path = ck_dir.join(RESUME);
+    let t_start = Instant::now();
+    let (mut tr, mut meta, mut replay) = if resume_path.exists() {
+        let (tr, meta) = checkpoint::load_trainer(&resume_path, Some(cfg), &device)?;
+        let mut replay = Replay::new(cfg.replay_races);
+        for name in &meta.episodes {
+            replay.add(checkpoint::load_episode(&out.join(name))?);
+        }
+        if opts.progress {
+            eprintln!("resuming {} after {} races from {}", out.display(), meta.races_done, resume_path.display());
+        }
+        (tr, meta, replay)
+    } else {
+        let tr = Trainer::new(cfg.clone(), device.clone());
+        let mut replay = Replay::new(cfg.replay_races);
+        let mut episodes = vec![];
+        let mut env_steps = 0;
+        for k in 0..cfg.prefill_races {
+            let mut rng = Rng::derived(cfg.seed, "prefill", k as u64);
+            let (ep, _, n) = run_race(cfg, envr.as_mut(), Driver::Random, derive(cfg.seed, "prefill-track", k as u64), &mut rng)?;
+            env_steps += n;
+            let name = format!("episodes/prefill-{k:04}.ep");
+            checkpoint::save_episode(&out.join(&name), &ep)?;
+            replay.add(ep);
+            episodes.push(name);
+        }
+        let meta = CheckpointMeta {
+            config: cfg.clone(),
+            races_done: 0,
+            env_steps,
+            train_steps: 0,
+            wall_s: 0.0,
+            rows: vec![],
+            episodes,
+            shapes: Default::default(),
+            adam_t: [0; 3],
+            adam_has: Default::default(),
+        };
+        // Stage 0: the untrained agent (protocol.md stages start at 0 races).
+        checkpoint::save_checkpoint(&ck_dir.join(checkpoint::stage_name(0)), &meta, &tr)?;
+        checkpoint::save_checkpoint(&resume_path, &meta, &tr)?;
+        (tr, meta, replay)
+    };
+    let wall0 = meta.wall_s;
+    write_csv(&out.join("train.csv"), &meta.rows)?;
+    let mut this_call = 0;
+    while meta.races_done < cfg.races {
+        if opts.stop_after.is_some_and(|n| this_call >= n) {
+            break;
+        }
+        let race = meta.races_done;
+        let policy = Policy::new(cfg, &device, &tr.nets.world, &tr.nets.actor);
+        let mut racer = Racer::new(policy, 2, true);
+        let mut rng = Rng::derived(cfg.seed, "explore", race as u64);
+        let (ep, scores, n) = run_race(cfg, envr.as_mut(), Driver::Learner(&mut racer), derive(cfg.seed, "track", race as u64), &mut rng)?;
+        meta.env_steps += n;
+        let name = format!("episodes/race-{race:05}.ep");
+        checkpoint::save_episode(&out.join(&name), &ep)?;
+        replay.add(ep);
+        meta.episodes.push(name);
+        let keep = meta.episodes.len().saturating_sub(cfg.replay_races);
+        meta.episodes.drain(..keep);
+        let mut sample_rng = Rng::derived(cfg.seed, "sample", race as u64);
+        let mut noise_rng = Rng::derived(cfg.seed, "noise", race as u64);
+        let mut ms = Vec::with_capacity(cfg.train_steps);
+        for _ in 0..cfg.train_steps {
+            let batch = replay.sample(cfg.batch, cfg.seq_len, &mut sample_rng);
+            ms.push(tr.train_step(&batch, &mut noise_rng));
+        }
+        meta.train_steps = tr.steps;
+        meta.races_done += 1;
+        meta.wall_s = wall0 + t_start.elapsed().as_secs_f64();
+        let m = mean_metrics(&ms);
+        let row = RaceRow {
+            race: meta.races_done,
+            env_steps: meta.env_steps,
+            train_steps: meta.train_steps,
+            model_loss: m.model_loss,
+            image_loss: m.image_loss,
+            reward_loss: m.reward_loss,
+            kl: m.kl,
+            image_loss_pred: m.image_loss_pred,
+            actor_loss: m.actor_loss,
+            value_loss: m.value_loss,
+            imag_reward: m.imag_reward,
+            score_car1: scores[0],
+            score_car2: scores[1],
+            wall_s: meta.wall_s,
+        };
+        if opts.progress {
+            eprintln!(
+                "[{} {}] race {}/{}: scores {:.1} {:.1}  model {:.2} (img {:.2} rew {:.3} kl {:.2})  actor {:.3} value {:.3}  {:.0}s",
+                cfg.method, cfg.preset, row.race, cfg.races, row.score_car1, row.score_car2, row.model_loss, row.image_loss, row.reward_loss, row.kl, row.actor_loss, row.value_loss, row.wall_s
+            );
+        }
+        meta.rows.push(row);
+        if meta.races_done % cfg.checkpoint_every == 0 || meta.races_done == cfg.races {
+            checkpoint::save_checkpoint(&ck_dir.join(checkpoint::stage_name(meta.races_done)), &meta, &tr)?;
+        }
+        if meta.races_done % cfg.resume_every == 0 || meta.races_done == cfg.races {
+            checkpoint::save_checkpoint(&resume_path, &meta, &tr)?;
+            write_csv(&out.join("train.csv"), &meta.rows)?;
+        }
+        this_call += 1;
+    }
+    Ok(TrainSummary { races_done: meta.races_done, env_steps: meta.env_steps, train_steps: meta.train_steps, rows: meta.rows })
+}
