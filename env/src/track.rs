@@ -54,6 +54,8 @@ pub struct Track {
     pub points: Vec<TrackPoint>,
     /// Tile i joins point i−1 to point i; tile 0 is the long seam tile.
     pub tiles: Vec<Quad>,
+    /// Bounding box [x0, y0, x1, y1] of each tile (for culling).
+    pub tile_bbox: Vec<[f64; 4]>,
     /// `border[i]` of §2.6 after propagation.
     pub border: Vec<bool>,
     /// Kerbs in render order (ascending tile index).
@@ -134,7 +136,20 @@ impl Track {
                 kerbs.push(Kerb { tile: i, quad: [b1l, b1r, b2r, b2l], color });
             }
         }
-        Track { points, tiles, border, kerbs, attempts }
+        let tile_bbox = tiles
+            .iter()
+            .map(|q| {
+                let xs = q.map(|p| p[0]);
+                let ys = q.map(|p| p[1]);
+                [
+                    xs.iter().cloned().fold(f64::INFINITY, f64::min),
+                    ys.iter().cloned().fold(f64::INFINITY, f64::min),
+                    xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+                    ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+                ]
+            })
+            .collect();
+        Track { points, tiles, tile_bbox, border, kerbs, attempts }
     }
 
     /// Index of the nearest centreline point (lowest index on ties), Euclidean.

@@ -7,11 +7,14 @@ pub const SUBPIXEL: i64 = 256;
 const HALF: i64 = SUBPIXEL / 2;
 
 /// An RGB image, row 0 at the top, `width × height × 3` bytes.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone)]
 pub struct Canvas {
     pub width: usize,
     pub height: usize,
     pub data: Vec<u8>,
+    /// Per-row span scratch of `fill_convex` (kept to avoid allocating per polygon).
+    span_lo: Vec<i64>,
+    span_hi: Vec<i64>,
 }
 
 /// round_half_even(f32(f32(c)·255)) (§7.5): 0.3 → 76, 0.9 → 230, as Mesa does.
@@ -33,12 +36,21 @@ fn ceil_div(a: i64, b: i64) -> i64 {
 /// Snaps a viewport-pixel coordinate (y up) to the 1/256 grid.
 #[inline]
 pub fn snap(v: f64) -> i64 {
-    (v * SUBPIXEL as f64).round() as i64
+    // Round half away from zero, without a libm call (a hot path: every vertex of every frame).
+    let x = v * SUBPIXEL as f64;
+    let r = (x.abs() + 0.5) as i64;
+    if x < 0.0 { -r } else { r }
+}
+
+impl PartialEq for Canvas {
+    fn eq(&self, other: &Self) -> bool {
+        (self.width, self.height) == (other.width, other.height) && self.data == other.data
+    }
 }
 
 impl Canvas {
     pub fn new(width: usize, height: usize) -> Self {
-        Canvas { width, height, data: vec![0; width * height * 3] }
+        Canvas { width, height, data: vec![0; width * height * 3], span_lo: Vec::new(), span_hi: Vec::new() }
     }
 
     pub fn clear(&mut self, c: [u8; 3]) {
@@ -49,6 +61,11 @@ impl Canvas {
 
     /// Fills a convex polygon given in snapped viewport coordinates (1/256 px, y up, origin at the
     /// bottom-left). Vertex order and winding do not matter under this coverage rule.
+    ///
+    /// Edge-driven: each edge walks its rows once with an exact incremental ceil-division (no
+    /// per-row division), writing the first covered column (left boundary, inclusive) or the end
+    /// column (right boundary, exclusive): for a convex polygon one formula gives both, and the
+    /// row's span is [min, max) over the edges crossing it.
     pub fn fill_convex(&mut self, v: &[[i64; 2]], color: [u8; 3]) {
         if v.len() < 3 {
             return;
@@ -61,30 +78,59 @@ impl Canvas {
         // Rows j whose centre Y = 256j + 128 satisfies ymin <= Y < ymax.
         let j0 = ceil_div(ymin - HALF, SUBPIXEL).max(0);
         let j1 = ceil_div(ymax - HALF, SUBPIXEL).min(self.height as i64);
+        if j0 >= j1 {
+            return;
+        }
+        let rows = (j1 - j0) as usize;
+        self.span_lo.clear();
+        self.span_lo.resize(rows, i64::MAX);
+        self.span_hi.clear();
+        self.span_hi.resize(rows, i64::MIN);
         let n = v.len();
-        for j in j0..j1 {
-            let yc = j * SUBPIXEL + HALF;
-            let (mut c0, mut c1) = (i64::MAX, i64::MIN);
-            for k in 0..n {
-                let (a, b) = (v[k], v[(k + 1) % n]);
-                let (lo, hi) = if a[1] < b[1] { (a, b) } else { (b, a) };
-                if lo[1] == hi[1] || yc < lo[1] || yc >= hi[1] {
-                    continue;
-                }
-                // x(yc) = num / den exactly; the first covered column is ceil((x − 128) / 256) for a
-                // left boundary (inclusive) and the end column for a right one (exclusive): one formula.
-                let den = hi[1] - lo[1];
-                let num = lo[0] * den + (hi[0] - lo[0]) * (yc - lo[1]);
-                let c = ceil_div(num - HALF * den, SUBPIXEL * den);
-                c0 = c0.min(c);
-                c1 = c1.max(c);
+        for k in 0..n {
+            let (a, b) = (v[k], v[(k + 1) % n]);
+            let (lo, hi) = if a[1] < b[1] { (a, b) } else { (b, a) };
+            if lo[1] == hi[1] {
+                continue;
             }
-            let c0 = c0.max(0);
-            let c1 = c1.min(self.width as i64);
+            // Rows of this edge: lo.y <= Y < hi.y, clipped to the polygon's visible rows.
+            let e0 = ceil_div(lo[1] - HALF, SUBPIXEL).max(j0);
+            let e1 = ceil_div(hi[1] - HALF, SUBPIXEL).min(j1);
+            if e0 >= e1 {
+                continue;
+            }
+            // Column bound c(Y) = ceil(A / D) with A = lo.x·den + dx·(Y − lo.y) − 128·den,
+            // D = 256·den; A grows by 256·dx per row. Keep q = ceil(A / D), r = q·D − A ∈ [0, D).
+            let den = hi[1] - lo[1];
+            let dx = hi[0] - lo[0];
+            let d = SUBPIXEL * den;
+            let y = e0 * SUBPIXEL + HALF;
+            let a0 = lo[0] * den + dx * (y - lo[1]) - HALF * den;
+            let mut q = ceil_div(a0, d);
+            let mut r = q * d - a0;
+            let step = SUBPIXEL * dx;
+            let qs = step.div_euclid(d);
+            let rs = step.rem_euclid(d);
+            for j in e0..e1 {
+                let i = (j - j0) as usize;
+                self.span_lo[i] = self.span_lo[i].min(q);
+                self.span_hi[i] = self.span_hi[i].max(q);
+                r -= rs;
+                q += qs;
+                if r < 0 {
+                    r += d;
+                    q += 1;
+                }
+            }
+        }
+        let w = self.width as i64;
+        for i in 0..rows {
+            let c0 = self.span_lo[i].max(0);
+            let c1 = self.span_hi[i].min(w);
             if c0 >= c1 {
                 continue;
             }
-            let row = self.height - 1 - j as usize;
+            let row = self.height - 1 - (j0 as usize + i);
             let start = (row * self.width + c0 as usize) * 3;
             let end = (row * self.width + c1 as usize) * 3;
             for px in self.data[start..end].chunks_exact_mut(3) {
@@ -148,7 +194,7 @@ pub fn read_png(path: &std::path::Path) -> std::io::Result<Canvas> {
         png::ColorType::Rgba => buf[..w * h * 4].chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect(),
         other => return Err(std::io::Error::other(format!("unsupported PNG colour type {other:?}"))),
     };
-    Ok(Canvas { width: w, height: h, data })
+    Ok(Canvas { width: w, height: h, data, span_lo: Vec::new(), span_hi: Vec::new() })
 }
 
 #[cfg(test)]

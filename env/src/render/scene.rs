@@ -178,8 +178,12 @@ pub fn draw_world(
     fill(canvas, &[[pf, pf], [pf, -pf], [-pf, -pf], [-pf, pf]], rgb(BACKGROUND));
     let k = PLAYFIELD / 20.0;
     let grass = rgb(GRASS);
-    for x in (-20..20).step_by(2) {
-        for y in (-20..20).step_by(2) {
+    // Only the lattice cells the view can see (squares never overlap, so skipping keeps the order).
+    let lo = |v: f64| (((v / k).floor() as i64 - 1).clamp(-20, 20) as i32) & !1;
+    let (x0, y0) = (lo(visible[0]), lo(visible[1]));
+    let (x1, y1) = ((visible[2] / k).ceil().clamp(-20.0, 20.0) as i32, (visible[3] / k).ceil().clamp(-20.0, 20.0) as i32);
+    for x in (x0.max(-20)..x1.min(20)).step_by(2) {
+        for y in (y0.max(-20)..y1.min(20)).step_by(2) {
             let (x, y) = (x as f64, y as f64);
             let b = [k * x, k * y, k * x + k, k * y + k];
             if bbox_disjoint(&b, &visible) {
@@ -190,7 +194,7 @@ pub fn draw_world(
     }
     let mut kerbs = scene.track.kerbs.iter().peekable();
     for (i, tile) in scene.track.tiles.iter().enumerate() {
-        let tile_visible = !bbox_disjoint(&poly_bbox(tile), &visible);
+        let tile_visible = !bbox_disjoint(&scene.track.tile_bbox[i], &visible);
         if tile_visible {
             let c = if scene.touched.get(i).copied().unwrap_or(false) { 0.4 } else { Track::tile_base_color(i) };
             fill(canvas, tile, rgb([c, c, c]));
@@ -199,7 +203,7 @@ pub fn draw_world(
             if kerb.tile != i {
                 break;
             }
-            if !bbox_disjoint(&poly_bbox(&kerb.quad), &visible) {
+            if tile_visible || !bbox_disjoint(&poly_bbox(&kerb.quad), &visible) {
                 fill(canvas, &kerb.quad, rgb(kerb.color));
             }
             kerbs.next();
@@ -239,9 +243,11 @@ pub fn draw_observation(canvas: &mut Canvas, scene: &Scene, view: &View) {
     let sx = STATE_W as f64 / WINDOW_W;
     let sy = STATE_H as f64 / WINDOW_H;
     let cam = view.camera;
+    // The rotation of `Camera::apply`, with its sine and cosine taken once per view.
+    let (sin, cos) = cam.angle.sin_cos();
     let to_px = move |w: [f64; 2]| {
-        let p = cam.apply(w);
-        [p[0] * sx, p[1] * sy]
+        let (x, y) = (w[0] * cam.zoom, w[1] * cam.zoom);
+        [(cam.translation[0] + (cos * x - sin * y)) * sx, (cam.translation[1] + (sin * x + cos * y)) * sy]
     };
     draw_world(canvas, scene, &view.hull_colors, cam.visible_world_box(), &to_px);
     draw_hud(canvas, view, sx, sy);
