@@ -1,0 +1,43 @@
+//! The agent interface every racer implements, scripted or learned.
+
+use env::{Action, Direction, RaceState, Track};
+
+/// What an agent learns about a race when it is reset.
+#[derive(Debug, Clone, Copy)]
+pub struct RaceInfo<'a> {
+    /// This agent's car index in the env (its slot in `actions`, `observations`, `state.cars`).
+    pub car: usize,
+    pub num_agents: usize,
+    /// The centreline and tiles of this race (public knowledge: drawn in every observation).
+    pub track: &'a Track,
+    pub direction: Direction,
+}
+
+/// One decision's input. `pixels` is the car's own 96×96×3 observation (empty when the harness
+/// runs without rendering because no agent asked for pixels); `state` is the env's privileged
+/// state, given only to agents whose [`Agent::uses_state`] is true.
+#[derive(Debug, Clone, Copy)]
+pub struct Observation<'a> {
+    pub car: usize,
+    pub pixels: &'a [u8],
+    pub state: Option<&'a RaceState>,
+    pub track: &'a Track,
+}
+
+/// A racer. Deterministic given the seed of [`Agent::reset`]: the harness derives that seed from
+/// (master seed, pairing, race index, car), so a race replays exactly on any thread.
+pub trait Agent: Send {
+    /// Starts a new race. Called after the env's reset, before the first `act`.
+    fn reset(&mut self, seed: u64, race: &RaceInfo<'_>);
+    /// The action for the next env step, from the observation after the previous one.
+    fn act(&mut self, obs: &Observation<'_>) -> Action;
+    /// Whether `act` reads `obs.pixels`. If no agent of a race does, the harness turns rendering
+    /// off (`EnvConfig::render_observations = false`), which is nearly all of the step time.
+    fn uses_pixels(&self) -> bool {
+        true
+    }
+    /// Whether `act` reads the privileged `obs.state` (scripted agents do; learned ones must not).
+    fn uses_state(&self) -> bool {
+        false
+    }
+}

@@ -1,0 +1,45 @@
+//! `harness eval`: single-agent evaluation into a run directory (issue 3, item 3).
+
+use crate::commands::tournament::{parse_meta, with_threads};
+use crate::race::{self, DirectionChoice};
+use anyhow::Result;
+use clap::Args as ClapArgs;
+use std::path::PathBuf;
+
+#[derive(ClapArgs, Debug)]
+pub struct Args {
+    /// One agent spec, e.g. `racer`.
+    #[arg(long)]
+    pub agent: String,
+    #[arg(long)]
+    pub races: usize,
+    #[arg(long)]
+    pub seed: u64,
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long, value_enum, default_value_t = DirectionChoice::Random)]
+    pub direction: DirectionChoice,
+    #[arg(long, default_value_t = 1000)]
+    pub max_steps: u32,
+    #[arg(long = "meta", value_parser = parse_meta)]
+    pub meta: Vec<(String, String)>,
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let registry = race::default_registry();
+    let mut cfg = crate::eval::config(&a.agent, a.races, a.seed)?;
+    cfg.direction = a.direction;
+    cfg.max_steps = a.max_steps;
+    cfg.meta = a.meta.into_iter().collect();
+    let out = with_threads(a.threads, || crate::eval::run(&cfg, &a.out, &registry, true))??;
+    let (_, s, _) = crate::report::summarize_eval(&a.out)?;
+    println!(
+        "{}: {} races, mean score {:.1} [{:.1}, {:.1}], IQM {:.1} [{:.1}, {:.1}], finished {}/{}, left playfield {}",
+        s.agent, s.races, s.mean.point, s.mean.ci[0], s.mean.ci[1], s.iqm.point, s.iqm.ci[0], s.iqm.ci[1], s.finished,
+        s.races, s.left_playfield
+    );
+    println!("{:.2} races/s ({} run now); results in {}", out.races_per_second(), out.races_run, a.out.display());
+    Ok(())
+}

@@ -1,0 +1,60 @@
+//! `harness race`: one race, printed as JSON, optionally replayed as a GIF (issue 3, item 3).
+
+use crate::race::{self, DirectionChoice, GifRecorder, RaceSetup, StartChoice};
+use anyhow::{Result, ensure};
+use clap::Args as ClapArgs;
+use std::path::PathBuf;
+
+#[derive(ClapArgs, Debug)]
+pub struct Args {
+    /// Track seed (gym-0.17 seeding; also seeds the env's direction/start draws).
+    #[arg(long)]
+    pub track_seed: u64,
+    /// Comma-separated agent specs, one per car, e.g. `racer,pure-pursuit:k=6,gain=2`.
+    #[arg(long)]
+    pub agents: String,
+    #[arg(long, value_enum, default_value_t = DirectionChoice::Random)]
+    pub direction: DirectionChoice,
+    #[arg(long, value_enum, default_value_t = StartChoice::Random)]
+    pub start_order: StartChoice,
+    /// Master seed of the agents' own randomness (agent seed of car c = agent_seed(seed, 0, 0, c)).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// gym TimeLimit.
+    #[arg(long, default_value_t = 1000)]
+    pub max_steps: u32,
+    /// Print the result as JSON (the only output format; kept for the documented command form).
+    #[arg(long)]
+    pub json: bool,
+    /// Write an animated replay: top-down view beside each car's 96x96 view.
+    #[arg(long)]
+    pub gif: Option<PathBuf>,
+    /// Keep every n-th step in the GIF.
+    #[arg(long, default_value_t = 2)]
+    pub gif_every: usize,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let registry = race::default_registry();
+    let specs = baselines::parse_agent_list(&a.agents)?;
+    for s in &specs {
+        registry.build(s)?;
+    }
+    ensure!(a.max_steps > 0, "--max-steps must be at least 1 (default 1000)");
+    let agents: Vec<(String, baselines::AgentSpec)> = specs.iter().map(|s| (s.to_string(), s.clone())).collect();
+    let setup = RaceSetup {
+        track_seed: a.track_seed,
+        direction: a.direction,
+        start_order: a.start_order,
+        agent_seeds: (0..agents.len()).map(|c| race::agent_seed(a.seed, 0, 0, c as u64)).collect(),
+        max_steps: a.max_steps,
+    };
+    let mut rec = a.gif.as_ref().map(|_| GifRecorder::new(a.gif_every));
+    let result = race::run_race(&registry, &agents, &setup, rec.as_mut().map(|r| r as &mut dyn race::FrameSink))?;
+    if let (Some(r), Some(p)) = (&rec, &a.gif) {
+        r.write(p)?;
+        eprintln!("wrote {}", p.display());
+    }
+    println!("{}", serde_json::to_string_pretty(&result)?);
+    Ok(())
+}

@@ -1,0 +1,76 @@
+//! `harness tournament`: a round-robin tournament into a run directory (issue 3, item 3).
+
+use crate::race::{self, DirectionChoice, StartChoice};
+use crate::tournament::{self, RunConfig};
+use anyhow::{Context, Result};
+use clap::Args as ClapArgs;
+use std::path::PathBuf;
+
+#[derive(ClapArgs, Debug)]
+pub struct Args {
+    /// Comma-separated agent specs, e.g. `random,pure-pursuit,racer`.
+    #[arg(long)]
+    pub agents: String,
+    /// Races per pairing: even, each track raced twice with the start slots swapped.
+    #[arg(long)]
+    pub races_per_pairing: usize,
+    #[arg(long)]
+    pub seed: u64,
+    /// Run directory (created; an existing one must hold the same run, which then resumes).
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long, value_enum, default_value_t = DirectionChoice::Random)]
+    pub direction: DirectionChoice,
+    #[arg(long, value_enum, default_value_t = StartChoice::Identity)]
+    pub start_order: StartChoice,
+    #[arg(long, default_value_t = 1000)]
+    pub max_steps: u32,
+    /// Labels recorded in run.json and used by reports, `key=value` (repeatable), e.g. preset=tiny.
+    #[arg(long = "meta", value_parser = parse_meta)]
+    pub meta: Vec<(String, String)>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+pub fn parse_meta(s: &str) -> Result<(String, String), String> {
+    s.split_once('=')
+        .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
+        .filter(|(k, _)| !k.is_empty())
+        .ok_or_else(|| format!("--meta takes key=value, got {s:?}"))
+}
+
+pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T> {
+    match threads {
+        None => Ok(f()),
+        Some(n) => Ok(rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build().context("thread pool")?.install(f)),
+    }
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let registry = race::default_registry();
+    let mut cfg = RunConfig::tournament(tournament::entries_from_list(&a.agents)?, a.races_per_pairing, a.seed);
+    cfg.direction = a.direction;
+    cfg.start_order = a.start_order;
+    cfg.max_steps = a.max_steps;
+    cfg.meta = a.meta.into_iter().collect();
+    let out = with_threads(a.threads, || tournament::run(&cfg, &a.out, &registry, true))??;
+    let s = crate::report::summarize_tournament(&a.out)?;
+    println!("{:<44} {:>6} {:>5} {:>5} {:>9} {:>10} {:>8}", "agent", "races", "wins", "draws", "win_ratio", "mean_score", "rating");
+    for (i, ag) in s.agents.iter().enumerate() {
+        println!(
+            "{:<44} {:>6} {:>5} {:>5} {:>9.3} {:>10.1} {:>8.0}",
+            ag.agent, ag.races, ag.wins, ag.draws, ag.win_ratio, ag.mean_score, s.ratings[i].point
+        );
+    }
+    println!(
+        "{} races ({} run now) in {:.1} s on {} threads: {:.2} races/s; results in {}",
+        out.races_total,
+        out.races_run,
+        out.seconds,
+        a.threads.unwrap_or_else(rayon::current_num_threads),
+        out.races_per_second(),
+        a.out.display()
+    );
+    Ok(())
+}

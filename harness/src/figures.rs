@@ -1,0 +1,661 @@
+//! The paper's figures (Figure "competition_combined", panels A–D; protocol.md, "Figures") plus the
+//! tournament's win-matrix heatmap and ratings chart, drawn with plotters into PNG and SVG.
+//!
+//! This is the one implementation of the figures: `report`, `tournament` and `reproduce` all call
+//! it, so what a quick run shows is what the paper-scale run will show.
+//!
+//! Text is rendered from an embedded DejaVu Sans (assets/, Bitstream Vera licence) registered with
+//! plotters' ab_glyph backend, so figures never depend on the machine's fontconfig. Every file is
+//! rendered in memory and written atomically (temp file + rename).
+
+use crate::stats::{self, Estimate, Scores};
+use anyhow::{Context, Result, anyhow, ensure};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+const FONT: &str = "sans-serif";
+static FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT_ONCE: Once = Once::new();
+
+/// Registers the embedded font once per process (plotters keeps a global font table).
+pub fn ensure_font() {
+    FONT_ONCE.call_once(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES)
+            .map_err(|_| ())
+            .expect("embedded DejaVuSans.ttf is a valid TrueType font");
+        plotters::style::register_font(FONT, FontStyle::Bold, FONT_BYTES)
+            .map_err(|_| ())
+            .expect("embedded DejaVuSans.ttf is a valid TrueType font");
+    });
+}
+
+/// Colour-blind-safe palette (Okabe–Ito), assigned to methods in the order they are given.
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(120, 120, 120),
+    RGBColor(240, 228, 66),
+];
+
+fn pe<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow!("plotting failed: {e}")
+}
+
+/// Something drawable at a fixed size into any plotters backend.
+pub trait Figure {
+    fn size(&self) -> (u32, u32);
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>;
+}
+
+/// Renders `fig` to `base.png` and `base.svg` (atomically); returns both paths.
+pub fn save<F: Figure>(fig: &F, base: &Path) -> Result<[PathBuf; 2]> {
+    ensure_font();
+    let (w, h) = fig.size();
+    let png_path = base.with_extension("png");
+    let svg_path = base.with_extension("svg");
+    let mut rgb = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(pe)?;
+        fig.draw(&root)?;
+        root.present().map_err(pe)?;
+    }
+    let mut png_bytes = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut png_bytes, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut wr = enc.write_header().context("encoding PNG")?;
+        wr.write_image_data(&rgb).context("encoding PNG")?;
+    }
+    crate::io::write_atomic(&png_path, &png_bytes)?;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(pe)?;
+        fig.draw(&root)?;
+        root.present().map_err(pe)?;
+    }
+    crate::io::write_atomic(&svg_path, svg.as_bytes())?;
+    Ok([png_path, svg_path])
+}
+
+// ---------------------------------------------------------------------------------------------
+// Panels A–D: a value per (method, training stage, seed)
+// ---------------------------------------------------------------------------------------------
+
+/// One panel's raw data: per method (in legend order), per stage (training races), one value per
+/// seed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StagePanel {
+    /// "A".."D" (or any tag), printed in the title.
+    pub tag: String,
+    pub title: String,
+    pub y_label: String,
+    pub x_label: String,
+    /// Fixed y range, e.g. [0, 1] for win ratios; None fits the data.
+    pub y_range: Option<(f64, f64)>,
+    /// A dashed horizontal reference line (0.5 for win ratios).
+    pub reference: Option<f64>,
+    pub series: Vec<(String, BTreeMap<u64, Vec<f64>>)>,
+}
+
+/// Mean and IQM over seeds with 95 % stratified-bootstrap CIs (protocol.md, "Confidence bands").
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct StageSummary {
+    pub method: String,
+    pub stage: u64,
+    pub seeds: usize,
+    pub mean: Estimate,
+    pub iqm: Estimate,
+}
+
+/// Summaries of every (method, stage) of a panel, in legend then stage order. `seed` seeds the
+/// bootstrap (each cell gets its own stream derived from it and the cell's position).
+pub fn summarize(panel: &StagePanel, reps: usize, seed: u64) -> Result<Vec<StageSummary>> {
+    let mut out = Vec::new();
+    for (mi, (method, stages)) in panel.series.iter().enumerate() {
+        for (&stage, vals) in stages {
+            ensure!(
+                !vals.is_empty(),
+                "panel {}: {method} has no value at stage {stage}",
+                panel.tag
+            );
+            let s = Scores::single_task(vals.clone())?;
+            let cell_seed = crate::race::mix(&[seed, mi as u64, stage]);
+            let est = stats::aggregate_estimates(&s, reps, cell_seed)?;
+            out.push(StageSummary {
+                method: method.clone(),
+                stage,
+                seeds: vals.len(),
+                iqm: est[0].1,
+                mean: est[1].1,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// One panel with its summaries and the run's preset name (printed in the title).
+pub struct StageFigure<'a> {
+    pub panel: &'a StagePanel,
+    pub summary: &'a [StageSummary],
+    pub preset: &'a str,
+}
+
+impl Figure for StageFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (900, 600)
+    }
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        draw_stage_panel(area, self.panel, self.summary, self.preset)
+    }
+}
+
+/// Panels A–D side by side (2 × 2): the paper's Figure "competition_combined".
+pub struct CombinedFigure<'a> {
+    pub panels: Vec<(&'a StagePanel, &'a [StageSummary])>,
+    pub preset: &'a str,
+}
+
+impl Figure for CombinedFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1600, 1150)
+    }
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        let (top, body) = area.split_vertically(50);
+        top.draw(&Text::new(
+            format!("competition_combined — preset {}", self.preset),
+            (20, 12),
+            (FONT, 26).into_font().style(FontStyle::Bold),
+        ))
+        .map_err(pe)?;
+        let cells = body.split_evenly((2, 2));
+        for (cell, (panel, summary)) in cells.iter().zip(&self.panels) {
+            draw_stage_panel(cell, panel, summary, self.preset)?;
+        }
+        Ok(())
+    }
+}
+
+fn draw_stage_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &StagePanel,
+    summary: &[StageSummary],
+    preset: &str,
+) -> Result<()> {
+    ensure!(
+        !summary.is_empty(),
+        "panel {} has no data to plot",
+        panel.tag
+    );
+    let xs: Vec<f64> = summary.iter().map(|s| s.stage as f64).collect();
+    let (mut x0, mut x1) = min_max(&xs);
+    if x1 - x0 < 1e-9 {
+        x0 -= 1.0;
+        x1 += 1.0;
+    }
+    let pad = (x1 - x0) * 0.03;
+    let (y0, y1) = match panel.y_range {
+        Some(r) => r,
+        None => {
+            let ys: Vec<f64> = summary
+                .iter()
+                .flat_map(|s| [s.mean.ci[0], s.mean.ci[1], s.iqm.point, s.mean.point])
+                .chain(panel.reference)
+                .collect();
+            let (lo, hi) = min_max(&ys);
+            let m = ((hi - lo) * 0.08).max(1e-6);
+            (lo - m, hi + m)
+        }
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(
+            format!("{}  {}  [{}]", panel.tag, panel.title, preset),
+            (FONT, 22).into_font(),
+        )
+        .margin(14)
+        .x_label_area_size(48)
+        .y_label_area_size(70)
+        .build_cartesian_2d((x0 - pad)..(x1 + pad), y0..y1)
+        .map_err(pe)?;
+    chart
+        .configure_mesh()
+        .x_desc(&panel.x_label)
+        .y_desc(&panel.y_label)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| tick(*v))
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .light_line_style(RGBColor(246, 246, 246))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .draw()
+        .map_err(pe)?;
+    if let Some(r) = panel.reference {
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(x0 - pad, r), (x1 + pad, r)],
+                6,
+                4,
+                RGBColor(90, 90, 90).stroke_width(1),
+            ))
+            .map_err(pe)?;
+    }
+    for (mi, (method, _)) in panel.series.iter().enumerate() {
+        let color = PALETTE[mi % PALETTE.len()];
+        let rows: Vec<&StageSummary> = summary.iter().filter(|s| &s.method == method).collect();
+        if rows.is_empty() {
+            continue;
+        }
+        // CI band: upper bound forwards, lower bound backwards.
+        let mut band: Vec<(f64, f64)> = rows
+            .iter()
+            .map(|s| (s.stage as f64, s.mean.ci[1]))
+            .collect();
+        band.extend(rows.iter().rev().map(|s| (s.stage as f64, s.mean.ci[0])));
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                band,
+                color.mix(0.18).filled(),
+            )))
+            .map_err(pe)?;
+        let line: Vec<(f64, f64)> = rows
+            .iter()
+            .map(|s| (s.stage as f64, s.mean.point))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(line.clone(), color.stroke_width(3)))
+            .map_err(pe)?
+            .label(format!("{method} (mean, 95% CI)"))
+            .legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + Rectangle::new([(0, -6), (22, 6)], color.mix(0.18).filled())
+                    + PathElement::new(vec![(0, 0), (22, 0)], color.stroke_width(3))
+            });
+        chart
+            .draw_series(line.iter().map(|&p| Circle::new(p, 3, color.filled())))
+            .map_err(pe)?;
+        chart
+            .draw_series(rows.iter().map(|s| {
+                TriangleMarker::new((s.stage as f64, s.iqm.point), 7, color.stroke_width(2))
+            }))
+            .map_err(pe)?;
+    }
+    // One legend entry explains the IQM markers of every method.
+    chart
+        .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+        .map_err(pe)?
+        .label("IQM (triangles)")
+        .legend(|(x, y)| TriangleMarker::new((x + 11, y), 7, BLACK.stroke_width(2)));
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(pe)?;
+    Ok(())
+}
+
+/// Tick text without spurious decimals ("500", "0.25").
+fn tick(v: f64) -> String {
+    if v.abs() >= 10.0 || v == v.round() {
+        format!("{v:.0}")
+    } else {
+        let s = format!("{v:.2}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
+fn min_max(v: &[f64]) -> (f64, f64) {
+    v.iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Tournament figures
+// ---------------------------------------------------------------------------------------------
+
+/// Shortens a long agent spec for an axis label.
+pub fn short_label(s: &str, max: usize) -> String {
+    if s.chars().count() <= max {
+        s.to_string()
+    } else {
+        let head: String = s.chars().take(max.saturating_sub(1)).collect();
+        format!("{head}…")
+    }
+}
+
+/// Pairwise win matrix: `ratio[i][j]` = row agent i's win ratio against column agent j (draws ½),
+/// None where they did not meet (and on the diagonal).
+pub struct WinMatrixFigure<'a> {
+    pub labels: &'a [String],
+    pub ratio: &'a [Vec<Option<f64>>],
+    pub races: &'a [Vec<usize>],
+    pub title: String,
+}
+
+/// Diverging blue (0) – white (0.5) – red (1) scale.
+fn diverging(v: f64) -> RGBColor {
+    let v = v.clamp(0.0, 1.0);
+    let (lo, mid, hi) = (
+        (33.0, 102.0, 172.0),
+        (247.0, 247.0, 247.0),
+        (178.0, 24.0, 43.0),
+    );
+    let (a, b, t) = if v < 0.5 {
+        (lo, mid, v / 0.5)
+    } else {
+        (mid, hi, (v - 0.5) / 0.5)
+    };
+    let l = |x: f64, y: f64| (x + (y - x) * t).round() as u8;
+    RGBColor(l(a.0, b.0), l(a.1, b.1), l(a.2, b.2))
+}
+
+fn centered(size: u32, color: RGBColor) -> TextStyle<'static> {
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    (FONT, size)
+        .into_font()
+        .color(&color)
+        .pos(Pos::new(HPos::Center, VPos::Center))
+}
+
+fn right_aligned(size: u32) -> TextStyle<'static> {
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    (FONT, size)
+        .into_font()
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Right, VPos::Center))
+}
+
+impl Figure for WinMatrixFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        let k = self.labels.len() as u32;
+        let side = (k * 120).clamp(360, 1400);
+        (side + 470, side + 170)
+    }
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        let k = self.labels.len();
+        ensure!(k > 0, "the win matrix has no agents");
+        ensure!(self.ratio.len() == k, "the win matrix needs {k} rows");
+        let (main, bar) = area.split_horizontally(area.dim_in_pixel().0 - 110);
+        let labels: Vec<String> = self.labels.iter().map(|l| short_label(l, 32)).collect();
+        let col_labels: Vec<String> = self.labels.iter().map(|l| short_label(l, 15)).collect();
+        let kf = k as f64;
+        let mut chart = ChartBuilder::on(&main)
+            .caption(&self.title, (FONT, 22).into_font())
+            .margin(16)
+            .x_label_area_size(56)
+            .y_label_area_size(300)
+            .build_cartesian_2d(0f64..kf, 0f64..kf)
+            .map_err(pe)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_labels(0)
+            .y_labels(0)
+            .x_desc("opponent (column)")
+            .y_desc("agent (row): win ratio against the column, draws count 1/2")
+            .axis_desc_style((FONT, 16))
+            .draw()
+            .map_err(pe)?;
+        for i in 0..k {
+            // Row 0 at the top.
+            let y = kf - 1.0 - i as f64;
+            let at = chart.backend_coord(&(0.0, y + 0.5));
+            main.draw(&Text::new(
+                labels[i].clone(),
+                (at.0 - 10, at.1),
+                right_aligned(15),
+            ))
+            .map_err(pe)?;
+            for j in 0..k {
+                let x = j as f64;
+                let (fill, text) = match self.ratio[i].get(j).copied().flatten() {
+                    Some(v) => (diverging(v), format!("{v:.2}")),
+                    None => (
+                        RGBColor(225, 225, 225),
+                        if i == j { "—".into() } else { "n/a".into() },
+                    ),
+                };
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x, y), (x + 1.0, y + 1.0)],
+                        fill.filled(),
+                    )))
+                    .map_err(pe)?;
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x, y), (x + 1.0, y + 1.0)],
+                        WHITE.stroke_width(2),
+                    )))
+                    .map_err(pe)?;
+                let c = chart.backend_coord(&(x + 0.5, y + 0.5));
+                main.draw(&Text::new(text, (c.0, c.1 - 6), centered(20, BLACK)))
+                    .map_err(pe)?;
+                let n = self
+                    .races
+                    .get(i)
+                    .and_then(|r| r.get(j))
+                    .copied()
+                    .unwrap_or(0);
+                if n > 0 {
+                    main.draw(&Text::new(
+                        format!("n = {n}"),
+                        (c.0, c.1 + 16),
+                        centered(13, RGBColor(50, 50, 50)),
+                    ))
+                    .map_err(pe)?;
+                }
+            }
+        }
+        for j in 0..k {
+            let c = chart.backend_coord(&(j as f64 + 0.5, 0.0));
+            main.draw(&Text::new(
+                col_labels[j].clone(),
+                (c.0, c.1 + 16),
+                centered(15, BLACK),
+            ))
+            .map_err(pe)?;
+        }
+        // Colour bar: 0 (blue, always loses) to 1 (red, always wins).
+        let (bw, bh) = bar.dim_in_pixel();
+        let (top, bottom) = (70i32, bh as i32 - 90);
+        let x0 = 10i32;
+        for py in top..bottom {
+            let v = 1.0 - (py - top) as f64 / (bottom - top) as f64;
+            bar.draw(&Rectangle::new(
+                [(x0, py), (x0 + 22, py + 1)],
+                diverging(v).filled(),
+            ))
+            .map_err(pe)?;
+        }
+        bar.draw(&Rectangle::new(
+            [(x0, top), (x0 + 22, bottom)],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(pe)?;
+        for (v, label) in [(1.0, "1.0"), (0.5, "0.5"), (0.0, "0.0")] {
+            let py = top + ((1.0 - v) * (bottom - top) as f64) as i32;
+            bar.draw(&Text::new(label, (x0 + 30, py - 7), (FONT, 14).into_font()))
+                .map_err(pe)?;
+        }
+        let _ = bw;
+        Ok(())
+    }
+}
+
+/// Ratings with 95 % CIs as horizontal error bars, best at the top.
+pub struct RatingsFigure<'a> {
+    pub labels: &'a [String],
+    pub ratings: &'a [Estimate],
+    pub title: String,
+}
+
+impl Figure for RatingsFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1050, (self.labels.len() as u32 * 60 + 170).max(320))
+    }
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        let k = self.labels.len();
+        ensure!(
+            k > 0 && k == self.ratings.len(),
+            "ratings chart needs one rating per agent"
+        );
+        // Best at the top: position k-1 is drawn highest.
+        let mut order: Vec<usize> = (0..k).collect();
+        order.sort_by(|&a, &b| {
+            self.ratings[a]
+                .point
+                .total_cmp(&self.ratings[b].point)
+                .then(b.cmp(&a))
+        });
+        let vals: Vec<f64> = self
+            .ratings
+            .iter()
+            .flat_map(|e| [e.ci[0], e.ci[1], e.point, 1000.0])
+            .collect();
+        let (lo, hi) = min_max(&vals);
+        let m = ((hi - lo) * 0.1).max(20.0);
+        let kf = k as f64;
+        let mut chart = ChartBuilder::on(area)
+            .caption(&self.title, (FONT, 22).into_font())
+            .margin(16)
+            .margin_right(30)
+            .x_label_area_size(50)
+            .y_label_area_size(310)
+            .build_cartesian_2d((lo - m)..(hi + m), 0f64..kf)
+            .map_err(pe)?;
+        chart
+            .configure_mesh()
+            .disable_y_mesh()
+            .y_labels(0)
+            .x_label_formatter(&|v| format!("{v:.0}"))
+            .x_desc("Bradley–Terry rating (Elo scale, mean 1000), 95% bootstrap CI over races")
+            .label_style((FONT, 15))
+            .axis_desc_style((FONT, 16))
+            .light_line_style(RGBColor(240, 240, 240))
+            .draw()
+            .map_err(pe)?;
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(1000.0, 0.0), (1000.0, kf)],
+                6,
+                4,
+                RGBColor(120, 120, 120).stroke_width(1),
+            ))
+            .map_err(pe)?;
+        for (pos, &i) in order.iter().enumerate() {
+            let e = self.ratings[i];
+            let color = PALETTE[i % PALETTE.len()];
+            let y = pos as f64 + 0.5;
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(e.ci[0], y), (e.ci[1], y)],
+                    color.stroke_width(3),
+                )))
+                .map_err(pe)?;
+            chart
+                .draw_series(std::iter::once(Circle::new(
+                    (e.point, y),
+                    7,
+                    color.filled(),
+                )))
+                .map_err(pe)?;
+            let at = chart.backend_coord(&(e.point, y));
+            area.draw(&Text::new(
+                format!("{:.0}  [{:.0}, {:.0}]", e.point, e.ci[0], e.ci[1]),
+                (at.0, at.1 - 20),
+                centered(14, BLACK),
+            ))
+            .map_err(pe)?;
+            let left = chart.backend_coord(&(lo - m, y));
+            area.draw(&Text::new(
+                short_label(&self.labels[i], 34),
+                (left.0 - 10, left.1),
+                right_aligned(15),
+            ))
+            .map_err(pe)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn panel() -> StagePanel {
+        let mut a = BTreeMap::new();
+        let mut b = BTreeMap::new();
+        for (k, stage) in [0u64, 50, 100, 150, 200].iter().enumerate() {
+            a.insert(
+                *stage,
+                (0..5)
+                    .map(|s| 0.3 + 0.08 * k as f64 + 0.02 * s as f64)
+                    .collect(),
+            );
+            b.insert(
+                *stage,
+                (0..5)
+                    .map(|s| 0.7 - 0.08 * k as f64 + 0.03 * s as f64)
+                    .collect(),
+            );
+        }
+        StagePanel {
+            tag: "A".into(),
+            title: "win ratio vs training stage".into(),
+            y_label: "win ratio".into(),
+            x_label: "training races".into(),
+            y_range: Some((0.0, 1.0)),
+            reference: Some(0.5),
+            series: vec![("dlc".into(), a), ("individual".into(), b)],
+        }
+    }
+
+    #[test]
+    fn summaries_and_files() {
+        let p = panel();
+        let s = summarize(&p, 2000, 1).unwrap();
+        assert_eq!(s.len(), 10);
+        assert!((s[0].mean.point - 0.34).abs() < 1e-12);
+        assert!(
+            s.iter()
+                .all(|r| r.mean.ci[0] <= r.mean.point && r.mean.point <= r.mean.ci[1])
+        );
+        let dir = std::env::temp_dir().join(format!("mcr-fig-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let [png_p, svg_p] = save(
+            &StageFigure {
+                panel: &p,
+                summary: &s,
+                preset: "test",
+            },
+            &dir.join("a"),
+        )
+        .unwrap();
+        let bytes = std::fs::read(&png_p).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        let svg = std::fs::read_to_string(&svg_p).unwrap();
+        assert!(svg.contains("win ratio") && svg.contains("[test]"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn diverging_scale_endpoints() {
+        assert_eq!(diverging(0.5), RGBColor(247, 247, 247));
+        assert_eq!(diverging(0.0), RGBColor(33, 102, 172));
+        assert_eq!(diverging(1.0), RGBColor(178, 24, 43));
+        assert_eq!(short_label("abcdef", 4), "abc…");
+    }
+}

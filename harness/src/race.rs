@@ -1,0 +1,312 @@
+//! One race between agents, its outcome (protocol.md, "Outcome of a race"), the seed derivation
+//! every unit of work uses, and the GIF replay of `harness race --gif`.
+
+use anyhow::{Context, Result, bail};
+use baselines::{Agent, AgentSpec, Observation, RaceInfo, Registry};
+use env::{Direction, EnvConfig, MultiCarRacing, StartOrder};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+pub use baselines::seed::mix;
+
+/// Domain tags of [`mix`], so track seeds, agent seeds and bootstrap seeds never coincide.
+pub const TAG_TRACK: u64 = 0x7472_6163_6b00_0001; // "track"
+pub const TAG_AGENT: u64 = 0x6167_656e_7400_0002; // "agent"
+pub const TAG_STATS: u64 = 0x7374_6174_7300_0003; // "stats"
+
+/// Track seed of track `t` under master seed `master`: `mix(&[TAG_TRACK, master, t]) >> 33`.
+///
+/// It depends on neither the pairing nor the stage, so every pairing (and every stage of one seed)
+/// races the same tracks: protocol.md's paired design. The shift keeps seeds below 2³¹, valid for
+/// the original Python env too.
+pub fn track_seed(master: u64, t: u64) -> u64 {
+    mix(&[TAG_TRACK, master, t]) >> 33
+}
+
+/// Reset seed of the agent in car `car` of race `race` of pairing `pairing`:
+/// `mix(&[TAG_AGENT, master, pairing, race, car])`.
+pub fn agent_seed(master: u64, pairing: u64, race: u64, car: u64) -> u64 {
+    mix(&[TAG_AGENT, master, pairing, race, car])
+}
+
+/// `--direction`: fixed, or drawn per reset by the env from the reset seed (the original default).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum DirectionChoice {
+    Ccw,
+    Cw,
+    Random,
+}
+
+/// `--start-order`, mirroring `env::StartOrder`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum StartChoice {
+    Identity,
+    Random,
+}
+
+/// The agent kinds the command line knows: the scripted baselines. The DLC crate's
+/// `checkpoint:PATH` is to be registered here (`Registry::register`) once it exists.
+pub fn default_registry() -> Registry {
+    Registry::builtin()
+}
+
+/// Everything that fixes a race besides the agents.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RaceSetup {
+    pub track_seed: u64,
+    pub direction: DirectionChoice,
+    pub start_order: StartChoice,
+    /// Reset seed of each car's agent.
+    pub agent_seeds: Vec<u64>,
+    /// gym TimeLimit (1000 in the original).
+    pub max_steps: u32,
+}
+
+/// One car's result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CarResult {
+    pub agent: String,
+    /// The protocol's score: the sum of the step rewards (−100 included when it left the field).
+    pub total_reward: f64,
+    /// The env's running score (HUD value, no −100).
+    pub env_score: f64,
+    pub tiles: usize,
+    pub left_playfield: bool,
+    /// Visited every tile (which ends the race for everybody).
+    pub finished: bool,
+    pub start_slot: usize,
+}
+
+/// A race's result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RaceResult {
+    pub steps: u32,
+    /// Car index of the winner (highest score); None for a draw (top scores within 1e-9).
+    pub winner: Option<usize>,
+    pub winner_agent: Option<String>,
+    pub direction: Direction,
+    pub n_tiles: usize,
+    pub track_seed: u64,
+    pub cars: Vec<CarResult>,
+}
+
+/// The winner by protocol.md: the highest score; a draw if the best two are within 1e-9.
+pub fn winner(scores: &[f64]) -> Option<usize> {
+    let mut order: Vec<usize> = (0..scores.len()).collect();
+    order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]).then(a.cmp(&b)));
+    match order.as_slice() {
+        [] => None,
+        [only] => Some(*only),
+        [a, b, ..] if (scores[*a] - scores[*b]).abs() <= crate::stats::TIE_EPS => None,
+        [a, ..] => Some(*a),
+    }
+}
+
+/// Receives a frame after reset and after every step (for the GIF replay).
+pub trait FrameSink {
+    fn frame(&mut self, env: &MultiCarRacing) -> Result<()>;
+}
+
+/// Runs one race: `agents[i]` drives car i. Builds fresh agents from `registry`.
+pub fn run_race(
+    registry: &Registry,
+    agents: &[(String, AgentSpec)],
+    setup: &RaceSetup,
+    sink: Option<&mut dyn FrameSink>,
+) -> Result<RaceResult> {
+    if agents.is_empty() {
+        bail!("a race needs at least one agent");
+    }
+    if setup.agent_seeds.len() != agents.len() {
+        bail!("{} agents but {} agent seeds", agents.len(), setup.agent_seeds.len());
+    }
+    let mut built: Vec<Box<dyn Agent>> =
+        agents.iter().map(|(_, s)| registry.build(s)).collect::<Result<_, _>>().map_err(anyhow::Error::from)?;
+    let pixels = sink.is_some() || built.iter().any(|a| a.uses_pixels());
+    let config = EnvConfig {
+        num_agents: agents.len(),
+        direction: match setup.direction {
+            DirectionChoice::Cw => Direction::Cw,
+            _ => Direction::Ccw,
+        },
+        use_random_direction: setup.direction == DirectionChoice::Random,
+        start_order: match setup.start_order {
+            StartChoice::Identity => StartOrder::Identity,
+            StartChoice::Random => StartOrder::Random,
+        },
+        max_episode_steps: setup.max_steps,
+        render_observations: pixels,
+        ..EnvConfig::default()
+    };
+    let mut env = MultiCarRacing::new(config).context("creating the env")?;
+    let mut obs = env.reset(Some(setup.track_seed)).context("resetting the env")?;
+    let track = env.track().clone();
+    let mut state = env.state();
+    let direction = state.direction;
+    for (i, a) in built.iter_mut().enumerate() {
+        a.reset(setup.agent_seeds[i], &RaceInfo { car: i, num_agents: agents.len(), track: &track, direction });
+    }
+    let uses_state: Vec<bool> = built.iter().map(|a| a.uses_state()).collect();
+    let mut sink = sink;
+    if let Some(s) = sink.as_deref_mut() {
+        s.frame(&env)?;
+    }
+    let n = agents.len();
+    let mut left = vec![false; n];
+    let mut returns = vec![0.0; n];
+    let mut env_score = vec![0.0; n];
+    let mut tiles = vec![0usize; n];
+    let mut steps;
+    loop {
+        let actions: Vec<env::Action> = built
+            .iter_mut()
+            .enumerate()
+            .map(|(i, a)| {
+                a.act(&Observation {
+                    car: i,
+                    pixels: &obs[i],
+                    state: if uses_state[i] { Some(&state) } else { None },
+                    track: &track,
+                })
+            })
+            .collect();
+        let r = env.step(&actions).context("stepping the env")?;
+        for i in 0..n {
+            left[i] |= r.info.left_playfield[i];
+        }
+        returns.clone_from(&r.info.returns);
+        env_score.clone_from(&r.info.total_rewards);
+        tiles.clone_from(&r.info.tiles_visited);
+        steps = r.info.step;
+        obs = r.observations;
+        if let Some(s) = sink.as_deref_mut() {
+            s.frame(&env)?;
+        }
+        if r.terminated.iter().any(|&t| t) || r.truncated.iter().any(|&t| t) {
+            break;
+        }
+        state = env.state();
+    }
+    let final_state = env.state();
+    let w = winner(&returns);
+    let cars = (0..n)
+        .map(|i| CarResult {
+            agent: agents[i].0.clone(),
+            total_reward: returns[i],
+            env_score: env_score[i],
+            tiles: tiles[i],
+            left_playfield: left[i],
+            finished: tiles[i] == track.n_tiles(),
+            start_slot: final_state.cars[i].start_slot,
+        })
+        .collect();
+    Ok(RaceResult {
+        steps,
+        winner: w,
+        winner_agent: w.map(|i| agents[i].0.clone()),
+        direction,
+        n_tiles: track.n_tiles(),
+        track_seed: setup.track_seed,
+        cars,
+    })
+}
+
+/// Collects GIF frames: the top-down track view on the left, each car's 96×96 view (scaled ×2)
+/// stacked on the right. Every `every`-th env step becomes a frame.
+pub struct GifRecorder {
+    frames: Vec<(usize, usize, Vec<u8>)>,
+    every: usize,
+    count: usize,
+    pub topdown: usize,
+}
+
+impl GifRecorder {
+    pub fn new(every: usize) -> Self {
+        Self { frames: Vec::new(), every: every.max(1), count: 0, topdown: 384 }
+    }
+
+    /// Encodes the frames as an animated GIF (looping, 50 fps / `every`) and writes it atomically.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let Some((w, h, _)) = self.frames.first() else { bail!("no frames recorded") };
+        let mut bytes = Vec::new();
+        {
+            let mut enc = gif::Encoder::new(&mut bytes, *w as u16, *h as u16, &[]).context("encoding GIF")?;
+            enc.set_repeat(gif::Repeat::Infinite).context("encoding GIF")?;
+            let delay = ((self.every as f64 * 2.0).round() as u16).max(2); // centiseconds at 50 fps
+            for (fw, fh, rgb) in &self.frames {
+                let mut f = gif::Frame::from_rgb_speed(*fw as u16, *fh as u16, rgb, 10);
+                f.delay = delay;
+                enc.write_frame(&f).context("encoding GIF")?;
+            }
+        }
+        crate::io::write_atomic(path, &bytes)
+    }
+}
+
+impl FrameSink for GifRecorder {
+    fn frame(&mut self, env: &MultiCarRacing) -> Result<()> {
+        let k = self.count;
+        self.count += 1;
+        if k % self.every != 0 && !env.is_over() {
+            return Ok(());
+        }
+        let td = env.render_topdown(self.topdown);
+        let n = env.num_agents();
+        let scale = 2;
+        let view = env::OBS_W * scale;
+        let pad = 4;
+        let rows_per_col = (td.height / (view + pad)).max(1);
+        let cols = n.div_ceil(rows_per_col);
+        let w = td.width + pad + cols * (view + pad);
+        let h = td.height.max(rows_per_col.min(n) * (view + pad));
+        let mut rgb = vec![30u8; w * h * 3];
+        for y in 0..td.height {
+            let src = &td.data[y * td.width * 3..(y + 1) * td.width * 3];
+            rgb[y * w * 3..y * w * 3 + td.width * 3].copy_from_slice(src);
+        }
+        for i in 0..n {
+            let o = env.observation(i);
+            if o.len() != env::OBS_LEN {
+                continue;
+            }
+            let (c, r) = (i / rows_per_col, i % rows_per_col);
+            let x0 = td.width + pad + c * (view + pad);
+            let y0 = r * (view + pad);
+            for y in 0..view {
+                for x in 0..view {
+                    let s = ((y / scale) * env::OBS_W + x / scale) * 3;
+                    let d = ((y0 + y) * w + x0 + x) * 3;
+                    rgb[d..d + 3].copy_from_slice(&o[s..s + 3]);
+                }
+            }
+        }
+        self.frames.push((w, h, rgb));
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn winner_rule() {
+        assert_eq!(winner(&[1.0, 2.0]), Some(1));
+        assert_eq!(winner(&[5.0, 5.0 + 1e-10]), None);
+        assert_eq!(winner(&[5.0, 5.0 + 1e-6]), Some(1));
+        assert_eq!(winner(&[3.0]), Some(0));
+        assert_eq!(winner(&[1.0, 9.0, 9.0]), None);
+        assert_eq!(winner(&[9.0, 1.0, 8.0]), Some(0));
+    }
+
+    #[test]
+    fn seeds_are_documented_functions() {
+        assert_eq!(track_seed(0, 0), mix(&[TAG_TRACK, 0, 0]) >> 33);
+        assert!(track_seed(123, 7) < 1 << 31);
+        assert_ne!(track_seed(0, 1), track_seed(0, 2));
+        assert_ne!(agent_seed(0, 0, 0, 0), agent_seed(0, 0, 0, 1));
+        assert_ne!(agent_seed(0, 1, 0, 0), agent_seed(0, 0, 1, 0));
+    }
+}

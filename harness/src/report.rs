@@ -1,0 +1,609 @@
+//! Rebuilds every summary CSV and figure of a run directory from its raw CSVs (`harness report`),
+//! so the numbers in a figure always come from the rows beside it.
+//!
+//! - A tournament directory (`run.json` kind `tournament`, `races.csv`) gets `summary.csv` (per
+//!   agent: races, wins, draws, losses, win ratio with draws ½, mean score, …, its rating, and one
+//!   `vs <agent>` win-ratio column per opponent: the pairwise win matrix), `win_matrix.csv` (long
+//!   form), `ratings.csv` (Bradley–Terry, Elo scale, 95 % bootstrap CI over races), and the figures
+//!   `win_matrix.{png,svg}` and `ratings.{png,svg}`.
+//! - An eval directory (`scores.csv`) gets `eval_summary.csv`: mean, IQM and median with 95 %
+//!   bootstrap CIs over races.
+//! - Any other directory is searched (recursively, in sorted order) for run directories; each is
+//!   rebuilt, and runs whose `meta` carries `stage` and `replicate` (reproduce's tournaments and
+//!   single-agent evals) are combined into panels A–D (protocol.md, "Figures"):
+//!   `stage_summary.csv`, `panel_{A,B,C,D}.{png,svg}` and `competition_combined.{png,svg}`.
+//!   Units that are missing or incomplete are listed in `missing.txt` and returned.
+//!
+//! Conventions of the stage panels: an agent's label is its method; B compares every method with
+//! the run's `baseline` meta value (default `individual`, else the first agent).
+
+use crate::figures::{self, StagePanel};
+use crate::race::{TAG_STATS, mix};
+use crate::stats::{self, BtOptions, Estimate, Game, Scores};
+use crate::tournament::{self, MANIFEST, RACES_CSV, RunConfig, RunKind, SCORES_CSV};
+use anyhow::{Context, Result, bail, ensure};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Bootstrap replicates for ratings CIs (each replicate is one Bradley–Terry fit).
+pub const RATING_REPS: usize = 10_000;
+/// Bootstrap replicates for the CIs of eval summaries and panels.
+pub const SUMMARY_REPS: usize = stats::DEFAULT_REPS;
+
+/// A CSV held in memory with named columns.
+#[derive(Debug, Clone)]
+pub struct Table {
+    pub path: PathBuf,
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    pub fn read(path: &Path) -> Result<Self> {
+        let mut rd = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .from_path(path)
+            .with_context(|| format!("reading {}", path.display()))?;
+        let header: Vec<String> = rd.headers()?.iter().map(|s| s.trim().to_string()).collect();
+        let mut rows = Vec::new();
+        for (i, rec) in rd.records().enumerate() {
+            let rec = rec.with_context(|| format!("{}: malformed row {}", path.display(), i + 2))?;
+            rows.push(rec.iter().map(String::from).collect());
+        }
+        Ok(Self { path: path.to_path_buf(), header, rows })
+    }
+
+    /// Index of column `name`; the error lists the columns there are.
+    pub fn col(&self, name: &str) -> Result<usize> {
+        self.header.iter().position(|h| h == name).with_context(|| {
+            format!("{} has no column `{name}`; its columns are: {}", self.path.display(), self.header.join(", "))
+        })
+    }
+
+    /// Column `c` of row `r` as a finite number.
+    pub fn num(&self, r: usize, c: usize) -> Result<f64> {
+        let v = &self.rows[r][c];
+        let x: f64 = v.trim().parse().with_context(|| {
+            format!("{} row {}: column `{}` is {v:?}, not a number", self.path.display(), r + 2, self.header[c])
+        })?;
+        ensure!(x.is_finite(), "{} row {}: column `{}` is not finite", self.path.display(), r + 2, self.header[c]);
+        Ok(x)
+    }
+}
+
+fn write_csv(path: &Path, header: &[String], rows: &[Vec<String>]) -> Result<()> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(header)?;
+    for r in rows {
+        w.write_record(r)?;
+    }
+    let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))?;
+    crate::io::write_atomic(path, &bytes)
+}
+
+fn f(x: f64) -> String {
+    format!("{x:.6}")
+}
+
+/// Per-agent tournament numbers.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct AgentSummary {
+    pub agent: String,
+    pub races: usize,
+    pub wins: usize,
+    pub draws: usize,
+    pub losses: usize,
+    /// (wins + draws/2) / races.
+    pub win_ratio: f64,
+    pub mean_score: f64,
+    pub mean_tiles: f64,
+    pub left_playfield: usize,
+    pub finished: usize,
+}
+
+/// Everything `report` derives from one tournament's `races.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TournamentSummary {
+    pub config: RunConfig,
+    pub labels: Vec<String>,
+    pub agents: Vec<AgentSummary>,
+    /// `points[i][j]`: i's wins + draws/2 against j; `games[i][j]` races between them.
+    pub points: Vec<Vec<f64>>,
+    pub games: Vec<Vec<usize>>,
+    pub ratings: Vec<Estimate>,
+}
+
+impl TournamentSummary {
+    pub fn win_ratio(&self, i: usize, j: usize) -> Option<f64> {
+        (self.games[i][j] > 0).then(|| self.points[i][j] / self.games[i][j] as f64)
+    }
+}
+
+/// Reads and summarises a tournament directory (no files written).
+pub fn summarize_tournament(dir: &Path) -> Result<TournamentSummary> {
+    let config = tournament::read_config(dir)?;
+    ensure!(config.kind == RunKind::Tournament, "{} is not a tournament run", dir.display());
+    let t = Table::read(&dir.join(RACES_CSV))?;
+    let labels: Vec<String> = config.agents.iter().map(|a| a.label.clone()).collect();
+    let idx = |name: &str, r: usize, c: usize| -> Result<usize> {
+        labels.iter().position(|l| l == name).with_context(|| {
+            format!("{} row {}: {name} `{}` is not an agent of this run ({})", t.path.display(), r + 2, t.rows[r][c], labels.join(", "))
+        })
+    };
+    let (c_race, c_car, c_agent, c_opp, c_score, c_out, c_tiles, c_left, c_fin) = (
+        t.col("race")?,
+        t.col("car")?,
+        t.col("agent")?,
+        t.col("opponent")?,
+        t.col("score")?,
+        t.col("outcome")?,
+        t.col("tiles")?,
+        t.col("left_playfield")?,
+        t.col("finished")?,
+    );
+    let k = labels.len();
+    let mut acc: Vec<AgentSummary> = labels
+        .iter()
+        .map(|l| AgentSummary {
+            agent: l.clone(),
+            races: 0,
+            wins: 0,
+            draws: 0,
+            losses: 0,
+            win_ratio: 0.0,
+            mean_score: 0.0,
+            mean_tiles: 0.0,
+            left_playfield: 0,
+            finished: 0,
+        })
+        .collect();
+    let mut points = vec![vec![0.0; k]; k];
+    let mut games = vec![vec![0usize; k]; k];
+    let mut bt_games = Vec::new();
+    let expected = config.races * config.pairings().len();
+    let mut races_seen = std::collections::BTreeSet::new();
+    for r in 0..t.rows.len() {
+        let row = &t.rows[r];
+        let i = idx(&row[c_agent], r, c_agent)?;
+        let j = idx(&row[c_opp], r, c_opp)?;
+        let s = match row[c_out].as_str() {
+            "win" => 1.0,
+            "draw" => 0.5,
+            "loss" => 0.0,
+            o => bail!("{} row {}: outcome {o:?} is not win, draw or loss", t.path.display(), r + 2),
+        };
+        let a = &mut acc[i];
+        a.races += 1;
+        match row[c_out].as_str() {
+            "win" => a.wins += 1,
+            "draw" => a.draws += 1,
+            _ => a.losses += 1,
+        }
+        a.mean_score += t.num(r, c_score)?;
+        a.mean_tiles += t.num(r, c_tiles)?;
+        a.left_playfield += (row[c_left] == "true") as usize;
+        a.finished += (row[c_fin] == "true") as usize;
+        points[i][j] += s;
+        games[i][j] += 1;
+        races_seen.insert(row[c_race].clone());
+        if row[c_car] == "0" {
+            bt_games.push(Game { a: i, b: j, score_a: s });
+        }
+    }
+    ensure!(!bt_games.is_empty(), "{} has no races", t.path.display());
+    ensure!(
+        races_seen.len() == expected,
+        "{} holds {} of the run's {expected} races: finish the run first (rerun the same command to resume)",
+        t.path.display(),
+        races_seen.len()
+    );
+    for a in acc.iter_mut() {
+        if a.races > 0 {
+            a.win_ratio = (a.wins as f64 + 0.5 * a.draws as f64) / a.races as f64;
+            a.mean_score /= a.races as f64;
+            a.mean_tiles /= a.races as f64;
+        }
+    }
+    let ratings =
+        stats::bradley_terry_estimates(k, &bt_games, &BtOptions::default(), RATING_REPS, mix(&[TAG_STATS, config.seed, 1]))?;
+    Ok(TournamentSummary { config, labels, agents: acc, points, games, ratings })
+}
+
+fn preset_of(cfg: &RunConfig) -> String {
+    cfg.meta.get("preset").cloned().unwrap_or_else(|| "custom".into())
+}
+
+/// Writes a tournament's summaries and figures; returns the files written.
+pub fn write_tournament(dir: &Path, s: &TournamentSummary) -> Result<Vec<PathBuf>> {
+    let k = s.labels.len();
+    let mut header: Vec<String> = [
+        "agent",
+        "races",
+        "wins",
+        "draws",
+        "losses",
+        "win_ratio",
+        "mean_score",
+        "mean_tiles",
+        "left_playfield",
+        "finished",
+        "rating",
+        "rating_ci_low",
+        "rating_ci_high",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    header.extend(s.labels.iter().map(|l| format!("vs {l}")));
+    let rows: Vec<Vec<String>> = (0..k)
+        .map(|i| {
+            let a = &s.agents[i];
+            let mut r = vec![
+                a.agent.clone(),
+                a.races.to_string(),
+                a.wins.to_string(),
+                a.draws.to_string(),
+                a.losses.to_string(),
+                f(a.win_ratio),
+                f(a.mean_score),
+                f(a.mean_tiles),
+                a.left_playfield.to_string(),
+                a.finished.to_string(),
+                f(s.ratings[i].point),
+                f(s.ratings[i].ci[0]),
+                f(s.ratings[i].ci[1]),
+            ];
+            r.extend((0..k).map(|j| s.win_ratio(i, j).map(f).unwrap_or_default()));
+            r
+        })
+        .collect();
+    let mut out = Vec::new();
+    let p = dir.join("summary.csv");
+    write_csv(&p, &header, &rows)?;
+    out.push(p);
+    let wm_header: Vec<String> =
+        ["agent", "opponent", "races", "points", "win_ratio"].iter().map(|s| s.to_string()).collect();
+    let wm_rows: Vec<Vec<String>> = (0..k)
+        .flat_map(|i| (0..k).map(move |j| (i, j)))
+        .filter(|&(i, j)| s.games[i][j] > 0)
+        .map(|(i, j)| {
+            vec![
+                s.labels[i].clone(),
+                s.labels[j].clone(),
+                s.games[i][j].to_string(),
+                s.points[i][j].to_string(),
+                f(s.win_ratio(i, j).unwrap()),
+            ]
+        })
+        .collect();
+    let p = dir.join("win_matrix.csv");
+    write_csv(&p, &wm_header, &wm_rows)?;
+    out.push(p);
+    let r_header: Vec<String> = ["agent", "rating", "ci_low", "ci_high", "bootstrap_reps", "prior_draws"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let r_rows: Vec<Vec<String>> = (0..k)
+        .map(|i| {
+            vec![
+                s.labels[i].clone(),
+                f(s.ratings[i].point),
+                f(s.ratings[i].ci[0]),
+                f(s.ratings[i].ci[1]),
+                RATING_REPS.to_string(),
+                BtOptions::default().prior_draws.to_string(),
+            ]
+        })
+        .collect();
+    let p = dir.join("ratings.csv");
+    write_csv(&p, &r_header, &r_rows)?;
+    out.push(p);
+    let preset = preset_of(&s.config);
+    let ratio: Vec<Vec<Option<f64>>> = (0..k).map(|i| (0..k).map(|j| s.win_ratio(i, j)).collect()).collect();
+    let total_races = s.config.races * s.config.pairings().len();
+    out.extend(figures::save(
+        &figures::WinMatrixFigure {
+            labels: &s.labels,
+            ratio: &ratio,
+            races: &s.games,
+            title: format!("Win matrix — {total_races} races, seed {} [{preset}]", s.config.seed),
+        },
+        &dir.join("win_matrix"),
+    )?);
+    out.extend(figures::save(
+        &figures::RatingsFigure {
+            labels: &s.labels,
+            ratings: &s.ratings,
+            title: format!("Bradley–Terry ratings — {total_races} races, seed {} [{preset}]", s.config.seed),
+        },
+        &dir.join("ratings"),
+    )?);
+    Ok(out)
+}
+
+/// One eval's summary.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct EvalSummary {
+    pub agent: String,
+    pub races: usize,
+    pub mean: Estimate,
+    pub iqm: Estimate,
+    pub median: Estimate,
+    pub finished: usize,
+    pub left_playfield: usize,
+}
+
+pub fn summarize_eval(dir: &Path) -> Result<(RunConfig, EvalSummary, Vec<f64>)> {
+    let config = tournament::read_config(dir)?;
+    ensure!(config.kind == RunKind::Eval, "{} is not an eval run", dir.display());
+    let t = Table::read(&dir.join(SCORES_CSV))?;
+    let (c_score, c_fin, c_left) = (t.col("score")?, t.col("finished")?, t.col("left_playfield")?);
+    let scores: Vec<f64> = (0..t.rows.len()).map(|r| t.num(r, c_score)).collect::<Result<_>>()?;
+    ensure!(
+        scores.len() == config.races,
+        "{} holds {} of {} races: finish the run first (rerun the same command to resume)",
+        t.path.display(),
+        scores.len(),
+        config.races
+    );
+    // Races are the runs of one task: per race, the bootstrap resamples races.
+    let m = Scores::new(scores.iter().map(|&s| vec![s]).collect())?;
+    let m = Scores::single_task(m.flat())?;
+    let est = stats::aggregate_estimates(&m, SUMMARY_REPS, mix(&[TAG_STATS, config.seed, 2]))?;
+    let summary = EvalSummary {
+        agent: config.agents[0].label.clone(),
+        races: scores.len(),
+        iqm: est[0].1,
+        mean: est[1].1,
+        median: est[2].1,
+        finished: t.rows.iter().filter(|r| r[c_fin] == "true").count(),
+        left_playfield: t.rows.iter().filter(|r| r[c_left] == "true").count(),
+    };
+    Ok((config, summary, scores))
+}
+
+fn write_eval(dir: &Path, s: &EvalSummary) -> Result<Vec<PathBuf>> {
+    let header: Vec<String> = [
+        "agent",
+        "races",
+        "mean",
+        "mean_ci_low",
+        "mean_ci_high",
+        "iqm",
+        "iqm_ci_low",
+        "iqm_ci_high",
+        "median",
+        "median_ci_low",
+        "median_ci_high",
+        "finished",
+        "left_playfield",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let e = |x: &Estimate| [f(x.point), f(x.ci[0]), f(x.ci[1])];
+    let mut row = vec![s.agent.clone(), s.races.to_string()];
+    row.extend(e(&s.mean));
+    row.extend(e(&s.iqm));
+    row.extend(e(&s.median));
+    row.push(s.finished.to_string());
+    row.push(s.left_playfield.to_string());
+    let p = dir.join("eval_summary.csv");
+    write_csv(&p, &header, &[row])?;
+    Ok(vec![p])
+}
+
+/// Rebuilds one run directory's summaries and figures.
+pub fn rebuild_run(dir: &Path) -> Result<Vec<PathBuf>> {
+    let cfg = tournament::read_config(dir)?;
+    match cfg.kind {
+        RunKind::Tournament => write_tournament(dir, &summarize_tournament(dir)?),
+        RunKind::Eval => write_eval(dir, &summarize_eval(dir)?.1),
+    }
+}
+
+/// What `report` did.
+#[derive(Debug, Clone, Default)]
+pub struct ReportOutcome {
+    pub runs: Vec<PathBuf>,
+    pub files: Vec<PathBuf>,
+    /// Units named by the stage layout that are absent or incomplete.
+    pub missing: Vec<String>,
+}
+
+fn find_runs(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
+    if dir.join(MANIFEST).is_file() {
+        out.push(dir.to_path_buf());
+        return Ok(());
+    }
+    let mut subs: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("reading {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    subs.sort();
+    for s in subs {
+        find_runs(&s, out)?;
+    }
+    Ok(())
+}
+
+/// `harness report --run DIR`.
+pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
+    ensure!(dir.is_dir(), "{} is not a directory", dir.display());
+    let mut runs = Vec::new();
+    find_runs(dir, &mut runs)?;
+    ensure!(!runs.is_empty(), "{} holds no run directories (no {MANIFEST} below it)", dir.display());
+    let mut out = ReportOutcome::default();
+    // Stage data: (panel, method) → stage → replicate → value.
+    type Cells = BTreeMap<(char, String), BTreeMap<u64, BTreeMap<String, f64>>>;
+    let mut cells: Cells = BTreeMap::new();
+    let mut order: Vec<String> = Vec::new();
+    let mut units: BTreeMap<(&'static str, String, u64), bool> = BTreeMap::new();
+    let mut preset = None;
+    let note_method = |m: &str, order: &mut Vec<String>| {
+        if !order.iter().any(|o| o == m) {
+            order.push(m.to_string());
+        }
+    };
+    for run in &runs {
+        let cfg = tournament::read_config(run)?;
+        let stage = cfg.meta.get("stage").and_then(|s| s.parse::<u64>().ok());
+        let rep = cfg.meta.get("replicate").cloned();
+        let key = |kind: &'static str| (kind, rep.clone().unwrap_or_default(), stage.unwrap_or(0));
+        let kind_name = match cfg.kind {
+            RunKind::Tournament => "tournament",
+            RunKind::Eval => "single",
+        };
+        let result = match cfg.kind {
+            RunKind::Tournament => summarize_tournament(run).and_then(|s| {
+                out.files.extend(write_tournament(run, &s)?);
+                Ok(Some(s))
+            }),
+            RunKind::Eval => summarize_eval(run).and_then(|(_, s, _)| {
+                out.files.extend(write_eval(run, &s)?);
+                if let (Some(st), Some(r)) = (stage, &rep) {
+                    cells.entry(('D', s.agent.clone())).or_default().entry(st).or_default().insert(r.clone(), s.mean.point);
+                }
+                Ok(None)
+            }),
+        };
+        let summary = match result {
+            Ok(s) => {
+                out.runs.push(run.clone());
+                if stage.is_some() && rep.is_some() {
+                    units.entry(key(kind_name)).or_insert(true);
+                }
+                s
+            }
+            Err(e) => {
+                if stage.is_some() && rep.is_some() {
+                    units.insert(key(kind_name), false);
+                }
+                out.missing.push(format!("{}: {e:#}", run.display()));
+                continue;
+            }
+        };
+        if preset.is_none() && stage.is_some() {
+            preset = cfg.meta.get("preset").cloned();
+        }
+        for a in &cfg.agents {
+            note_method(&a.label, &mut order);
+        }
+        if let (Some(s), Some(st), Some(r)) = (summary, stage, &rep) {
+            let baseline = cfg
+                .meta
+                .get("baseline")
+                .cloned()
+                .filter(|b| s.labels.contains(b))
+                .or_else(|| s.labels.iter().find(|l| *l == "individual").cloned())
+                .unwrap_or_else(|| s.labels[0].clone());
+            let b = s.labels.iter().position(|l| *l == baseline).unwrap();
+            for (i, a) in s.agents.iter().enumerate() {
+                cells.entry(('A', a.agent.clone())).or_default().entry(st).or_default().insert(r.clone(), a.win_ratio);
+                cells.entry(('C', a.agent.clone())).or_default().entry(st).or_default().insert(r.clone(), a.mean_score);
+                if let Some(w) = (i != b).then(|| s.win_ratio(i, b)).flatten() {
+                    cells.entry(('B', a.agent.clone())).or_default().entry(st).or_default().insert(r.clone(), w);
+                }
+            }
+        }
+    }
+    // Units missing from the stage grid (every replicate × stage seen, per unit kind).
+    let reps: std::collections::BTreeSet<String> = units.keys().map(|k| k.1.clone()).collect();
+    let stages: std::collections::BTreeSet<u64> = units.keys().map(|k| k.2).collect();
+    for kind in ["tournament", "single"] {
+        if !units.keys().any(|k| k.0 == kind) {
+            continue;
+        }
+        for r in &reps {
+            for &s in &stages {
+                if units.get(&(kind, r.clone(), s)) != Some(&true) && !units.contains_key(&(kind, r.clone(), s)) {
+                    out.missing.push(format!("{kind} replicate {r} stage {s}: no run directory"));
+                }
+            }
+        }
+    }
+    if !cells.is_empty() {
+        let preset = preset.unwrap_or_else(|| "custom".into());
+        out.files.extend(write_panels(dir, &cells, &order, &preset)?);
+    }
+    if !out.missing.is_empty() {
+        let p = dir.join("missing.txt");
+        crate::io::write_atomic(&p, (out.missing.join("\n") + "\n").as_bytes())?;
+        out.files.push(p);
+    }
+    Ok(out)
+}
+
+type PanelCells = BTreeMap<(char, String), BTreeMap<u64, BTreeMap<String, f64>>>;
+
+/// The four panels from per-(method, stage, replicate) values.
+pub fn stage_panels(cells: &PanelCells, order: &[String]) -> Vec<StagePanel> {
+    let spec = [
+        ('A', "round-robin win ratio", "win ratio (draws ½)", Some((0.0, 1.0)), Some(0.5)),
+        ('B', "win ratio against individual", "win ratio vs individual", Some((0.0, 1.0)), Some(0.5)),
+        ('C', "tournament score", "mean race score", None, None),
+        ('D', "single-agent score", "race score, alone on the track", None, None),
+    ];
+    spec.iter()
+        .filter_map(|&(tag, title, y, yr, reference)| {
+            let series: Vec<(String, BTreeMap<u64, Vec<f64>>)> = order
+                .iter()
+                .filter_map(|m| {
+                    cells.get(&(tag, m.clone())).map(|st| {
+                        (m.clone(), st.iter().map(|(&s, reps)| (s, reps.values().copied().collect())).collect())
+                    })
+                })
+                .collect();
+            (!series.is_empty()).then(|| StagePanel {
+                tag: tag.to_string(),
+                title: title.into(),
+                y_label: y.into(),
+                x_label: "training races".into(),
+                y_range: yr,
+                reference,
+                series,
+            })
+        })
+        .collect()
+}
+
+fn write_panels(dir: &Path, cells: &PanelCells, order: &[String], preset: &str) -> Result<Vec<PathBuf>> {
+    let panels = stage_panels(cells, order);
+    let mut files = Vec::new();
+    let mut sums = Vec::new();
+    let mut rows = Vec::new();
+    for (pi, p) in panels.iter().enumerate() {
+        let s = figures::summarize(p, SUMMARY_REPS, mix(&[TAG_STATS, 3, pi as u64]))?;
+        for r in &s {
+            rows.push(vec![
+                p.tag.clone(),
+                r.method.clone(),
+                r.stage.to_string(),
+                r.seeds.to_string(),
+                f(r.mean.point),
+                f(r.mean.ci[0]),
+                f(r.mean.ci[1]),
+                f(r.iqm.point),
+                f(r.iqm.ci[0]),
+                f(r.iqm.ci[1]),
+            ]);
+        }
+        files.extend(figures::save(
+            &figures::StageFigure { panel: p, summary: &s, preset },
+            &dir.join(format!("panel_{}", p.tag)),
+        )?);
+        sums.push(s);
+    }
+    let header: Vec<String> =
+        ["panel", "method", "stage", "seeds", "mean", "mean_ci_low", "mean_ci_high", "iqm", "iqm_ci_low", "iqm_ci_high"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+    let p = dir.join("stage_summary.csv");
+    write_csv(&p, &header, &rows)?;
+    files.push(p);
+    let combined = figures::CombinedFigure { panels: panels.iter().zip(&sums).map(|(p, s)| (p, &s[..])).collect(), preset };
+    files.extend(figures::save(&combined, &dir.join("competition_combined"))?);
+    Ok(files)
+}
