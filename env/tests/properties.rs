@@ -233,3 +233,30 @@ fn random_options_come_from_the_seed() {
     let distinct: std::collections::BTreeSet<_> = (0..20).map(|s| format!("{:?}", pick(s))).collect();
     assert!(distinct.len() > 10, "direction, start order and colours vary with the seed");
 }
+
+#[test]
+fn cars_collide_through_rapier_contacts_and_never_interpenetrate() {
+    // Seed 0 grid: car 0 starts front-left of car 1. Car 0 turning right drives into car 1.
+    let run = |steer0: f64| {
+        let mut env = MultiCarRacing::new(EnvConfig {
+            use_random_direction: false,
+            start_order: StartOrder::Identity,
+            render_observations: false,
+            ..config(2)
+        })
+        .unwrap();
+        env.reset(Some(0)).unwrap();
+        let mut min_dist = f64::INFINITY;
+        for _ in 0..40 {
+            env.step(&[Action::new(steer0, 0.5, 0.0), Action::new(-1.0, 0.5, 0.0)]).unwrap();
+            let s = env.state();
+            let d = ((s.cars[0].position[0] - s.cars[1].position[0]).powi(2) + (s.cars[0].position[1] - s.cars[1].position[1]).powi(2)).sqrt();
+            min_dist = min_dist.min(d);
+        }
+        (min_dist, env.state().cars[1].speed)
+    };
+    let (d_hit, v_hit) = run(1.0);
+    let (_, v_free) = run(-1.0);
+    assert!(d_hit >= 2.3, "hull centres {d_hit} m apart: cars overlapped (2.4 m wide)");
+    assert!(v_hit < v_free - 1.0, "the contact slowed car 1 ({v_hit} vs {v_free} m/s)");
+}
