@@ -40,7 +40,7 @@ pub struct RacerParams {
 
 impl Default for RacerParams {
     fn default() -> Self {
-        Self { vmax: 60.0, lat: 30.0, decel: 25.0, gain: 2.5, look: 6.0, look_per_speed: 0.25, line: 2.5, damp: 0.05 }
+        Self { vmax: 100.0, lat: 120.0, decel: 40.0, gain: 2.0, look: 6.0, look_per_speed: 0.25, line: 2.5, damp: 0.1 }
     }
 }
 
