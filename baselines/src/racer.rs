@@ -55,11 +55,13 @@ pub struct Racer {
     curvature: Vec<f64>,
     /// Last nearest point: the search starts there (the car moves < 1 point per step).
     last_k: Option<usize>,
+    /// Current lateral offset of the aim point (m, + = left), moved smoothly towards its target.
+    offset: f64,
 }
 
 impl Racer {
     pub fn new(params: RacerParams) -> Self {
-        Self { params, car: 0, dir: 1, profile: Vec::new(), curvature: Vec::new(), last_k: None }
+        Self { params, car: 0, dir: 1, profile: Vec::new(), curvature: Vec::new(), last_k: None, offset: 0.0 }
     }
 
     /// Signed curvature in the driving direction (left turn positive), smoothed over ±w points.
@@ -145,7 +147,31 @@ impl Racer {
         // Inside offset: the road's left normal in the driving direction is heading + π/2.
         let tangent = heading_to(pt(track, loop_index(i, -self.dir, n)), pt(track, loop_index(i, self.dir, n)));
         let kappa = self.curvature[i];
-        let shift = (kappa * 40.0).clamp(-1.0, 1.0) * pr.line; // > 0: left turn, move left
+        let mut want = (kappa * 40.0).clamp(-1.0, 1.0) * pr.line; // > 0: left turn, move left
+        // Overtaking: a car alongside or up to 30 m ahead pushes the line to the roomier side.
+        let mut gap_ahead = f64::INFINITY;
+        for (j, o) in state.cars.iter().enumerate() {
+            if j == self.car {
+                continue;
+            }
+            let ko = track.nearest_point(o.position);
+            let mut di = (ko as i64 - k as i64) * self.dir;
+            let half = n as i64 / 2;
+            di = (di + half).rem_euclid(n as i64) - half;
+            let along = di as f64 * env::track::TRACK_DETAIL_STEP;
+            if !(-4.0..=30.0).contains(&along) {
+                continue;
+            }
+            let lat_o = self.lateral(track, ko, o.position);
+            let pass_left = (lat_o - 3.5).abs() < (lat_o + 3.5).abs();
+            let side = if lat_o < 0.0 || (lat_o.abs() < 0.5 && pass_left) { lat_o + 3.5 } else { lat_o - 3.5 };
+            want = side.clamp(-4.5, 4.5);
+            if along > 0.0 && (self.lateral(track, k, p) - lat_o).abs() < 2.5 {
+                gap_ahead = gap_ahead.min(along);
+            }
+        }
+        self.offset += (want - self.offset).clamp(-0.25, 0.25);
+        let shift = self.offset;
         let left = [-(tangent + std::f64::consts::FRAC_PI_2).sin(), (tangent + std::f64::consts::FRAC_PI_2).cos()];
         let target = [aim[0] + shift * left[0], aim[1] + shift * left[1]];
         let desired = heading_to(p, target);
@@ -153,7 +179,11 @@ impl Racer {
         let steer = (pr.gain * e + pr.damp * c.angular_velocity).clamp(-1.0, 1.0);
         // Speed: the planned profile a little ahead (the car needs a moment to react).
         let ahead = loop_index(k, 2 * self.dir, n);
-        let target_v = self.profile[k].min(self.profile[ahead]);
+        let mut target_v = self.profile[k].min(self.profile[ahead]);
+        if gap_ahead < 8.0 {
+            // Right behind another car: do not ram it while the line moves over.
+            target_v = target_v.min((c.speed - 2.0).max(15.0));
+        }
         let (gas, brake) = if c.speed < target_v - 1.0 {
             (1.0 - 0.6 * steer.abs(), 0.0)
         } else if c.speed > target_v + 3.0 {
@@ -162,6 +192,17 @@ impl Racer {
             (0.1, 0.0)
         };
         Action::new(steer, gas, brake)
+    }
+}
+
+impl Racer {
+    /// Signed lateral offset (m, + = left of the driving direction) of `p` from centreline point `k`.
+    fn lateral(&self, track: &Track, k: usize, p: [f64; 2]) -> f64 {
+        let n = track.points.len();
+        let t = heading_to(pt(track, loop_index(k, -self.dir, n)), pt(track, loop_index(k, self.dir, n)));
+        let q = pt(track, k);
+        let left = [-(t + std::f64::consts::FRAC_PI_2).sin(), (t + std::f64::consts::FRAC_PI_2).cos()];
+        (p[0] - q[0]) * left[0] + (p[1] - q[1]) * left[1]
     }
 }
 
@@ -182,6 +223,7 @@ impl Agent for Racer {
             Direction::Cw => -1,
         };
         self.last_k = None;
+        self.offset = 0.0;
         self.plan(race.track);
     }
     fn act(&mut self, obs: &Observation<'_>) -> Action {
