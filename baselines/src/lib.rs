@@ -8,8 +8,8 @@ pub mod agent;
 pub mod geometry;
 pub mod pure_pursuit;
 pub mod racer;
-pub mod seed;
 pub mod random;
+pub mod seed;
 pub mod spec;
 
 pub use agent::{Agent, Observation, RaceInfo};

@@ -25,7 +25,14 @@ pub struct PurePursuit {
 
 impl PurePursuit {
     pub fn new(k: usize, gain: f64, speed: f64, gas: f64) -> Self {
-        Self { k, gain, speed, gas, car: 0, step: k as i64 }
+        Self {
+            k,
+            gain,
+            speed,
+            gas,
+            car: 0,
+            step: k as i64,
+        }
     }
 
     /// The action for car `car` of `state` on `track`, by the definition above.
@@ -51,7 +58,9 @@ impl Agent for PurePursuit {
         };
     }
     fn act(&mut self, obs: &Observation<'_>) -> Action {
-        let state = obs.state.expect("pure-pursuit declares uses_state, so the harness passes the state");
+        let state = obs
+            .state
+            .expect("pure-pursuit declares uses_state, so the harness passes the state");
         self.control(state, obs.track, self.car)
     }
     fn uses_pixels(&self) -> bool {

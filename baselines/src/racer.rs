@@ -40,7 +40,16 @@ pub struct RacerParams {
 
 impl Default for RacerParams {
     fn default() -> Self {
-        Self { vmax: 100.0, lat: 120.0, decel: 40.0, gain: 2.0, look: 6.0, look_per_speed: 0.25, line: 2.5, damp: 0.1 }
+        Self {
+            vmax: 100.0,
+            lat: 120.0,
+            decel: 40.0,
+            gain: 2.0,
+            look: 6.0,
+            look_per_speed: 0.25,
+            line: 2.5,
+            damp: 0.1,
+        }
     }
 }
 
@@ -61,7 +70,15 @@ pub struct Racer {
 
 impl Racer {
     pub fn new(params: RacerParams) -> Self {
-        Self { params, car: 0, dir: 1, profile: Vec::new(), curvature: Vec::new(), last_k: None, offset: 0.0 }
+        Self {
+            params,
+            car: 0,
+            dir: 1,
+            profile: Vec::new(),
+            curvature: Vec::new(),
+            last_k: None,
+            offset: 0.0,
+        }
     }
 
     /// Signed curvature in the driving direction (left turn positive), smoothed over ±w points.
@@ -82,7 +99,10 @@ impl Racer {
             curv[i] = if len > 1e-9 { turn / (0.5 * len) } else { 0.0 };
         }
         let p = self.params;
-        let mut v: Vec<f64> = curv.iter().map(|k| (p.lat / k.abs().max(1e-6)).sqrt().min(p.vmax)).collect();
+        let mut v: Vec<f64> = curv
+            .iter()
+            .map(|k| (p.lat / k.abs().max(1e-6)).sqrt().min(p.vmax))
+            .collect();
         // Braking pass: from each point, the speed must be low enough to reach the next one's.
         for _ in 0..2 {
             for step in 0..n {
@@ -116,7 +136,11 @@ impl Racer {
                         best = i;
                     }
                 }
-                if bd > 20.0f64.powi(2) { track.nearest_point(p) } else { best }
+                if bd > 20.0f64.powi(2) {
+                    track.nearest_point(p)
+                } else {
+                    best
+                }
             }
             None => track.nearest_point(p),
         };
@@ -145,7 +169,10 @@ impl Racer {
         }
         let aim = pt(track, i);
         // Inside offset: the road's left normal in the driving direction is heading + π/2.
-        let tangent = heading_to(pt(track, loop_index(i, -self.dir, n)), pt(track, loop_index(i, self.dir, n)));
+        let tangent = heading_to(
+            pt(track, loop_index(i, -self.dir, n)),
+            pt(track, loop_index(i, self.dir, n)),
+        );
         let kappa = self.curvature[i];
         let mut want = (kappa * 40.0).clamp(-1.0, 1.0) * pr.line; // > 0: left turn, move left
         // Overtaking: a car alongside or up to 30 m ahead pushes the line to the roomier side.
@@ -164,7 +191,11 @@ impl Racer {
             }
             let lat_o = self.lateral(track, ko, o.position);
             let pass_left = (lat_o - 3.5).abs() < (lat_o + 3.5).abs();
-            let side = if lat_o < 0.0 || (lat_o.abs() < 0.5 && pass_left) { lat_o + 3.5 } else { lat_o - 3.5 };
+            let side = if lat_o < 0.0 || (lat_o.abs() < 0.5 && pass_left) {
+                lat_o + 3.5
+            } else {
+                lat_o - 3.5
+            };
             want = side.clamp(-4.5, 4.5);
             if along > 0.0 && (self.lateral(track, k, p) - lat_o).abs() < 2.5 {
                 gap_ahead = gap_ahead.min(along);
@@ -172,7 +203,10 @@ impl Racer {
         }
         self.offset += (want - self.offset).clamp(-0.25, 0.25);
         let shift = self.offset;
-        let left = [-(tangent + std::f64::consts::FRAC_PI_2).sin(), (tangent + std::f64::consts::FRAC_PI_2).cos()];
+        let left = [
+            -(tangent + std::f64::consts::FRAC_PI_2).sin(),
+            (tangent + std::f64::consts::FRAC_PI_2).cos(),
+        ];
         let target = [aim[0] + shift * left[0], aim[1] + shift * left[1]];
         let desired = heading_to(p, target);
         let e = wrap_diff(c.angle, desired);
@@ -199,9 +233,15 @@ impl Racer {
     /// Signed lateral offset (m, + = left of the driving direction) of `p` from centreline point `k`.
     fn lateral(&self, track: &Track, k: usize, p: [f64; 2]) -> f64 {
         let n = track.points.len();
-        let t = heading_to(pt(track, loop_index(k, -self.dir, n)), pt(track, loop_index(k, self.dir, n)));
+        let t = heading_to(
+            pt(track, loop_index(k, -self.dir, n)),
+            pt(track, loop_index(k, self.dir, n)),
+        );
         let q = pt(track, k);
-        let left = [-(t + std::f64::consts::FRAC_PI_2).sin(), (t + std::f64::consts::FRAC_PI_2).cos()];
+        let left = [
+            -(t + std::f64::consts::FRAC_PI_2).sin(),
+            (t + std::f64::consts::FRAC_PI_2).cos(),
+        ];
         (p[0] - q[0]) * left[0] + (p[1] - q[1]) * left[1]
     }
 }
@@ -227,7 +267,9 @@ impl Agent for Racer {
         self.plan(race.track);
     }
     fn act(&mut self, obs: &Observation<'_>) -> Action {
-        let state = obs.state.expect("racer declares uses_state, so the harness passes the state");
+        let state = obs
+            .state
+            .expect("racer declares uses_state, so the harness passes the state");
         self.control(state, obs.track)
     }
     fn uses_pixels(&self) -> bool {
@@ -246,7 +288,8 @@ pub fn kind() -> AgentKind {
             "racer[:vmax={},lat={},decel={},gain={},look={},look_per_speed={},line={},damp={}]",
             d.vmax, d.lat, d.decel, d.gain, d.look, d.look_per_speed, d.line, d.damp
         ),
-        about: "plans a speed profile from curvature, brakes before corners, cuts apexes a little".into(),
+        about: "plans a speed profile from curvature, brakes before corners, cuts apexes a little"
+            .into(),
         factory: Arc::new(move |spec| {
             let defaults: Vec<(String, String)> = [
                 ("vmax", d.vmax),
@@ -261,7 +304,10 @@ pub fn kind() -> AgentKind {
             .iter()
             .map(|(k, v)| (k.to_string(), v.to_string()))
             .collect();
-            let allowed: Vec<(&str, &str)> = defaults.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
+            let allowed: Vec<(&str, &str)> = defaults
+                .iter()
+                .map(|(k, v)| (k.as_str(), v.as_str()))
+                .collect();
             let p = spec.params(&allowed)?;
             let params = RacerParams {
                 vmax: p.f64("vmax", d.vmax)?,

@@ -17,7 +17,10 @@ pub struct RandomAgent {
 
 impl RandomAgent {
     pub fn new(seed: u64) -> Self {
-        Self { seed, rng: ChaCha8Rng::seed_from_u64(seed) }
+        Self {
+            seed,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+        }
     }
 }
 

@@ -18,7 +18,9 @@ pub fn splitmix64(z: u64) -> u64 {
 
 /// Derives a seed from a sequence of words (see the module docs).
 pub fn mix(words: &[u64]) -> u64 {
-    words.iter().fold(0x6A09_E667_F3BC_C908, |h, &w| splitmix64(h ^ w))
+    words
+        .iter()
+        .fold(0x6A09_E667_F3BC_C908, |h, &w| splitmix64(h ^ w))
 }
 
 /// A uniform f64 in [0, 1) from 53 random bits.

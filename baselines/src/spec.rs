@@ -31,16 +31,25 @@ impl AgentSpec {
             None => (s, None),
         };
         if name.is_empty() {
-            return Err(AgentError(format!("agent spec {s:?} has no name (e.g. `random`, `pure-pursuit:k=6`)")));
+            return Err(AgentError(format!(
+                "agent spec {s:?} has no name (e.g. `random`, `pure-pursuit:k=6`)"
+            )));
         }
-        Ok(Self { name: name.to_string(), arg })
+        Ok(Self {
+            name: name.to_string(),
+            arg,
+        })
     }
 
     /// `key=value` parameters of ARG, checked against `allowed` (what the error lists as valid).
     pub fn params(&self, allowed: &[(&str, &str)]) -> Result<Params, AgentError> {
         let mut map = BTreeMap::new();
         let valid = || {
-            allowed.iter().map(|(k, d)| format!("{k} (default {d})")).collect::<Vec<_>>().join(", ")
+            allowed
+                .iter()
+                .map(|(k, d)| format!("{k} (default {d})"))
+                .collect::<Vec<_>>()
+                .join(", ")
         };
         if let Some(arg) = &self.arg {
             for piece in arg.split(',').map(str::trim).filter(|p| !p.is_empty()) {
@@ -56,15 +65,25 @@ impl AgentSpec {
                     return Err(AgentError(format!(
                         "agent `{}` has no parameter `{k}`; valid parameters: {}",
                         self.name,
-                        if allowed.is_empty() { "none".to_string() } else { valid() }
+                        if allowed.is_empty() {
+                            "none".to_string()
+                        } else {
+                            valid()
+                        }
                     )));
                 }
                 if map.insert(k.to_string(), v.to_string()).is_some() {
-                    return Err(AgentError(format!("agent `{}`: parameter `{k}` given twice", self.name)));
+                    return Err(AgentError(format!(
+                        "agent `{}`: parameter `{k}` given twice",
+                        self.name
+                    )));
                 }
             }
         }
-        Ok(Params { agent: self.name.clone(), map })
+        Ok(Params {
+            agent: self.name.clone(),
+            map,
+        })
     }
 }
 
@@ -83,7 +102,9 @@ pub fn parse_agent_list(s: &str) -> Result<Vec<AgentSpec>, AgentError> {
     for piece in s.split(',') {
         let p = piece.trim();
         if p.is_empty() {
-            return Err(AgentError(format!("agent list {s:?} has an empty entry (two commas in a row?)")));
+            return Err(AgentError(format!(
+                "agent list {s:?} has an empty entry (two commas in a row?)"
+            )));
         }
         let continues = p.contains('=') && !p.contains(':');
         match out.last_mut() {
@@ -110,18 +131,29 @@ pub struct Params {
 }
 
 impl Params {
-    fn get<T: std::str::FromStr>(&self, key: &str, default: T, what: &str) -> Result<T, AgentError> {
+    fn get<T: std::str::FromStr>(
+        &self,
+        key: &str,
+        default: T,
+        what: &str,
+    ) -> Result<T, AgentError> {
         match self.map.get(key) {
             None => Ok(default),
             Some(v) => v.parse().map_err(|_| {
-                AgentError(format!("agent `{}`: parameter `{key}` must be {what}, got {v:?}", self.agent))
+                AgentError(format!(
+                    "agent `{}`: parameter `{key}` must be {what}, got {v:?}",
+                    self.agent
+                ))
             }),
         }
     }
     pub fn f64(&self, key: &str, default: f64) -> Result<f64, AgentError> {
         let v: f64 = self.get(key, default, "a number")?;
         if !v.is_finite() {
-            return Err(AgentError(format!("agent `{}`: parameter `{key}` must be finite", self.agent)));
+            return Err(AgentError(format!(
+                "agent `{}`: parameter `{key}` must be finite",
+                self.agent
+            )));
         }
         Ok(v)
     }
@@ -184,7 +216,11 @@ impl Registry {
 
     /// What is valid, one kind a line (used in every "unknown agent" error).
     pub fn usage(&self) -> String {
-        self.kinds.values().map(|k| format!("  {}  — {}", k.usage, k.about)).collect::<Vec<_>>().join("\n")
+        self.kinds
+            .values()
+            .map(|k| format!("  {}  — {}", k.usage, k.about))
+            .collect::<Vec<_>>()
+            .join("\n")
     }
 
     /// A fresh agent for one race.
@@ -213,11 +249,24 @@ mod tests {
 
     #[test]
     fn list_splitting_keeps_parameters_with_their_agent() {
-        let l = parse_agent_list("random:seed=3,pure-pursuit:k=6,gain=2,speed=30,gas=0.3,racer").unwrap();
+        let l = parse_agent_list("random:seed=3,pure-pursuit:k=6,gain=2,speed=30,gas=0.3,racer")
+            .unwrap();
         let s: Vec<String> = l.iter().map(|a| a.to_string()).collect();
-        assert_eq!(s, ["random:seed=3", "pure-pursuit:k=6,gain=2,speed=30,gas=0.3", "racer"]);
+        assert_eq!(
+            s,
+            [
+                "random:seed=3",
+                "pure-pursuit:k=6,gain=2,speed=30,gas=0.3",
+                "racer"
+            ]
+        );
         assert_eq!(parse_agent_list("random,random").unwrap().len(), 2);
-        assert_eq!(parse_agent_list("checkpoint:runs/a/b.ckpt,racer").unwrap()[0].arg.as_deref(), Some("runs/a/b.ckpt"));
+        assert_eq!(
+            parse_agent_list("checkpoint:runs/a/b.ckpt,racer").unwrap()[0]
+                .arg
+                .as_deref(),
+            Some("runs/a/b.ckpt")
+        );
         assert!(parse_agent_list("seed=3,random").is_err());
         assert!(parse_agent_list("random,,racer").is_err());
     }
@@ -226,9 +275,17 @@ mod tests {
     fn unknown_agents_and_parameters_list_what_is_valid() {
         let r = Registry::builtin();
         let e = r.check("rnadom").err().unwrap().0;
-        assert!(e.contains("unknown agent `rnadom`") && e.contains("pure-pursuit") && e.contains("racer"), "{e}");
+        assert!(
+            e.contains("unknown agent `rnadom`")
+                && e.contains("pure-pursuit")
+                && e.contains("racer"),
+            "{e}"
+        );
         let e = r.check("pure-pursuit:kk=3").err().unwrap().0;
-        assert!(e.contains("no parameter `kk`") && e.contains("gain (default 2)"), "{e}");
+        assert!(
+            e.contains("no parameter `kk`") && e.contains("gain (default 2)"),
+            "{e}"
+        );
         let e = r.check("pure-pursuit:gain=fast").err().unwrap().0;
         assert!(e.contains("must be a number"), "{e}");
         let e = r.check("random:seed=1,seed=2").err().unwrap().0;

@@ -8,10 +8,15 @@ use anyhow::{Result, ensure};
 use baselines::Registry;
 use std::path::Path;
 
-/// An eval config for one agent spec (labelled by its spec string).
+/// An eval config for one agent, `SPEC` or `LABEL@SPEC` (see `tournament::entries_from_list`).
 pub fn config(agent: &str, races: usize, seed: u64) -> Result<RunConfig> {
-    let spec = baselines::AgentSpec::parse(agent).map_err(anyhow::Error::from)?;
-    Ok(RunConfig::eval(AgentEntry { label: spec.to_string(), spec: spec.to_string() }, races, seed))
+    let mut e: Vec<AgentEntry> = tournament::entries_from_list(agent)?;
+    ensure!(
+        e.len() == 1,
+        "--agent takes one agent, got {}: {agent:?}",
+        e.len()
+    );
+    Ok(RunConfig::eval(e.remove(0), races, seed))
 }
 
 /// Runs (or resumes) the evaluation and rebuilds its summary.

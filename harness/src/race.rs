@@ -120,10 +120,17 @@ pub fn run_race(
         bail!("a race needs at least one agent");
     }
     if setup.agent_seeds.len() != agents.len() {
-        bail!("{} agents but {} agent seeds", agents.len(), setup.agent_seeds.len());
+        bail!(
+            "{} agents but {} agent seeds",
+            agents.len(),
+            setup.agent_seeds.len()
+        );
     }
-    let mut built: Vec<Box<dyn Agent>> =
-        agents.iter().map(|(_, s)| registry.build(s)).collect::<Result<_, _>>().map_err(anyhow::Error::from)?;
+    let mut built: Vec<Box<dyn Agent>> = agents
+        .iter()
+        .map(|(_, s)| registry.build(s))
+        .collect::<Result<_, _>>()
+        .map_err(anyhow::Error::from)?;
     let pixels = sink.is_some() || built.iter().any(|a| a.uses_pixels());
     let config = EnvConfig {
         num_agents: agents.len(),
@@ -141,12 +148,22 @@ pub fn run_race(
         ..EnvConfig::default()
     };
     let mut env = MultiCarRacing::new(config).context("creating the env")?;
-    let mut obs = env.reset(Some(setup.track_seed)).context("resetting the env")?;
+    let mut obs = env
+        .reset(Some(setup.track_seed))
+        .context("resetting the env")?;
     let track = env.track().clone();
     let mut state = env.state();
     let direction = state.direction;
     for (i, a) in built.iter_mut().enumerate() {
-        a.reset(setup.agent_seeds[i], &RaceInfo { car: i, num_agents: agents.len(), track: &track, direction });
+        a.reset(
+            setup.agent_seeds[i],
+            &RaceInfo {
+                car: i,
+                num_agents: agents.len(),
+                track: &track,
+                direction,
+            },
+        );
     }
     let uses_state: Vec<bool> = built.iter().map(|a| a.uses_state()).collect();
     let mut sink = sink;
@@ -224,16 +241,25 @@ pub struct GifRecorder {
 
 impl GifRecorder {
     pub fn new(every: usize) -> Self {
-        Self { frames: Vec::new(), every: every.max(1), count: 0, topdown: 384 }
+        Self {
+            frames: Vec::new(),
+            every: every.max(1),
+            count: 0,
+            topdown: 480,
+        }
     }
 
     /// Encodes the frames as an animated GIF (looping, 50 fps / `every`) and writes it atomically.
     pub fn write(&self, path: &Path) -> Result<()> {
-        let Some((w, h, _)) = self.frames.first() else { bail!("no frames recorded") };
+        let Some((w, h, _)) = self.frames.first() else {
+            bail!("no frames recorded")
+        };
         let mut bytes = Vec::new();
         {
-            let mut enc = gif::Encoder::new(&mut bytes, *w as u16, *h as u16, &[]).context("encoding GIF")?;
-            enc.set_repeat(gif::Repeat::Infinite).context("encoding GIF")?;
+            let mut enc =
+                gif::Encoder::new(&mut bytes, *w as u16, *h as u16, &[]).context("encoding GIF")?;
+            enc.set_repeat(gif::Repeat::Infinite)
+                .context("encoding GIF")?;
             let delay = ((self.every as f64 * 2.0).round() as u16).max(2); // centiseconds at 50 fps
             for (fw, fh, rgb) in &self.frames {
                 let mut f = gif::Frame::from_rgb_speed(*fw as u16, *fh as u16, rgb, 10);
@@ -245,6 +271,45 @@ impl GifRecorder {
     }
 }
 
+/// Top-down picture cropped to the track (plus a 25 m margin) so the cars are visible; built from
+/// the env's public scene types (hull pose and steering angles from the state; tread phase 0,
+/// which only changes the wheel stripes).
+pub fn topdown_of_track(env: &MultiCarRacing, size: usize) -> env::render::Canvas {
+    use env::render::{CarDrawing, Scene, WheelPose};
+    let st = env.state();
+    let cars: Vec<CarDrawing> = st
+        .cars
+        .iter()
+        .map(|c| {
+            let poses: [WheelPose; 4] = std::array::from_fn(|w| {
+                let v = env::car::WHEEL_POS[w];
+                let r = env::car::rotate(c.angle, v);
+                WheelPose {
+                    position: [c.position[0] + r[0], c.position[1] + r[1]],
+                    angle: c.angle + c.joint_angles[w],
+                    phase: 0.0,
+                }
+            });
+            CarDrawing::from_poses(c.position, c.angle, &poses)
+        })
+        .collect();
+    let track = env.track();
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in &track.points {
+        lo = [lo[0].min(p.x), lo[1].min(p.y)];
+        hi = [hi[0].max(p.x), hi[1].max(p.y)];
+    }
+    let center = [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0];
+    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]) + 50.0;
+    let colors: Vec<[f64; 3]> = st.cars.iter().map(|c| c.color).collect();
+    let scene = Scene {
+        track,
+        touched: env.touched_tiles(),
+        cars: &cars,
+    };
+    env::render::topdown::topdown_window(&scene, &colors, size, center, span)
+}
+
 impl FrameSink for GifRecorder {
     fn frame(&mut self, env: &MultiCarRacing) -> Result<()> {
         let k = self.count;
@@ -252,7 +317,7 @@ impl FrameSink for GifRecorder {
         if k % self.every != 0 && !env.is_over() {
             return Ok(());
         }
-        let td = env.render_topdown(self.topdown);
+        let td = topdown_of_track(env, self.topdown);
         let n = env.num_agents();
         let scale = 2;
         let view = env::OBS_W * scale;

@@ -47,16 +47,25 @@ impl Table {
         let header: Vec<String> = rd.headers()?.iter().map(|s| s.trim().to_string()).collect();
         let mut rows = Vec::new();
         for (i, rec) in rd.records().enumerate() {
-            let rec = rec.with_context(|| format!("{}: malformed row {}", path.display(), i + 2))?;
+            let rec =
+                rec.with_context(|| format!("{}: malformed row {}", path.display(), i + 2))?;
             rows.push(rec.iter().map(String::from).collect());
         }
-        Ok(Self { path: path.to_path_buf(), header, rows })
+        Ok(Self {
+            path: path.to_path_buf(),
+            header,
+            rows,
+        })
     }
 
     /// Index of column `name`; the error lists the columns there are.
     pub fn col(&self, name: &str) -> Result<usize> {
         self.header.iter().position(|h| h == name).with_context(|| {
-            format!("{} has no column `{name}`; its columns are: {}", self.path.display(), self.header.join(", "))
+            format!(
+                "{} has no column `{name}`; its columns are: {}",
+                self.path.display(),
+                self.header.join(", ")
+            )
         })
     }
 
@@ -64,9 +73,20 @@ impl Table {
     pub fn num(&self, r: usize, c: usize) -> Result<f64> {
         let v = &self.rows[r][c];
         let x: f64 = v.trim().parse().with_context(|| {
-            format!("{} row {}: column `{}` is {v:?}, not a number", self.path.display(), r + 2, self.header[c])
+            format!(
+                "{} row {}: column `{}` is {v:?}, not a number",
+                self.path.display(),
+                r + 2,
+                self.header[c]
+            )
         })?;
-        ensure!(x.is_finite(), "{} row {}: column `{}` is not finite", self.path.display(), r + 2, self.header[c]);
+        ensure!(
+            x.is_finite(),
+            "{} row {}: column `{}` is not finite",
+            self.path.display(),
+            r + 2,
+            self.header[c]
+        );
         Ok(x)
     }
 }
@@ -122,12 +142,22 @@ impl TournamentSummary {
 /// Reads and summarises a tournament directory (no files written).
 pub fn summarize_tournament(dir: &Path) -> Result<TournamentSummary> {
     let config = tournament::read_config(dir)?;
-    ensure!(config.kind == RunKind::Tournament, "{} is not a tournament run", dir.display());
+    ensure!(
+        config.kind == RunKind::Tournament,
+        "{} is not a tournament run",
+        dir.display()
+    );
     let t = Table::read(&dir.join(RACES_CSV))?;
     let labels: Vec<String> = config.agents.iter().map(|a| a.label.clone()).collect();
     let idx = |name: &str, r: usize, c: usize| -> Result<usize> {
         labels.iter().position(|l| l == name).with_context(|| {
-            format!("{} row {}: {name} `{}` is not an agent of this run ({})", t.path.display(), r + 2, t.rows[r][c], labels.join(", "))
+            format!(
+                "{} row {}: {name} `{}` is not an agent of this run ({})",
+                t.path.display(),
+                r + 2,
+                t.rows[r][c],
+                labels.join(", ")
+            )
         })
     };
     let (c_race, c_car, c_agent, c_opp, c_score, c_out, c_tiles, c_left, c_fin) = (
@@ -170,7 +200,11 @@ pub fn summarize_tournament(dir: &Path) -> Result<TournamentSummary> {
             "win" => 1.0,
             "draw" => 0.5,
             "loss" => 0.0,
-            o => bail!("{} row {}: outcome {o:?} is not win, draw or loss", t.path.display(), r + 2),
+            o => bail!(
+                "{} row {}: outcome {o:?} is not win, draw or loss",
+                t.path.display(),
+                r + 2
+            ),
         };
         let a = &mut acc[i];
         a.races += 1;
@@ -187,7 +221,11 @@ pub fn summarize_tournament(dir: &Path) -> Result<TournamentSummary> {
         games[i][j] += 1;
         races_seen.insert(row[c_race].clone());
         if row[c_car] == "0" {
-            bt_games.push(Game { a: i, b: j, score_a: s });
+            bt_games.push(Game {
+                a: i,
+                b: j,
+                score_a: s,
+            });
         }
     }
     ensure!(!bt_games.is_empty(), "{} has no races", t.path.display());
@@ -204,13 +242,28 @@ pub fn summarize_tournament(dir: &Path) -> Result<TournamentSummary> {
             a.mean_tiles /= a.races as f64;
         }
     }
-    let ratings =
-        stats::bradley_terry_estimates(k, &bt_games, &BtOptions::default(), RATING_REPS, mix(&[TAG_STATS, config.seed, 1]))?;
-    Ok(TournamentSummary { config, labels, agents: acc, points, games, ratings })
+    let ratings = stats::bradley_terry_estimates(
+        k,
+        &bt_games,
+        &BtOptions::default(),
+        RATING_REPS,
+        mix(&[TAG_STATS, config.seed, 1]),
+    )?;
+    Ok(TournamentSummary {
+        config,
+        labels,
+        agents: acc,
+        points,
+        games,
+        ratings,
+    })
 }
 
 fn preset_of(cfg: &RunConfig) -> String {
-    cfg.meta.get("preset").cloned().unwrap_or_else(|| "custom".into())
+    cfg.meta
+        .get("preset")
+        .cloned()
+        .unwrap_or_else(|| "custom".into())
 }
 
 /// Writes a tournament's summaries and figures; returns the files written.
@@ -261,8 +314,10 @@ pub fn write_tournament(dir: &Path, s: &TournamentSummary) -> Result<Vec<PathBuf
     let p = dir.join("summary.csv");
     write_csv(&p, &header, &rows)?;
     out.push(p);
-    let wm_header: Vec<String> =
-        ["agent", "opponent", "races", "points", "win_ratio"].iter().map(|s| s.to_string()).collect();
+    let wm_header: Vec<String> = ["agent", "opponent", "races", "points", "win_ratio"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     let wm_rows: Vec<Vec<String>> = (0..k)
         .flat_map(|i| (0..k).map(move |j| (i, j)))
         .filter(|&(i, j)| s.games[i][j] > 0)
@@ -279,10 +334,17 @@ pub fn write_tournament(dir: &Path, s: &TournamentSummary) -> Result<Vec<PathBuf
     let p = dir.join("win_matrix.csv");
     write_csv(&p, &wm_header, &wm_rows)?;
     out.push(p);
-    let r_header: Vec<String> = ["agent", "rating", "ci_low", "ci_high", "bootstrap_reps", "prior_draws"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let r_header: Vec<String> = [
+        "agent",
+        "rating",
+        "ci_low",
+        "ci_high",
+        "bootstrap_reps",
+        "prior_draws",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
     let r_rows: Vec<Vec<String>> = (0..k)
         .map(|i| {
             vec![
@@ -299,14 +361,19 @@ pub fn write_tournament(dir: &Path, s: &TournamentSummary) -> Result<Vec<PathBuf
     write_csv(&p, &r_header, &r_rows)?;
     out.push(p);
     let preset = preset_of(&s.config);
-    let ratio: Vec<Vec<Option<f64>>> = (0..k).map(|i| (0..k).map(|j| s.win_ratio(i, j)).collect()).collect();
+    let ratio: Vec<Vec<Option<f64>>> = (0..k)
+        .map(|i| (0..k).map(|j| s.win_ratio(i, j)).collect())
+        .collect();
     let total_races = s.config.races * s.config.pairings().len();
     out.extend(figures::save(
         &figures::WinMatrixFigure {
             labels: &s.labels,
             ratio: &ratio,
             races: &s.games,
-            title: format!("Win matrix — {total_races} races, seed {} [{preset}]", s.config.seed),
+            title: format!(
+                "Win matrix — {total_races} races, seed {} [{preset}]",
+                s.config.seed
+            ),
         },
         &dir.join("win_matrix"),
     )?);
@@ -314,7 +381,10 @@ pub fn write_tournament(dir: &Path, s: &TournamentSummary) -> Result<Vec<PathBuf
         &figures::RatingsFigure {
             labels: &s.labels,
             ratings: &s.ratings,
-            title: format!("Bradley–Terry ratings — {total_races} races, seed {} [{preset}]", s.config.seed),
+            title: format!(
+                "Bradley–Terry ratings — {total_races} races, seed {} [{preset}]",
+                s.config.seed
+            ),
         },
         &dir.join("ratings"),
     )?);
@@ -335,10 +405,20 @@ pub struct EvalSummary {
 
 pub fn summarize_eval(dir: &Path) -> Result<(RunConfig, EvalSummary, Vec<f64>)> {
     let config = tournament::read_config(dir)?;
-    ensure!(config.kind == RunKind::Eval, "{} is not an eval run", dir.display());
+    ensure!(
+        config.kind == RunKind::Eval,
+        "{} is not an eval run",
+        dir.display()
+    );
     let t = Table::read(&dir.join(SCORES_CSV))?;
-    let (c_score, c_fin, c_left) = (t.col("score")?, t.col("finished")?, t.col("left_playfield")?);
-    let scores: Vec<f64> = (0..t.rows.len()).map(|r| t.num(r, c_score)).collect::<Result<_>>()?;
+    let (c_score, c_fin, c_left) = (
+        t.col("score")?,
+        t.col("finished")?,
+        t.col("left_playfield")?,
+    );
+    let scores: Vec<f64> = (0..t.rows.len())
+        .map(|r| t.num(r, c_score))
+        .collect::<Result<_>>()?;
     ensure!(
         scores.len() == config.races,
         "{} holds {} of {} races: finish the run first (rerun the same command to resume)",
@@ -433,13 +513,18 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
     ensure!(dir.is_dir(), "{} is not a directory", dir.display());
     let mut runs = Vec::new();
     find_runs(dir, &mut runs)?;
-    ensure!(!runs.is_empty(), "{} holds no run directories (no {MANIFEST} below it)", dir.display());
+    ensure!(
+        !runs.is_empty(),
+        "{} holds no run directories (no {MANIFEST} below it)",
+        dir.display()
+    );
     let mut out = ReportOutcome::default();
     // Stage data: (panel, method) → stage → replicate → value.
     type Cells = BTreeMap<(char, String), BTreeMap<u64, BTreeMap<String, f64>>>;
     let mut cells: Cells = BTreeMap::new();
     let mut order: Vec<String> = Vec::new();
-    let mut units: BTreeMap<(&'static str, String, u64), bool> = BTreeMap::new();
+    // (unit kind, replicate, stage, agent for single-agent units) → completed.
+    let mut units: BTreeMap<(&'static str, String, u64, String), bool> = BTreeMap::new();
     let mut preset = None;
     let note_method = |m: &str, order: &mut Vec<String>| {
         if !order.iter().any(|o| o == m) {
@@ -450,10 +535,17 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
         let cfg = tournament::read_config(run)?;
         let stage = cfg.meta.get("stage").and_then(|s| s.parse::<u64>().ok());
         let rep = cfg.meta.get("replicate").cloned();
-        let key = |kind: &'static str| (kind, rep.clone().unwrap_or_default(), stage.unwrap_or(0));
-        let kind_name = match cfg.kind {
-            RunKind::Tournament => "tournament",
-            RunKind::Eval => "single",
+        let (kind_name, who) = match cfg.kind {
+            RunKind::Tournament => ("tournament", String::new()),
+            RunKind::Eval => ("single", cfg.agents[0].label.clone()),
+        };
+        let key = |kind: &'static str| {
+            (
+                kind,
+                rep.clone().unwrap_or_default(),
+                stage.unwrap_or(0),
+                who.clone(),
+            )
         };
         let result = match cfg.kind {
             RunKind::Tournament => summarize_tournament(run).and_then(|s| {
@@ -463,7 +555,12 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
             RunKind::Eval => summarize_eval(run).and_then(|(_, s, _)| {
                 out.files.extend(write_eval(run, &s)?);
                 if let (Some(st), Some(r)) = (stage, &rep) {
-                    cells.entry(('D', s.agent.clone())).or_default().entry(st).or_default().insert(r.clone(), s.mean.point);
+                    cells
+                        .entry(('D', s.agent.clone()))
+                        .or_default()
+                        .entry(st)
+                        .or_default()
+                        .insert(r.clone(), s.mean.point);
                 }
                 Ok(None)
             }),
@@ -500,32 +597,60 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
                 .unwrap_or_else(|| s.labels[0].clone());
             let b = s.labels.iter().position(|l| *l == baseline).unwrap();
             for (i, a) in s.agents.iter().enumerate() {
-                cells.entry(('A', a.agent.clone())).or_default().entry(st).or_default().insert(r.clone(), a.win_ratio);
-                cells.entry(('C', a.agent.clone())).or_default().entry(st).or_default().insert(r.clone(), a.mean_score);
+                cells
+                    .entry(('A', a.agent.clone()))
+                    .or_default()
+                    .entry(st)
+                    .or_default()
+                    .insert(r.clone(), a.win_ratio);
+                cells
+                    .entry(('C', a.agent.clone()))
+                    .or_default()
+                    .entry(st)
+                    .or_default()
+                    .insert(r.clone(), a.mean_score);
                 if let Some(w) = (i != b).then(|| s.win_ratio(i, b)).flatten() {
-                    cells.entry(('B', a.agent.clone())).or_default().entry(st).or_default().insert(r.clone(), w);
+                    cells
+                        .entry(('B', a.agent.clone()))
+                        .or_default()
+                        .entry(st)
+                        .or_default()
+                        .insert(r.clone(), w);
                 }
             }
         }
     }
-    // Units missing from the stage grid (every replicate × stage seen, per unit kind).
+    // Units missing from the stage grid: every replicate × stage (× agent, for single-agent units)
+    // seen anywhere should exist.
     let reps: std::collections::BTreeSet<String> = units.keys().map(|k| k.1.clone()).collect();
     let stages: std::collections::BTreeSet<u64> = units.keys().map(|k| k.2).collect();
     for kind in ["tournament", "single"] {
-        if !units.keys().any(|k| k.0 == kind) {
-            continue;
-        }
+        let whos: std::collections::BTreeSet<String> = units
+            .keys()
+            .filter(|k| k.0 == kind)
+            .map(|k| k.3.clone())
+            .collect();
         for r in &reps {
             for &s in &stages {
-                if units.get(&(kind, r.clone(), s)) != Some(&true) && !units.contains_key(&(kind, r.clone(), s)) {
-                    out.missing.push(format!("{kind} replicate {r} stage {s}: no run directory"));
+                for w in &whos {
+                    if !units.contains_key(&(kind, r.clone(), s, w.clone())) {
+                        let who = if w.is_empty() {
+                            String::new()
+                        } else {
+                            format!(" agent {w}")
+                        };
+                        out.missing.push(format!(
+                            "{kind} replicate {r} stage {s}{who}: no run directory"
+                        ));
+                    }
                 }
             }
         }
     }
     if !cells.is_empty() {
         let preset = preset.unwrap_or_else(|| "custom".into());
-        out.files.extend(write_panels(dir, &cells, &order, &preset)?);
+        out.files
+            .extend(write_panels(dir, &cells, &order, &preset)?);
     }
     if !out.missing.is_empty() {
         let p = dir.join("missing.txt");
@@ -540,10 +665,28 @@ type PanelCells = BTreeMap<(char, String), BTreeMap<u64, BTreeMap<String, f64>>>
 /// The four panels from per-(method, stage, replicate) values.
 pub fn stage_panels(cells: &PanelCells, order: &[String]) -> Vec<StagePanel> {
     let spec = [
-        ('A', "round-robin win ratio", "win ratio (draws ½)", Some((0.0, 1.0)), Some(0.5)),
-        ('B', "win ratio against individual", "win ratio vs individual", Some((0.0, 1.0)), Some(0.5)),
+        (
+            'A',
+            "round-robin win ratio",
+            "win ratio (draws ½)",
+            Some((0.0, 1.0)),
+            Some(0.5),
+        ),
+        (
+            'B',
+            "win ratio against individual",
+            "win ratio vs individual",
+            Some((0.0, 1.0)),
+            Some(0.5),
+        ),
         ('C', "tournament score", "mean race score", None, None),
-        ('D', "single-agent score", "race score, alone on the track", None, None),
+        (
+            'D',
+            "single-agent score",
+            "race score, alone on the track",
+            None,
+            None,
+        ),
     ];
     spec.iter()
         .filter_map(|&(tag, title, y, yr, reference)| {
@@ -551,7 +694,12 @@ pub fn stage_panels(cells: &PanelCells, order: &[String]) -> Vec<StagePanel> {
                 .iter()
                 .filter_map(|m| {
                     cells.get(&(tag, m.clone())).map(|st| {
-                        (m.clone(), st.iter().map(|(&s, reps)| (s, reps.values().copied().collect())).collect())
+                        (
+                            m.clone(),
+                            st.iter()
+                                .map(|(&s, reps)| (s, reps.values().copied().collect()))
+                                .collect(),
+                        )
                     })
                 })
                 .collect();
@@ -568,7 +716,12 @@ pub fn stage_panels(cells: &PanelCells, order: &[String]) -> Vec<StagePanel> {
         .collect()
 }
 
-fn write_panels(dir: &Path, cells: &PanelCells, order: &[String], preset: &str) -> Result<Vec<PathBuf>> {
+fn write_panels(
+    dir: &Path,
+    cells: &PanelCells,
+    order: &[String],
+    preset: &str,
+) -> Result<Vec<PathBuf>> {
     let panels = stage_panels(cells, order);
     let mut files = Vec::new();
     let mut sums = Vec::new();
@@ -590,20 +743,142 @@ fn write_panels(dir: &Path, cells: &PanelCells, order: &[String], preset: &str) 
             ]);
         }
         files.extend(figures::save(
-            &figures::StageFigure { panel: p, summary: &s, preset },
+            &figures::StageFigure {
+                panel: p,
+                summary: &s,
+                preset,
+            },
             &dir.join(format!("panel_{}", p.tag)),
         )?);
         sums.push(s);
     }
-    let header: Vec<String> =
-        ["panel", "method", "stage", "seeds", "mean", "mean_ci_low", "mean_ci_high", "iqm", "iqm_ci_low", "iqm_ci_high"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
+    let header: Vec<String> = [
+        "panel",
+        "method",
+        "stage",
+        "seeds",
+        "mean",
+        "mean_ci_low",
+        "mean_ci_high",
+        "iqm",
+        "iqm_ci_low",
+        "iqm_ci_high",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
     let p = dir.join("stage_summary.csv");
     write_csv(&p, &header, &rows)?;
     files.push(p);
-    let combined = figures::CombinedFigure { panels: panels.iter().zip(&sums).map(|(p, s)| (p, &s[..])).collect(), preset };
+    let combined = figures::CombinedFigure {
+        panels: panels.iter().zip(&sums).map(|(p, s)| (p, &s[..])).collect(),
+        preset,
+    };
     files.extend(figures::save(&combined, &dir.join("competition_combined"))?);
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tournament::{AgentEntry, RunConfig, entries_from_list, execute};
+    use baselines::Registry;
+
+    /// A reproduce-shaped tree: 2 replicates × 2 stages of tournaments and evals, scripted agents
+    /// standing in for the methods; one unit left out on purpose.
+    #[test]
+    fn stage_tree_gives_panels_and_names_missing_units() {
+        let root = std::env::temp_dir().join(format!("mcr-report-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let reg = Registry::builtin();
+        for rep in 0..2u64 {
+            for stage in [0u64, 50] {
+                let speed = 20 + stage / 2;
+                let agents = entries_from_list(&format!(
+                    "individual@pure-pursuit:speed={speed},joint@random:seed={rep},dlc@racer"
+                ))
+                .unwrap();
+                let mut meta = BTreeMap::new();
+                meta.insert("preset".to_string(), "test".to_string());
+                meta.insert("stage".to_string(), stage.to_string());
+                meta.insert("replicate".to_string(), rep.to_string());
+                let mut t = RunConfig::tournament(agents.clone(), 2, rep);
+                t.max_steps = 80;
+                t.meta = meta.clone();
+                execute(
+                    &t,
+                    &root.join(format!("t/seed-{rep}/stage-{stage}")),
+                    &reg,
+                    false,
+                )
+                .unwrap();
+                for a in &agents {
+                    if rep == 1 && stage == 50 && a.label == "joint" {
+                        continue; // a missing single-agent unit
+                    }
+                    let mut e = RunConfig::eval(
+                        AgentEntry {
+                            label: a.label.clone(),
+                            spec: a.spec.clone(),
+                        },
+                        2,
+                        rep,
+                    );
+                    e.max_steps = 80;
+                    e.meta = meta.clone();
+                    execute(
+                        &e,
+                        &root.join(format!("s/seed-{rep}/stage-{stage}/{}", a.label)),
+                        &reg,
+                        false,
+                    )
+                    .unwrap();
+                }
+            }
+        }
+        let out = rebuild(&root).unwrap();
+        assert_eq!(out.runs.len(), 4 + 11);
+        let t = Table::read(&root.join("stage_summary.csv")).unwrap();
+        let panels: std::collections::BTreeSet<&str> =
+            t.rows.iter().map(|r| r[0].as_str()).collect();
+        assert_eq!(panels.into_iter().collect::<Vec<_>>(), ["A", "B", "C", "D"]);
+        // Panel A: 3 methods × 2 stages; B: joint and dlc only (vs individual).
+        assert_eq!(t.rows.iter().filter(|r| r[0] == "A").count(), 6);
+        assert!(
+            t.rows
+                .iter()
+                .filter(|r| r[0] == "B")
+                .all(|r| r[1] != "individual")
+        );
+        // Win ratios of a tournament's methods average to 1/2 (draws half).
+        let a: Vec<f64> = t
+            .rows
+            .iter()
+            .filter(|r| r[0] == "A" && r[2] == "0")
+            .map(|r| r[4].parse().unwrap())
+            .collect();
+        assert!((a.iter().sum::<f64>() / 3.0 - 0.5).abs() < 1e-9);
+        // D at stage 50 for joint has only one seed.
+        let d: Vec<&Vec<String>> = t
+            .rows
+            .iter()
+            .filter(|r| r[0] == "D" && r[1] == "joint" && r[2] == "50")
+            .collect();
+        assert_eq!(d[0][3], "1");
+        for f in [
+            "competition_combined.png",
+            "competition_combined.svg",
+            "panel_A.png",
+            "panel_D.svg",
+        ] {
+            assert!(root.join(f).is_file(), "{f}");
+        }
+        let missing = std::fs::read_to_string(root.join("missing.txt")).unwrap();
+        assert_eq!(
+            out.missing,
+            vec!["single replicate 1 stage 50 agent joint: no run directory".to_string()]
+        );
+        assert!(missing.contains("single replicate 1 stage 50 agent joint"));
+        std::fs::remove_dir_all(&root).unwrap();
+    }
 }

@@ -90,12 +90,19 @@ impl RunConfig {
 
     /// A single-agent evaluation config (num_agents = 1).
     pub fn eval(agent: AgentEntry, races: usize, seed: u64) -> Self {
-        Self { kind: RunKind::Eval, agents: vec![agent], ..Self::tournament(vec![], races, seed) }
+        Self {
+            kind: RunKind::Eval,
+            agents: vec![agent],
+            ..Self::tournament(vec![], races, seed)
+        }
     }
 
     /// Checks the config and every agent spec before anything runs.
     pub fn validate(&self, registry: &Registry) -> Result<Vec<AgentSpec>> {
-        ensure!(self.max_steps > 0, "max_steps must be at least 1 (the original's TimeLimit is 1000)");
+        ensure!(
+            self.max_steps > 0,
+            "max_steps must be at least 1 (the original's TimeLimit is 1000)"
+        );
         let mut seen = BTreeSet::new();
         let mut specs = Vec::new();
         for a in &self.agents {
@@ -108,7 +115,11 @@ impl RunConfig {
         }
         match self.kind {
             RunKind::Tournament => {
-                ensure!(self.agents.len() >= 2, "a tournament needs at least two agents (got {})", self.agents.len());
+                ensure!(
+                    self.agents.len() >= 2,
+                    "a tournament needs at least two agents (got {})",
+                    self.agents.len()
+                );
                 ensure!(
                     self.races >= 2 && self.races % 2 == 0,
                     "--races-per-pairing must be a positive even number (each track is raced twice with the start \
@@ -117,8 +128,15 @@ impl RunConfig {
                 );
             }
             RunKind::Eval => {
-                ensure!(self.agents.len() == 1, "an evaluation has exactly one agent");
-                ensure!(self.races >= 1, "--races must be at least 1, got {}", self.races);
+                ensure!(
+                    self.agents.len() == 1,
+                    "an evaluation has exactly one agent"
+                );
+                ensure!(
+                    self.races >= 1,
+                    "--races must be at least 1, got {}",
+                    self.races
+                );
             }
         }
         Ok(specs)
@@ -127,7 +145,9 @@ impl RunConfig {
     /// The pairings (a, b) with a < b, in order.
     pub fn pairings(&self) -> Vec<(usize, usize)> {
         let k = self.agents.len();
-        (0..k).flat_map(|a| (a + 1..k).map(move |b| (a, b))).collect()
+        (0..k)
+            .flat_map(|a| (a + 1..k).map(move |b| (a, b)))
+            .collect()
     }
 }
 
@@ -150,7 +170,9 @@ pub fn jobs(cfg: &RunConfig) -> Vec<Job> {
         track_seed: race::track_seed(cfg.seed, track as u64),
         direction: cfg.direction,
         start_order: cfg.start_order,
-        agent_seeds: (0..n).map(|c| race::agent_seed(cfg.seed, pairing as u64, r as u64, c as u64)).collect(),
+        agent_seeds: (0..n)
+            .map(|c| race::agent_seed(cfg.seed, pairing as u64, r as u64, c as u64))
+            .collect(),
         max_steps: cfg.max_steps,
     };
     match cfg.kind {
@@ -312,13 +334,20 @@ fn csv_bytes(header: Option<&[&str]>, rows: &[Vec<String>]) -> Result<Vec<u8>> {
 }
 
 /// Reads the complete races of a raw CSV: drops a torn last line and races with missing rows.
-fn read_complete(path: &Path, header: &[&str], cars_per_race: usize) -> Result<BTreeMap<usize, Vec<Vec<String>>>> {
+fn read_complete(
+    path: &Path,
+    header: &[&str],
+    cars_per_race: usize,
+) -> Result<BTreeMap<usize, Vec<Vec<String>>>> {
     let mut bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
     match bytes.iter().rposition(|&b| b == b'\n') {
         Some(i) => bytes.truncate(i + 1),
         None => bytes.clear(),
     }
-    let mut rd = csv::ReaderBuilder::new().has_headers(true).flexible(true).from_reader(bytes.as_slice());
+    let mut rd = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .from_reader(bytes.as_slice());
     if !bytes.is_empty() {
         let h: Vec<String> = rd.headers()?.iter().map(String::from).collect();
         ensure!(
@@ -335,8 +364,13 @@ fn read_complete(path: &Path, header: &[&str], cars_per_race: usize) -> Result<B
         if rec.len() != header.len() {
             continue;
         }
-        let Ok(race) = rec[0].parse::<usize>() else { continue };
-        races.entry(race).or_default().push(rec.iter().map(String::from).collect());
+        let Ok(race) = rec[0].parse::<usize>() else {
+            continue;
+        };
+        races
+            .entry(race)
+            .or_default()
+            .push(rec.iter().map(String::from).collect());
     }
     races.retain(|_, rows| rows.len() == cars_per_race);
     Ok(races)
@@ -356,9 +390,11 @@ impl Progress {
         let bar = if enabled && std::io::stderr().is_terminal() {
             let b = indicatif::ProgressBar::new(total);
             b.set_style(
-                indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} races, {per_sec}, eta {eta}")
-                    .expect("valid template")
-                    .progress_chars("=> "),
+                indicatif::ProgressStyle::with_template(
+                    "{msg} [{bar:40}] {pos}/{len} races, {per_sec}, eta {eta}",
+                )
+                .expect("valid template")
+                .progress_chars("=> "),
             );
             b.set_message(what.to_string());
             b.set_position(already);
@@ -373,7 +409,11 @@ impl Progress {
             bar,
             total,
             done: std::sync::atomic::AtomicU64::new(already),
-            what: if enabled { what.to_string() } else { String::new() },
+            what: if enabled {
+                what.to_string()
+            } else {
+                String::new()
+            },
             start: std::time::Instant::now(),
         }
     }
@@ -385,7 +425,12 @@ impl Progress {
         } else if !self.what.is_empty() {
             let step = (self.total / 10).max(1);
             if d % step == 0 || d == self.total {
-                eprintln!("{}: {d}/{} races ({:.1} s)", self.what, self.total, self.start.elapsed().as_secs_f64());
+                eprintln!(
+                    "{}: {d}/{} races ({:.1} s)",
+                    self.what,
+                    self.total,
+                    self.start.elapsed().as_secs_f64()
+                );
             }
         }
     }
@@ -409,18 +454,30 @@ pub struct RunOutcome {
 impl RunOutcome {
     /// Races run per second of wall time in this invocation.
     pub fn races_per_second(&self) -> f64 {
-        if self.seconds > 0.0 { self.races_run as f64 / self.seconds } else { 0.0 }
+        if self.seconds > 0.0 {
+            self.races_run as f64 / self.seconds
+        } else {
+            0.0
+        }
     }
 }
 
 /// Prepares `dir` for `cfg`: creates it, or checks that it holds the same config (resume).
 pub fn open_run_dir(dir: &Path, cfg: &RunConfig) -> Result<()> {
     let manifest_path = dir.join(MANIFEST);
-    let want = Manifest { format: RUN_FORMAT, config: cfg.clone() };
+    let want = Manifest {
+        format: RUN_FORMAT,
+        config: cfg.clone(),
+    };
     if manifest_path.exists() {
-        let text = std::fs::read_to_string(&manifest_path).with_context(|| format!("reading {}", manifest_path.display()))?;
-        let have: Manifest = serde_json::from_str(&text)
-            .with_context(|| format!("{} is not a run manifest of this harness", manifest_path.display()))?;
+        let text = std::fs::read_to_string(&manifest_path)
+            .with_context(|| format!("reading {}", manifest_path.display()))?;
+        let have: Manifest = serde_json::from_str(&text).with_context(|| {
+            format!(
+                "{} is not a run manifest of this harness",
+                manifest_path.display()
+            )
+        })?;
         if have != want {
             bail!(
                 "{} holds a different run; refusing to touch it (use another --out, or delete it).\n  existing: {}\n  requested: {}",
@@ -432,7 +489,8 @@ pub fn open_run_dir(dir: &Path, cfg: &RunConfig) -> Result<()> {
         return Ok(());
     }
     if dir.exists() {
-        let mut entries = std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))?;
+        let mut entries =
+            std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))?;
         ensure!(
             entries.next().is_none(),
             "{} exists, is not empty and has no {MANIFEST}: it is not a run of this harness; refusing to write into it",
@@ -440,28 +498,47 @@ pub fn open_run_dir(dir: &Path, cfg: &RunConfig) -> Result<()> {
         );
     }
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    crate::io::write_atomic(&manifest_path, serde_json::to_string_pretty(&want)?.as_bytes())
+    crate::io::write_atomic(
+        &manifest_path,
+        serde_json::to_string_pretty(&want)?.as_bytes(),
+    )
 }
 
 /// Reads a run directory's config.
 pub fn read_config(dir: &Path) -> Result<RunConfig> {
     let p = dir.join(MANIFEST);
-    let text = std::fs::read_to_string(&p).with_context(|| format!("{} is not a run directory (no {MANIFEST})", dir.display()))?;
-    let m: Manifest = serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))?;
-    ensure!(m.format == RUN_FORMAT, "{} has format {}, this harness reads {RUN_FORMAT}", p.display(), m.format);
+    let text = std::fs::read_to_string(&p)
+        .with_context(|| format!("{} is not a run directory (no {MANIFEST})", dir.display()))?;
+    let m: Manifest =
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))?;
+    ensure!(
+        m.format == RUN_FORMAT,
+        "{} has format {}, this harness reads {RUN_FORMAT}",
+        p.display(),
+        m.format
+    );
     Ok(m.config)
 }
 
 /// Runs (or resumes) every race of `cfg` into `dir`, in parallel on the current rayon pool, then
 /// writes the sorted raw CSV. Does not build summaries (see `report::rebuild`).
-pub fn execute(cfg: &RunConfig, dir: &Path, registry: &Registry, progress: bool) -> Result<RunOutcome> {
+pub fn execute(
+    cfg: &RunConfig,
+    dir: &Path,
+    registry: &Registry,
+    progress: bool,
+) -> Result<RunOutcome> {
     let specs = cfg.validate(registry)?;
     open_run_dir(dir, cfg)?;
     let header = header(cfg.kind);
     let path = dir.join(raw_csv(cfg.kind));
     let all = jobs(cfg);
     let cars_per_race = all.first().map(|j| j.cars.len()).unwrap_or(1);
-    let mut done = if path.exists() { read_complete(&path, header, cars_per_race)? } else { BTreeMap::new() };
+    let mut done = if path.exists() {
+        read_complete(&path, header, cars_per_race)?
+    } else {
+        BTreeMap::new()
+    };
     done.retain(|race, _| *race < all.len());
     // Start the append log from exactly the complete races (drops any torn tail).
     let existing: Vec<Vec<String>> = done.values().flatten().cloned().collect();
@@ -470,21 +547,30 @@ pub fn execute(cfg: &RunConfig, dir: &Path, registry: &Registry, progress: bool)
     let what = format!("{:?} {}", cfg.kind, dir.display()).to_lowercase();
     let bar = Progress::new(&what, all.len() as u64, done.len() as u64, progress);
     let log = Mutex::new(
-        std::fs::OpenOptions::new().append(true).open(&path).with_context(|| format!("opening {}", path.display()))?,
+        std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .with_context(|| format!("opening {}", path.display()))?,
     );
     let start = std::time::Instant::now();
     let new: Vec<(usize, Vec<Vec<String>>)> = pending
         .par_iter()
         .map(|job| -> Result<(usize, Vec<Vec<String>>)> {
-            let agents: Vec<(String, AgentSpec)> =
-                job.cars.iter().map(|&i| (cfg.agents[i].label.clone(), specs[i].clone())).collect();
-            let result = race::run_race(registry, &agents, &job.setup, None)
-                .with_context(|| format!("race {} (track seed {})", job.race, job.setup.track_seed))?;
+            let agents: Vec<(String, AgentSpec)> = job
+                .cars
+                .iter()
+                .map(|&i| (cfg.agents[i].label.clone(), specs[i].clone()))
+                .collect();
+            let result =
+                race::run_race(registry, &agents, &job.setup, None).with_context(|| {
+                    format!("race {} (track seed {})", job.race, job.setup.track_seed)
+                })?;
             let rows = rows(cfg, job, &result);
             let bytes = csv_bytes(None, &rows)?;
             {
                 let mut f = log.lock().expect("log lock");
-                f.write_all(&bytes).with_context(|| format!("appending to {}", path.display()))?;
+                f.write_all(&bytes)
+                    .with_context(|| format!("appending to {}", path.display()))?;
                 f.flush()?;
             }
             bar.inc();
@@ -497,24 +583,59 @@ pub fn execute(cfg: &RunConfig, dir: &Path, registry: &Registry, progress: bool)
     for (race, rows) in new.iter().cloned() {
         done.insert(race, rows);
     }
-    ensure!(done.len() == all.len(), "internal: {} of {} races recorded", done.len(), all.len());
+    ensure!(
+        done.len() == all.len(),
+        "internal: {} of {} races recorded",
+        done.len(),
+        all.len()
+    );
     let sorted: Vec<Vec<String>> = done.into_values().flatten().collect();
     crate::io::write_atomic(&path, &csv_bytes(Some(header), &sorted)?)?;
-    Ok(RunOutcome { dir: dir.to_path_buf(), races_total: all.len(), races_run: new.len(), seconds })
+    Ok(RunOutcome {
+        dir: dir.to_path_buf(),
+        races_total: all.len(),
+        races_run: new.len(),
+        seconds,
+    })
 }
 
 /// Runs a tournament and rebuilds its summaries, ratings and figures.
 pub fn run(cfg: &RunConfig, dir: &Path, registry: &Registry, progress: bool) -> Result<RunOutcome> {
-    ensure!(cfg.kind == RunKind::Tournament, "tournament::run needs a tournament config");
+    ensure!(
+        cfg.kind == RunKind::Tournament,
+        "tournament::run needs a tournament config"
+    );
     let out = execute(cfg, dir, registry, progress)?;
     crate::report::rebuild_run(dir)?;
     Ok(out)
 }
 
-/// Agent entries from a `--agents` list, labelled by their spec strings.
+/// Agent entries from a `--agents` list. Each entry is `SPEC` (labelled by the spec string itself)
+/// or `LABEL@SPEC` (e.g. `dlc@checkpoint:runs/x/stage-500.ckpt`), so reports can name methods.
 pub fn entries_from_list(list: &str) -> Result<Vec<AgentEntry>> {
     let specs = baselines::parse_agent_list(list).map_err(anyhow::Error::from)?;
-    Ok(specs.iter().map(|s| AgentEntry { label: s.to_string(), spec: s.to_string() }).collect())
+    specs
+        .iter()
+        .map(|s| {
+            let raw = s.to_string();
+            match raw.split_once('@') {
+                Some((label, spec)) if !label.contains(':') => {
+                    ensure!(
+                        !label.trim().is_empty() && !spec.trim().is_empty(),
+                        "agent entry {raw:?}: write LABEL@SPEC"
+                    );
+                    Ok(AgentEntry {
+                        label: label.trim().to_string(),
+                        spec: spec.trim().to_string(),
+                    })
+                }
+                _ => Ok(AgentEntry {
+                    label: raw.clone(),
+                    spec: raw,
+                }),
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -549,6 +670,34 @@ mod tests {
     }
 
     #[test]
+    fn labels() {
+        let e = entries_from_list("dlc@racer:vmax=50,lat=100,pure-pursuit,joint@random:seed=2")
+            .unwrap();
+        assert_eq!(
+            e[0],
+            AgentEntry {
+                label: "dlc".into(),
+                spec: "racer:vmax=50,lat=100".into()
+            }
+        );
+        assert_eq!(
+            e[1],
+            AgentEntry {
+                label: "pure-pursuit".into(),
+                spec: "pure-pursuit".into()
+            }
+        );
+        assert_eq!(
+            e[2],
+            AgentEntry {
+                label: "joint".into(),
+                spec: "random:seed=2".into()
+            }
+        );
+        assert!(entries_from_list("@racer").is_err());
+    }
+
+    #[test]
     fn bad_configs_are_rejected_with_what_is_valid() {
         let r = Registry::builtin();
         let mut c = cfg();
@@ -557,11 +706,21 @@ mod tests {
         c.races = 0;
         assert!(c.validate(&r).is_err());
         let c = RunConfig::tournament(entries_from_list("random").unwrap(), 2, 0);
-        assert!(c.validate(&r).unwrap_err().to_string().contains("at least two"));
+        assert!(
+            c.validate(&r)
+                .unwrap_err()
+                .to_string()
+                .contains("at least two")
+        );
         let c = RunConfig::tournament(entries_from_list("random,random").unwrap(), 2, 0);
         assert!(c.validate(&r).unwrap_err().to_string().contains("twice"));
         let c = RunConfig::tournament(entries_from_list("random,bogus").unwrap(), 2, 0);
-        assert!(c.validate(&r).unwrap_err().to_string().contains("valid agents"));
+        assert!(
+            c.validate(&r)
+                .unwrap_err()
+                .to_string()
+                .contains("valid agents")
+        );
     }
 
     fn tmp(name: &str) -> PathBuf {
@@ -593,7 +752,11 @@ mod tests {
         std::fs::create_dir_all(&d3).unwrap();
         std::fs::copy(d1.join(MANIFEST), d3.join(MANIFEST)).unwrap();
         let keep: Vec<&str> = text.lines().take(1 + 9 * 2 + 1).collect();
-        std::fs::write(d3.join(RACES_CSV), format!("{}\n9,2,1,0,12", keep.join("\n"))).unwrap();
+        std::fs::write(
+            d3.join(RACES_CSV),
+            format!("{}\n9,2,1,0,12", keep.join("\n")),
+        )
+        .unwrap();
         let out = run_with(2, &d3);
         assert_eq!(out.races_run, 3);
         assert_eq!(std::fs::read(d3.join(RACES_CSV)).unwrap(), a);
@@ -616,9 +779,14 @@ mod tests {
         let d = tmp("foreign");
         std::fs::create_dir_all(&d).unwrap();
         std::fs::write(d.join("notes.txt"), "mine").unwrap();
-        let err = execute(&cfg(), &d, &Registry::builtin(), false).unwrap_err().to_string();
+        let err = execute(&cfg(), &d, &Registry::builtin(), false)
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("not a run"), "{err}");
-        assert_eq!(std::fs::read_to_string(d.join("notes.txt")).unwrap(), "mine");
+        assert_eq!(
+            std::fs::read_to_string(d.join("notes.txt")).unwrap(),
+            "mine"
+        );
         std::fs::remove_dir_all(d).unwrap();
     }
 }

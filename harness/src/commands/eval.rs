@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 #[derive(ClapArgs, Debug)]
 pub struct Args {
-    /// One agent spec, e.g. `racer`.
+    /// One agent: SPEC or LABEL@SPEC, e.g. `racer` or `dlc@checkpoint:PATH`.
     #[arg(long)]
     pub agent: String,
     #[arg(long)]
@@ -33,13 +33,29 @@ pub fn run(a: Args) -> Result<()> {
     cfg.direction = a.direction;
     cfg.max_steps = a.max_steps;
     cfg.meta = a.meta.into_iter().collect();
-    let out = with_threads(a.threads, || crate::eval::run(&cfg, &a.out, &registry, true))??;
+    let out = with_threads(a.threads, || {
+        crate::eval::run(&cfg, &a.out, &registry, true)
+    })??;
     let (_, s, _) = crate::report::summarize_eval(&a.out)?;
     println!(
         "{}: {} races, mean score {:.1} [{:.1}, {:.1}], IQM {:.1} [{:.1}, {:.1}], finished {}/{}, left playfield {}",
-        s.agent, s.races, s.mean.point, s.mean.ci[0], s.mean.ci[1], s.iqm.point, s.iqm.ci[0], s.iqm.ci[1], s.finished,
-        s.races, s.left_playfield
+        s.agent,
+        s.races,
+        s.mean.point,
+        s.mean.ci[0],
+        s.mean.ci[1],
+        s.iqm.point,
+        s.iqm.ci[0],
+        s.iqm.ci[1],
+        s.finished,
+        s.races,
+        s.left_playfield
     );
-    println!("{:.2} races/s ({} run now); results in {}", out.races_per_second(), out.races_run, a.out.display());
+    println!(
+        "{:.2} races/s ({} run now); results in {}",
+        out.races_per_second(),
+        out.races_run,
+        a.out.display()
+    );
     Ok(())
 }

@@ -40,17 +40,28 @@ pub fn run(a: Args) -> Result<()> {
     for s in &specs {
         registry.build(s)?;
     }
-    ensure!(a.max_steps > 0, "--max-steps must be at least 1 (default 1000)");
-    let agents: Vec<(String, baselines::AgentSpec)> = specs.iter().map(|s| (s.to_string(), s.clone())).collect();
+    ensure!(
+        a.max_steps > 0,
+        "--max-steps must be at least 1 (default 1000)"
+    );
+    let agents: Vec<(String, baselines::AgentSpec)> =
+        specs.iter().map(|s| (s.to_string(), s.clone())).collect();
     let setup = RaceSetup {
         track_seed: a.track_seed,
         direction: a.direction,
         start_order: a.start_order,
-        agent_seeds: (0..agents.len()).map(|c| race::agent_seed(a.seed, 0, 0, c as u64)).collect(),
+        agent_seeds: (0..agents.len())
+            .map(|c| race::agent_seed(a.seed, 0, 0, c as u64))
+            .collect(),
         max_steps: a.max_steps,
     };
     let mut rec = a.gif.as_ref().map(|_| GifRecorder::new(a.gif_every));
-    let result = race::run_race(&registry, &agents, &setup, rec.as_mut().map(|r| r as &mut dyn race::FrameSink))?;
+    let result = race::run_race(
+        &registry,
+        &agents,
+        &setup,
+        rec.as_mut().map(|r| r as &mut dyn race::FrameSink),
+    )?;
     if let (Some(r), Some(p)) = (&rec, &a.gif) {
         r.write(p)?;
         eprintln!("wrote {}", p.display());

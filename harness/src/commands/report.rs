@@ -19,6 +19,11 @@ pub fn run(a: Args) -> Result<()> {
     for m in &out.missing {
         eprintln!("missing: {m}");
     }
-    println!("{} run(s) rebuilt, {} file(s) written, {} unit(s) missing", out.runs.len(), out.files.len(), out.missing.len());
+    println!(
+        "{} run(s) rebuilt, {} file(s) written, {} unit(s) missing",
+        out.runs.len(),
+        out.files.len(),
+        out.missing.len()
+    );
     Ok(())
 }

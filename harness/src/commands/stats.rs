@@ -49,7 +49,11 @@ fn estimate_json(e: &Estimate) -> Value {
 
 /// The JSON document of `harness stats` for a table.
 pub fn compute(t: &Table, a: &Args) -> Result<Value> {
-    ensure!(a.reps > 0, "--reps must be at least 1 (default {})", stats::DEFAULT_REPS);
+    ensure!(
+        a.reps > 0,
+        "--reps must be at least 1 (default {})",
+        stats::DEFAULT_REPS
+    );
     let cs = t.col(&a.score)?;
     let cg = t.col(&a.group)?;
     let cr = t.col(&a.run)?;
@@ -57,22 +61,50 @@ pub fn compute(t: &Table, a: &Args) -> Result<Value> {
         Some(c) => Some(t.col(c)?),
         None => None,
     };
-    ensure!(!t.rows.is_empty(), "{} has a header but no rows", t.path.display());
+    ensure!(
+        !t.rows.is_empty(),
+        "{} has a header but no rows",
+        t.path.display()
+    );
     let mut g: Grouped = BTreeMap::new();
     for r in 0..t.rows.len() {
         let row = &t.rows[r];
-        ensure!(row.len() == t.header.len(), "{} row {} has {} fields, the header {}", t.path.display(), r + 2, row.len(), t.header.len());
+        ensure!(
+            row.len() == t.header.len(),
+            "{} row {} has {} fields, the header {}",
+            t.path.display(),
+            r + 2,
+            row.len(),
+            t.header.len()
+        );
         let group = row[cg].trim();
-        ensure!(!group.is_empty(), "{} row {}: empty `{}`", t.path.display(), r + 2, a.group);
+        ensure!(
+            !group.is_empty(),
+            "{} row {}: empty `{}`",
+            t.path.display(),
+            r + 2,
+            a.group
+        );
         let task = ct.map(|c| row[c].trim().to_string()).unwrap_or_default();
         let x = t.num(r, cs)?;
-        g.entry(group.into()).or_default().entry(task).or_default().entry(row[cr].trim().into()).or_default().push(x);
+        g.entry(group.into())
+            .or_default()
+            .entry(task)
+            .or_default()
+            .entry(row[cr].trim().into())
+            .or_default()
+            .push(x);
     }
     let matrices: BTreeMap<String, (Vec<String>, Scores)> = g
         .iter()
         .map(|(name, tasks)| {
             let names: Vec<String> = tasks.keys().cloned().collect();
-            let m = Scores::new(tasks.values().map(|runs| runs.values().map(|v| stats::mean(v)).collect()).collect())?;
+            let m = Scores::new(
+                tasks
+                    .values()
+                    .map(|runs| runs.values().map(|v| stats::mean(v)).collect())
+                    .collect(),
+            )?;
             Ok((name.clone(), (names, m)))
         })
         .collect::<Result<_>>()?;
@@ -102,7 +134,12 @@ pub fn compute(t: &Table, a: &Args) -> Result<Value> {
                     ty
                 );
             }
-            let e = stats::probability_of_improvement_estimate(mx, my, a.reps, mix(&[TAG_STATS, a.seed, 11, xi as u64, yi as u64]))?;
+            let e = stats::probability_of_improvement_estimate(
+                mx,
+                my,
+                a.reps,
+                mix(&[TAG_STATS, a.seed, 11, xi as u64, yi as u64]),
+            )?;
             poi.insert(format!("{x}>{y}"), estimate_json(&e));
         }
     }
@@ -115,16 +152,35 @@ pub fn run(a: Args) -> Result<()> {
     if a.json {
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        println!("{:<30} {:>26} {:>26} {:>26}", "group", "IQM [95% CI]", "mean [95% CI]", "median [95% CI]");
+        println!(
+            "{:<30} {:>26} {:>26} {:>26}",
+            "group", "IQM [95% CI]", "mean [95% CI]", "median [95% CI]"
+        );
         for (g, o) in v["groups"].as_object().unwrap() {
             let cell = |k: &str| {
                 let e = &o[k];
-                format!("{:.4} [{:.4}, {:.4}]", e["point"].as_f64().unwrap(), e["ci"][0].as_f64().unwrap(), e["ci"][1].as_f64().unwrap())
+                format!(
+                    "{:.4} [{:.4}, {:.4}]",
+                    e["point"].as_f64().unwrap(),
+                    e["ci"][0].as_f64().unwrap(),
+                    e["ci"][1].as_f64().unwrap()
+                )
             };
-            println!("{:<30} {:>26} {:>26} {:>26}", g, cell("iqm"), cell("mean"), cell("median"));
+            println!(
+                "{:<30} {:>26} {:>26} {:>26}",
+                g,
+                cell("iqm"),
+                cell("mean"),
+                cell("median")
+            );
         }
         for (p, e) in v["probability_of_improvement"].as_object().unwrap() {
-            println!("P({p}) = {:.4} [{:.4}, {:.4}]", e["point"].as_f64().unwrap(), e["ci"][0].as_f64().unwrap(), e["ci"][1].as_f64().unwrap());
+            println!(
+                "P({p}) = {:.4} [{:.4}, {:.4}]",
+                e["point"].as_f64().unwrap(),
+                e["ci"][0].as_f64().unwrap(),
+                e["ci"][1].as_f64().unwrap()
+            );
         }
     }
     Ok(())
@@ -155,9 +211,17 @@ mod tests {
         ];
         let rows = data
             .iter()
-            .flat_map(|(m, v)| v.iter().enumerate().map(move |(s, x)| vec![m.to_string(), s.to_string(), x.to_string()]))
+            .flat_map(|(m, v)| {
+                v.iter()
+                    .enumerate()
+                    .map(move |(s, x)| vec![m.to_string(), s.to_string(), x.to_string()])
+            })
             .collect();
-        Table { path: "golden.csv".into(), header: vec!["method".into(), "seed".into(), "score".into()], rows }
+        Table {
+            path: "golden.csv".into(),
+            header: vec!["method".into(), "seed".into(), "score".into()],
+            rows,
+        }
     }
 
     #[test]
@@ -168,10 +232,26 @@ mod tests {
         assert!((g["mean"]["point"].as_f64().unwrap() - 0.624).abs() < 1e-12);
         let lo = g["iqm"]["ci"][0].as_f64().unwrap();
         let hi = g["iqm"]["ci"][1].as_f64().unwrap();
-        assert!((lo - 0.56).abs() < 0.005 && (hi - 0.6933).abs() < 0.005, "{lo} {hi}");
-        assert_eq!(v["probability_of_improvement"]["dlc>dreamer"]["point"].as_f64().unwrap(), 1.0);
-        assert_eq!(v["probability_of_improvement"]["random>dlc"]["point"].as_f64().unwrap(), 0.0);
-        assert_eq!(v["probability_of_improvement"].as_object().unwrap().len(), 6);
+        assert!(
+            (lo - 0.56).abs() < 0.005 && (hi - 0.6933).abs() < 0.005,
+            "{lo} {hi}"
+        );
+        assert_eq!(
+            v["probability_of_improvement"]["dlc>dreamer"]["point"]
+                .as_f64()
+                .unwrap(),
+            1.0
+        );
+        assert_eq!(
+            v["probability_of_improvement"]["random>dlc"]["point"]
+                .as_f64()
+                .unwrap(),
+            0.0
+        );
+        assert_eq!(
+            v["probability_of_improvement"].as_object().unwrap().len(),
+            6
+        );
     }
 
     #[test]
@@ -180,15 +260,28 @@ mod tests {
         let mut a = args(None);
         a.score = "points".into();
         let e = compute(&t, &a).unwrap_err().to_string();
-        assert!(e.contains("no column `points`") && e.contains("method, seed, score"), "{e}");
+        assert!(
+            e.contains("no column `points`") && e.contains("method, seed, score"),
+            "{e}"
+        );
         let e = compute(&t, &args(Some("env"))).unwrap_err().to_string();
         assert!(e.contains("no column `env`"), "{e}");
         let mut t2 = t.clone();
         t2.rows[3][2] = "fast".into();
-        assert!(compute(&t2, &args(None)).unwrap_err().to_string().contains("not a number"));
+        assert!(
+            compute(&t2, &args(None))
+                .unwrap_err()
+                .to_string()
+                .contains("not a number")
+        );
         let mut t3 = t.clone();
         t3.rows.clear();
-        assert!(compute(&t3, &args(None)).unwrap_err().to_string().contains("no rows"));
+        assert!(
+            compute(&t3, &args(None))
+                .unwrap_err()
+                .to_string()
+                .contains("no rows")
+        );
         let mut a0 = args(None);
         a0.reps = 0;
         assert!(compute(&t, &a0).is_err());

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 #[derive(ClapArgs, Debug)]
 pub struct Args {
-    /// Comma-separated agent specs, e.g. `random,pure-pursuit,racer`.
+    /// Comma-separated agents, each SPEC or LABEL@SPEC, e.g. `random,pure-pursuit,racer`.
     #[arg(long)]
     pub agents: String,
     /// Races per pairing: even, each track raced twice with the start slots swapped.
@@ -43,20 +43,31 @@ pub fn parse_meta(s: &str) -> Result<(String, String), String> {
 pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T> {
     match threads {
         None => Ok(f()),
-        Some(n) => Ok(rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build().context("thread pool")?.install(f)),
+        Some(n) => Ok(rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build()
+            .context("thread pool")?
+            .install(f)),
     }
 }
 
 pub fn run(a: Args) -> Result<()> {
     let registry = race::default_registry();
-    let mut cfg = RunConfig::tournament(tournament::entries_from_list(&a.agents)?, a.races_per_pairing, a.seed);
+    let mut cfg = RunConfig::tournament(
+        tournament::entries_from_list(&a.agents)?,
+        a.races_per_pairing,
+        a.seed,
+    );
     cfg.direction = a.direction;
     cfg.start_order = a.start_order;
     cfg.max_steps = a.max_steps;
     cfg.meta = a.meta.into_iter().collect();
     let out = with_threads(a.threads, || tournament::run(&cfg, &a.out, &registry, true))??;
     let s = crate::report::summarize_tournament(&a.out)?;
-    println!("{:<44} {:>6} {:>5} {:>5} {:>9} {:>10} {:>8}", "agent", "races", "wins", "draws", "win_ratio", "mean_score", "rating");
+    println!(
+        "{:<44} {:>6} {:>5} {:>5} {:>9} {:>10} {:>8}",
+        "agent", "races", "wins", "draws", "win_ratio", "mean_score", "rating"
+    );
     for (i, ag) in s.agents.iter().enumerate() {
         println!(
             "{:<44} {:>6} {:>5} {:>5} {:>9.3} {:>10.1} {:>8.0}",
