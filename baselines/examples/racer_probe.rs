@@ -33,8 +33,9 @@ fn main() {
                 direction: st.direction,
             },
         );
-        let (mut vmax, mut lat_max, mut ret) = (0.0f64, 0.0f64, 0.0);
-        let mut steps = 0;
+        let (mut vmax, mut lat_max) = (0.0f64, 0.0f64);
+        let mut ret;
+        let mut steps;
         loop {
             let s = e.state();
             let act = a.act(&Observation {
@@ -42,6 +43,8 @@ fn main() {
                 pixels: &[],
                 state: Some(&s),
                 track: &track,
+                all_pixels: &[],
+                prev_actions: &[],
             });
             let r = e.step(&[act]).unwrap();
             let c = &e.state().cars[0];
@@ -68,7 +71,6 @@ fn main() {
                 break;
             }
         }
-        let _ = steps;
         total += ret;
     }
     println!("mean score {:.1}", total / seeds.len() as f64);

@@ -16,12 +16,18 @@ pub struct RaceInfo<'a> {
 /// One decision's input. `pixels` is the car's own 96×96×3 observation (empty when the harness
 /// runs without rendering because no agent asked for pixels); `state` is the env's privileged
 /// state, given only to agents whose [`Agent::uses_state`] is true.
+///
+/// `all_pixels[j]` is car j's current observation and `prev_actions[j]` the action car j took at
+/// the previous step (all zero before the first step): what the privileged `joint` baseline of
+/// dlc.md conditions on. Honest agents read only their own entry.
 #[derive(Debug, Clone, Copy)]
 pub struct Observation<'a> {
     pub car: usize,
     pub pixels: &'a [u8],
     pub state: Option<&'a RaceState>,
     pub track: &'a Track,
+    pub all_pixels: &'a [Vec<u8>],
+    pub prev_actions: &'a [Action],
 }
 
 /// A racer. Deterministic given the seed of [`Agent::reset`]: the harness derives that seed from

@@ -176,6 +176,7 @@ pub fn run_race(
     let mut env_score = vec![0.0; n];
     let mut tiles = vec![0usize; n];
     let mut steps;
+    let mut prev_actions = vec![env::Action::default(); n];
     loop {
         let actions: Vec<env::Action> = built
             .iter_mut()
@@ -186,10 +187,13 @@ pub fn run_race(
                     pixels: &obs[i],
                     state: if uses_state[i] { Some(&state) } else { None },
                     track: &track,
+                    all_pixels: &obs,
+                    prev_actions: &prev_actions,
                 })
             })
             .collect();
         let r = env.step(&actions).context("stepping the env")?;
+        prev_actions = actions;
         for i in 0..n {
             left[i] |= r.info.left_playfield[i];
         }
