@@ -7,7 +7,9 @@ fn main() {
     let n: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(1152);
     let depth: usize = std::env::args().nth(2).and_then(|s| s.parse().ok()).unwrap_or(8);
     let sz: usize = std::env::args().nth(3).and_then(|s| s.parse().ok()).unwrap_or(32);
-    let layers: Vec<(usize, usize, usize, usize, usize, usize)> = if sz == 32 {
+    let layers: Vec<(usize, usize, usize, usize, usize, usize)> = if sz == 33 {
+        vec![(32 * depth, 4 * depth, 1, 2, 1, 0), (4 * depth, 2 * depth, 2, 4, 2, 0), (2 * depth, depth, 6, 4, 2, 0), (depth, 3, 14, 6, 2, 0)]
+    } else if sz == 32 {
         vec![(32 * depth, 4 * depth, 1, 5, 2, 0), (4 * depth, 2 * depth, 5, 5, 2, 0), (2 * depth, depth, 13, 6, 2, 0), (depth, 3, 30, 3, 1, 0)]
     } else {
         vec![(32 * depth, 4 * depth, 1, 5, 2, 0), (4 * depth, 2 * depth, 5, 5, 2, 0), (2 * depth, depth, 13, 6, 2, 1), (depth, 3, 31, 6, 3, 0)]

@@ -75,12 +75,14 @@ const fn cl(kernel: usize, stride: usize, out_pad: usize) -> ConvLayer {
 /// * 96 (paper, dlc.md §2): encoder k4 s3, k4 s2 ×3 → 31, 14, 6, 2 (2×2×8d = 1024 for d = 32); decoder
 ///   1 → k5 s2 → 5 → k5 s2 → 13 → k6 s2 (+output_padding 1, dlc.md's [choice]) → 31 → k6 s3 → 96.
 /// * 32 (`quick`, `smoke`: the env's 96×96 frame block-averaged 3×3) **[choice]**: encoder k4 s2 ×3 then
-///   k2 s1 → 15, 6, 2, 1 (1×1×8d); decoder 1 → 5 → 13 → 30 (k5 s2, k5 s2, k6 s2, as Dreamer's 64×64
-///   decoder) → k3 s1 → 32. Same depth of layers as the paper so the code path is the same, only smaller.
+///   k2 s1 → 15, 6, 2, 1 (1×1×8d); decoder 1 → k2 s1 → 2 → k4 s2 → 6 → k4 s2 → 14 → k6 s2 → 32. Same
+///   number of layers as the paper so the code path is the same. Measured reason for this decoder: the
+///   first try (Dreamer's 64×64 stack 5, 13, 30 plus a k3 s1 layer to 32) cost 0.91 s fwd+bwd for
+///   1152 images at d = 8 on burn-flex; this one costs 0.33 s (5× fewer multiply-adds).
 pub fn conv_geometry(image_size: usize) -> Option<([ConvLayer; 4], [ConvLayer; 4])> {
     match image_size {
         96 => Some(([cl(4, 3, 0), cl(4, 2, 0), cl(4, 2, 0), cl(4, 2, 0)], [cl(5, 2, 0), cl(5, 2, 0), cl(6, 2, 1), cl(6, 3, 0)])),
-        32 => Some(([cl(4, 2, 0), cl(4, 2, 0), cl(4, 2, 0), cl(2, 1, 0)], [cl(5, 2, 0), cl(5, 2, 0), cl(6, 2, 0), cl(3, 1, 0)])),
+        32 => Some(([cl(4, 2, 0), cl(4, 2, 0), cl(4, 2, 0), cl(2, 1, 0)], [cl(2, 1, 0), cl(4, 2, 0), cl(4, 2, 0), cl(6, 2, 0)])),
         _ => None,
     }
 }

@@ -14,7 +14,13 @@
 pub mod agent;
 pub mod bench;
 pub mod checkpoint;
+#[cfg(feature = "env")]
+pub mod cli;
 pub mod config;
+#[cfg(feature = "env")]
+pub mod harness_agent;
+#[cfg(feature = "env")]
+pub mod imagine;
 pub mod model;
 pub mod nets;
 pub mod optim;
@@ -33,7 +39,7 @@ use burn::tensor::Device;
 pub fn default_device() -> Device {
     #[cfg(feature = "gpu")]
     if std::env::var("MCR_DLC_DEVICE").as_deref() == Ok("wgpu") {
-        return Device::wgpu(Default::default()).autodiff();
+        return Device::wgpu(burn::tensor::DeviceKind::DefaultDevice).autodiff();
     }
     Device::flex().autodiff()
 }

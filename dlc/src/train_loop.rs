@@ -158,6 +158,14 @@ pub struct TrainOptions {
     pub progress: bool,
     /// Stop (as if killed) after this many races of this call — for resume tests.
     pub stop_after: Option<usize>,
+    /// Called after every race with its row and the total number of races (progress bars).
+    pub on_race: Option<Box<dyn FnMut(&RaceRow, usize)>>,
+}
+
+impl TrainOptions {
+    pub fn new(out: impl Into<PathBuf>) -> Self {
+        Self { out: out.into(), progress: false, stop_after: None, on_race: None }
+    }
 }
 
 /// Summary of a finished `train` call.
@@ -180,7 +188,7 @@ fn write_csv(path: &Path, rows: &[RaceRow]) -> Result<()> {
 }
 
 /// Runs (or resumes) Algorithm 1 in `opts.out` with `env_factory` building the race env.
-pub fn train(cfg: &DlcConfig, opts: &TrainOptions, env_factory: &mut dyn FnMut() -> Result<Box<dyn RaceEnv>>) -> Result<TrainSummary> {
+pub fn train(cfg: &DlcConfig, opts: &mut TrainOptions, env_factory: &mut dyn FnMut() -> Result<Box<dyn RaceEnv>>) -> Result<TrainSummary> {
     cfg.validate().map_err(|e| anyhow::anyhow!("invalid config: {e}"))?;
     let out = &opts.out;
     let ck_dir = out.join("checkpoints");
@@ -293,6 +301,9 @@ pub fn train(cfg: &DlcConfig, opts: &TrainOptions, env_factory: &mut dyn FnMut()
                 "[{} {}] race {}/{}: scores {:.1} {:.1}  model {:.2} (img {:.2} rew {:.3} kl {:.2})  actor {:.3} value {:.3}  {:.0}s",
                 cfg.method, cfg.preset, row.race, cfg.races, row.score_car1, row.score_car2, row.model_loss, row.image_loss, row.reward_loss, row.kl, row.actor_loss, row.value_loss, row.wall_s
             );
+        }
+        if let Some(f) = opts.on_race.as_mut() {
+            f(&row, cfg.races);
         }
         meta.rows.push(row);
         if meta.races_done % cfg.checkpoint_every == 0 || meta.races_done == cfg.races {

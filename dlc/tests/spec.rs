@@ -333,11 +333,11 @@ fn interrupted_training_resumes_to_the_same_result() {
     let mk = |len| move || -> anyhow::Result<Box<dyn RaceEnv>> { Ok(Box::new(LineEnv { x: [0.0; 2], t: 0, len })) };
     let a = tmpdir("resume-a");
     let b = tmpdir("resume-b");
-    let full = train(&c, &TrainOptions { out: a.clone(), progress: false, stop_after: None }, &mut mk(c.race_steps)).unwrap();
+    let full = train(&c, &mut TrainOptions::new(a.clone()), &mut mk(c.race_steps)).unwrap();
     assert_eq!(full.races_done, 3);
     // "kill" after one race, then after one more, then finish.
     for stop in [Some(1), Some(1), None] {
-        train(&c, &TrainOptions { out: b.clone(), progress: false, stop_after: stop }, &mut mk(c.race_steps)).unwrap();
+        train(&c, &mut TrainOptions { stop_after: stop, ..TrainOptions::new(b.clone()) }, &mut mk(c.race_steps)).unwrap();
     }
     assert_eq!(csv_without_wall(&a.join("train.csv")), csv_without_wall(&b.join("train.csv")));
     assert_eq!(csv_without_wall(&a.join("train.csv")).len(), 4);
@@ -359,7 +359,7 @@ fn interrupted_training_resumes_to_the_same_result() {
     let mid = bytes.len() / 2;
     bytes[mid] ^= 0x40;
     std::fs::write(&p, &bytes).unwrap();
-    let e = train(&c, &TrainOptions { out: b.clone(), progress: false, stop_after: None }, &mut mk(c.race_steps)).unwrap_err();
+    let e = train(&c, &mut TrainOptions::new(b.clone()), &mut mk(c.race_steps)).unwrap_err();
     assert!(format!("{e:#}").contains("resume.ckpt"), "{e:#}");
     let e = checkpoint::load_trainer(&p, None, &d).err().unwrap();
     assert!(format!("{e:#}").contains("resume.ckpt") && format!("{e:#}").contains("checksum"), "{e:#}");
@@ -369,7 +369,7 @@ fn interrupted_training_resumes_to_the_same_result() {
     let e = checkpoint::load_trainer(&a.join("checkpoints/resume.ckpt"), Some(&other), &d).err().unwrap();
     assert!(format!("{e:#}").contains("resume.ckpt"), "{e:#}");
     // ... and so is resuming into a directory of another config.
-    let e = train(&other, &TrainOptions { out: a.clone(), progress: false, stop_after: None }, &mut mk(c.race_steps)).unwrap_err();
+    let e = train(&other, &mut TrainOptions::new(a.clone()), &mut mk(c.race_steps)).unwrap_err();
     assert!(format!("{e:#}").contains("config.json"), "{e:#}");
     let _ = std::fs::remove_dir_all(a);
     let _ = std::fs::remove_dir_all(b);

@@ -1,0 +1,32 @@
+//! Entry points of the harness subcommands `train`, `bench-train` and `imagine` (the harness parses
+//! arguments and writes files; the work is here).
+
+use crate::bench::{BenchResult, bench_train};
+use crate::config::{DlcConfig, Method};
+use crate::imagine::Image;
+use crate::train_loop::{McrEnv, RaceEnv, TrainOptions, TrainSummary, train};
+use anyhow::{Result, anyhow};
+
+/// The config of `--method M --preset P --seed S`.
+pub fn config(method: &str, preset: &str, seed: u64) -> Result<DlcConfig> {
+    let m = Method::parse(method).map_err(|e| anyhow!(e))?;
+    DlcConfig::preset(preset, m, seed).map_err(|e| anyhow!(e))
+}
+
+/// `harness train --method M --preset P --seed S --out DIR`: runs or resumes Algorithm 1 in DIR.
+pub fn train_command(cfg: &DlcConfig, opts: &mut TrainOptions) -> Result<TrainSummary> {
+    let steps = cfg.race_steps;
+    train(cfg, opts, &mut || Ok(Box::new(McrEnv::training(steps)?) as Box<dyn RaceEnv>))
+}
+
+/// `harness bench-train --method M --preset P [--steps N] --json`.
+pub fn bench_command(cfg: &DlcConfig, steps: usize) -> Result<BenchResult> {
+    Ok(bench_train(cfg, steps.max(1)))
+}
+
+/// `harness imagine --checkpoint SPEC --track-seed S --context C --horizon H`: the figure's pixels.
+pub fn imagine_command(checkpoint: &str, track_seed: u64, context: usize, horizon: usize) -> Result<Image> {
+    let policy = crate::harness_agent::load_policy(checkpoint)?;
+    let mut envr = McrEnv::training(((context + horizon) * policy.cfg.action_repeat) as u32)?;
+    crate::imagine::imagine(&policy, &mut envr, track_seed, context, horizon)
+}
