@@ -105,6 +105,17 @@ pub struct StagePanel {
     /// A dashed horizontal reference line (0.5 for win ratios).
     pub reference: Option<f64>,
     pub series: Vec<(String, BTreeMap<u64, Vec<f64>>)>,
+    /// Methods in colour order, shared by all panels of a figure so a method keeps its colour;
+    /// empty = by series position.
+    pub palette: Vec<String>,
+}
+
+impl StagePanel {
+    fn color(&self, series: usize) -> RGBColor {
+        let m = &self.series[series].0;
+        let i = self.palette.iter().position(|p| p == m).unwrap_or(series);
+        PALETTE[i % PALETTE.len()]
+    }
 }
 
 /// Mean and IQM over seeds with 95 % stratified-bootstrap CIs (protocol.md, "Confidence bands").
@@ -216,7 +227,9 @@ fn draw_stage_panel<DB: DrawingBackend>(
             (lo - m, hi + m)
         }
     };
-    let mut chart = ChartBuilder::on(area)
+    let (w, _) = area.dim_in_pixel();
+    let (plot, legend) = area.split_horizontally(w.saturating_sub(170));
+    let mut chart = ChartBuilder::on(&plot)
         .caption(
             format!("{}  {}  [{}]", panel.tag, panel.title, preset),
             (FONT, 22).into_font(),
@@ -234,8 +247,8 @@ fn draw_stage_panel<DB: DrawingBackend>(
         .y_label_formatter(&|v| tick(*v))
         .label_style((FONT, 15))
         .axis_desc_style((FONT, 17))
-        .light_line_style(RGBColor(246, 246, 246))
-        .bold_line_style(RGBColor(215, 215, 215))
+        .light_line_style(WHITE)
+        .bold_line_style(RGBColor(222, 222, 222))
         .draw()
         .map_err(pe)?;
     if let Some(r) = panel.reference {
@@ -248,8 +261,9 @@ fn draw_stage_panel<DB: DrawingBackend>(
             ))
             .map_err(pe)?;
     }
+    let mut drawn = Vec::new();
     for (mi, (method, _)) in panel.series.iter().enumerate() {
-        let color = PALETTE[mi % PALETTE.len()];
+        let color = panel.color(mi);
         let rows: Vec<&StageSummary> = summary.iter().filter(|s| &s.method == method).collect();
         if rows.is_empty() {
             continue;
@@ -272,13 +286,8 @@ fn draw_stage_panel<DB: DrawingBackend>(
             .collect();
         chart
             .draw_series(LineSeries::new(line.clone(), color.stroke_width(3)))
-            .map_err(pe)?
-            .label(format!("{method} (mean, 95% CI)"))
-            .legend(move |(x, y)| {
-                EmptyElement::at((x, y))
-                    + Rectangle::new([(0, -6), (22, 6)], color.mix(0.18).filled())
-                    + PathElement::new(vec![(0, 0), (22, 0)], color.stroke_width(3))
-            });
+            .map_err(pe)?;
+        drawn.push((method.clone(), color));
         chart
             .draw_series(line.iter().map(|&p| Circle::new(p, 3, color.filled())))
             .map_err(pe)?;
@@ -288,19 +297,51 @@ fn draw_stage_panel<DB: DrawingBackend>(
             }))
             .map_err(pe)?;
     }
-    // One legend entry explains the IQM markers of every method.
-    chart
-        .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-        .map_err(pe)?
-        .label("IQM (triangles)")
-        .legend(|(x, y)| TriangleMarker::new((x + 11, y), 7, BLACK.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(160, 160, 160))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
+    // Legend beside the plot, so it never hides data.
+    let text = (FONT, 15).into_font();
+    let mut y = 70;
+    for (method, color) in &drawn {
+        legend
+            .draw(&Rectangle::new(
+                [(4, y - 7), (30, y + 7)],
+                color.mix(0.18).filled(),
+            ))
+            .map_err(pe)?;
+        legend
+            .draw(&PathElement::new(
+                vec![(4, y), (30, y)],
+                color.stroke_width(3),
+            ))
+            .map_err(pe)?;
+        legend
+            .draw(&Text::new(
+                short_label(method, 16),
+                (38, y - 8),
+                text.clone(),
+            ))
+            .map_err(pe)?;
+        y += 26;
+    }
+    y += 6;
+    legend
+        .draw(&Text::new("line: mean", (4, y - 8), text.clone()))
+        .map_err(pe)?;
+    legend
+        .draw(&Text::new("band: 95% CI", (4, y + 14), text.clone()))
+        .map_err(pe)?;
+    let seeds = summary.iter().map(|r| r.seeds).max().unwrap_or(0);
+    legend
+        .draw(&Text::new(
+            format!("  over {seeds} seed(s)"),
+            (4, y + 34),
+            text.clone(),
+        ))
+        .map_err(pe)?;
+    legend
+        .draw(&TriangleMarker::new((14, y + 66), 7, BLACK.stroke_width(2)))
+        .map_err(pe)?;
+    legend
+        .draw(&Text::new("IQM", (30, y + 58), text.clone()))
         .map_err(pe)?;
     Ok(())
 }
@@ -541,7 +582,7 @@ impl Figure for RatingsFigure<'_> {
             .disable_y_mesh()
             .y_labels(0)
             .x_label_formatter(&|v| format!("{v:.0}"))
-            .x_desc("Bradley–Terry rating (Elo scale, mean 1000), 95% bootstrap CI over races")
+            .x_desc("Bradley–Terry rating (Elo scale, mean 1000; 1 virtual draw per pair), 95% bootstrap CI over races")
             .label_style((FONT, 15))
             .axis_desc_style((FONT, 16))
             .light_line_style(RGBColor(240, 240, 240))
@@ -620,6 +661,7 @@ mod tests {
             y_range: Some((0.0, 1.0)),
             reference: Some(0.5),
             series: vec![("dlc".into(), a), ("individual".into(), b)],
+            palette: vec![],
         }
     }
 

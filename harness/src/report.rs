@@ -531,6 +531,17 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
             order.push(m.to_string());
         }
     };
+    // Legend / colour order: tournament agents in their given order, then any eval-only agents.
+    for want in [RunKind::Tournament, RunKind::Eval] {
+        for run in &runs {
+            let cfg = tournament::read_config(run)?;
+            if cfg.kind == want {
+                for a in &cfg.agents {
+                    note_method(&a.label, &mut order);
+                }
+            }
+        }
+    }
     for run in &runs {
         let cfg = tournament::read_config(run)?;
         let stage = cfg.meta.get("stage").and_then(|s| s.parse::<u64>().ok());
@@ -583,9 +594,6 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
         };
         if preset.is_none() && stage.is_some() {
             preset = cfg.meta.get("preset").cloned();
-        }
-        for a in &cfg.agents {
-            note_method(&a.label, &mut order);
         }
         if let (Some(s), Some(st), Some(r)) = (summary, stage, &rep) {
             let baseline = cfg
@@ -711,6 +719,7 @@ pub fn stage_panels(cells: &PanelCells, order: &[String]) -> Vec<StagePanel> {
                 y_range: yr,
                 reference,
                 series,
+                palette: order.to_vec(),
             })
         })
         .collect()
