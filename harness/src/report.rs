@@ -426,9 +426,8 @@ pub fn summarize_eval(dir: &Path) -> Result<(RunConfig, EvalSummary, Vec<f64>)> 
         scores.len(),
         config.races
     );
-    // Races are the runs of one task: per race, the bootstrap resamples races.
-    let m = Scores::new(scores.iter().map(|&s| vec![s]).collect())?;
-    let m = Scores::single_task(m.flat())?;
+    // The races are the runs of one task, so the bootstrap resamples races.
+    let m = Scores::single_task(scores.clone())?;
     let est = stats::aggregate_estimates(&m, SUMMARY_REPS, mix(&[TAG_STATS, config.seed, 2]))?;
     let summary = EvalSummary {
         agent: config.agents[0].label.clone(),
