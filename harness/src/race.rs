@@ -311,7 +311,33 @@ pub fn topdown_of_track(env: &MultiCarRacing, size: usize) -> env::render::Canva
         touched: env.touched_tiles(),
         cars: &cars,
     };
-    env::render::topdown::topdown_window(&scene, &colors, size, center, span)
+    let mut canvas = env::render::topdown::topdown_window(&scene, &colors, size, center, span);
+    // A ring in each car's colour: at whole-track scale a car is only a few pixels long.
+    let k = size as f64 / span;
+    for c in &st.cars {
+        let px = (c.position[0] - center[0] + span / 2.0) * k;
+        let py = size as f64 - (c.position[1] - center[1] + span / 2.0) * k;
+        let rgb = c.color.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
+        ring(&mut canvas, px, py, 9.0, 2.0, rgb);
+    }
+    canvas
+}
+
+fn ring(canvas: &mut env::render::Canvas, cx: f64, cy: f64, r: f64, width: f64, rgb: [u8; 3]) {
+    let (w, h) = (canvas.width as i64, canvas.height as i64);
+    let reach = (r + width).ceil() as i64;
+    for y in (cy as i64 - reach)..=(cy as i64 + reach) {
+        for x in (cx as i64 - reach)..=(cx as i64 + reach) {
+            if x < 0 || y < 0 || x >= w || y >= h {
+                continue;
+            }
+            let d = ((x as f64 + 0.5 - cx).powi(2) + (y as f64 + 0.5 - cy).powi(2)).sqrt();
+            if (d - r).abs() <= width / 2.0 {
+                let i = ((y * w + x) * 3) as usize;
+                canvas.data[i..i + 3].copy_from_slice(&rgb);
+            }
+        }
+    }
 }
 
 impl FrameSink for GifRecorder {
@@ -368,6 +394,39 @@ mod tests {
         assert_eq!(winner(&[3.0]), Some(0));
         assert_eq!(winner(&[1.0, 9.0, 9.0]), None);
         assert_eq!(winner(&[9.0, 1.0, 8.0]), Some(0));
+    }
+
+    #[test]
+    fn race_is_reproducible_and_gif_has_every_frame() {
+        let reg = default_registry();
+        let agents: Vec<(String, AgentSpec)> = baselines::parse_agent_list("racer,random:seed=4")
+            .unwrap()
+            .into_iter()
+            .map(|s| (s.to_string(), s))
+            .collect();
+        let setup = RaceSetup {
+            track_seed: 3,
+            direction: DirectionChoice::Random,
+            start_order: StartChoice::Identity,
+            agent_seeds: vec![agent_seed(0, 0, 0, 0), agent_seed(0, 0, 0, 1)],
+            max_steps: 20,
+        };
+        let a = run_race(&reg, &agents, &setup, None).unwrap();
+        let mut rec = GifRecorder::new(4);
+        let b = run_race(&reg, &agents, &setup, Some(&mut rec)).unwrap();
+        // Rendering observations for the GIF does not change the race.
+        assert_eq!(a, b);
+        assert_eq!(a.steps, 20);
+        assert_eq!(a.cars[0].agent, "racer");
+        // Frames at steps 0, 4, …, 20 (the reset frame included, the last step always).
+        assert_eq!(rec.frames.len(), 6);
+        let (w, h, rgb) = &rec.frames[0];
+        assert_eq!(rgb.len(), w * h * 3);
+        assert!(*w >= rec.topdown + 2 * env::OBS_W);
+        let path = std::env::temp_dir().join(format!("mcr-race-{}.gif", std::process::id()));
+        rec.write(&path).unwrap();
+        assert_eq!(&std::fs::read(&path).unwrap()[..6], b"GIF89a");
+        std::fs::remove_file(path).unwrap();
     }
 
     #[test]
