@@ -87,3 +87,81 @@ pub fn kind() -> AgentKind {
         }),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use env::{EnvConfig, MultiCarRacing};
+    use std::f64::consts::PI;
+
+    /// The definition written out independently, for one car of a state.
+    fn reference(
+        state: &env::RaceState,
+        track: &env::Track,
+        k_ahead: i64,
+        gain: f64,
+        speed: f64,
+        gas: f64,
+    ) -> Action {
+        let c = &state.cars[0];
+        let (px, py) = (c.position[0], c.position[1]);
+        let mut k = 0;
+        let mut best = f64::INFINITY;
+        for (i, q) in track.points.iter().enumerate() {
+            let d = (q.x - px) * (q.x - px) + (q.y - py) * (q.y - py);
+            if d < best {
+                best = d;
+                k = i;
+            }
+        }
+        let t = track.points.len() as i64;
+        let q = track.points[((k as i64 + k_ahead) % t + t) as usize % t as usize];
+        let desired = (-(q.x - px)).atan2(q.y - py);
+        let e = ((c.angle - desired + PI).rem_euclid(2.0 * PI)) - PI;
+        Action::new(
+            (gain * e).clamp(-1.0, 1.0),
+            if c.speed < speed { gas } else { 0.0 },
+            0.0,
+        )
+    }
+
+    #[test]
+    fn follows_the_definition_and_drives_a_lap_segment() {
+        for (seed, dir) in [(1u64, Direction::Ccw), (2, Direction::Cw)] {
+            let cfg = EnvConfig {
+                num_agents: 1,
+                render_observations: false,
+                use_random_direction: false,
+                direction: dir,
+                ..Default::default()
+            };
+            let mut e = MultiCarRacing::new(cfg).unwrap();
+            e.reset(Some(seed)).unwrap();
+            let track = e.track().clone();
+            let mut a = PurePursuit::new(6, 2.0, 30.0, 0.3);
+            a.reset(
+                0,
+                &RaceInfo {
+                    car: 0,
+                    num_agents: 1,
+                    track: &track,
+                    direction: dir,
+                },
+            );
+            let step = if dir == Direction::Ccw { 6 } else { -6 };
+            let mut tiles = 0;
+            for _ in 0..600 {
+                let s = e.state();
+                let got = a.control(&s, &track, 0);
+                assert_eq!(got, reference(&s, &track, step, 2.0, 30.0, 0.3));
+                let r = e.step(&[got]).unwrap();
+                tiles = r.info.tiles_visited[0];
+                if r.terminated[0] || r.truncated[0] {
+                    break;
+                }
+            }
+            // 600 steps at up to 30 m/s cover well over 100 of the ~300 tiles, in either direction.
+            assert!(tiles > 100, "seed {seed} {dir:?}: only {tiles} tiles");
+        }
+    }
+}

@@ -323,3 +323,62 @@ pub fn kind() -> AgentKind {
         }),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use env::{EnvConfig, MultiCarRacing};
+
+    /// The racer's reason to exist: alone it finishes laps well above the solve threshold (900),
+    /// in both directions, without leaving the playfield.
+    #[test]
+    fn finishes_laps_fast() {
+        let mut total = 0.0;
+        let seeds = [0u64, 1, 2, 3, 4, 5];
+        for &seed in &seeds {
+            let cfg = EnvConfig {
+                num_agents: 1,
+                render_observations: false,
+                ..Default::default()
+            };
+            let mut e = MultiCarRacing::new(cfg).unwrap();
+            e.reset(Some(seed)).unwrap();
+            let track = e.track().clone();
+            let mut a = Racer::new(RacerParams::default());
+            a.reset(
+                0,
+                &RaceInfo {
+                    car: 0,
+                    num_agents: 1,
+                    track: &track,
+                    direction: e.state().direction,
+                },
+            );
+            loop {
+                let s = e.state();
+                let obs = Observation {
+                    car: 0,
+                    pixels: &[],
+                    state: Some(&s),
+                    track: &track,
+                    all_pixels: &[],
+                    prev_actions: &[],
+                };
+                let act = a.act(&obs);
+                let r = e.step(&[act]).unwrap();
+                assert!(!r.info.left_playfield[0]);
+                if r.terminated[0] || r.truncated[0] {
+                    assert_eq!(
+                        r.info.tiles_visited[0],
+                        track.n_tiles(),
+                        "seed {seed} did not finish"
+                    );
+                    total += r.info.returns[0];
+                    break;
+                }
+            }
+        }
+        let mean = total / seeds.len() as f64;
+        assert!(mean > 900.0, "mean score {mean}");
+    }
+}

@@ -50,3 +50,58 @@ pub fn kind() -> AgentKind {
         }),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn actions(param_seed: u64, race_seed: u64) -> Vec<Action> {
+        let track = env::Track::from_points(
+            (0..40)
+                .map(|i| {
+                    let a = i as f64 / 40.0 * std::f64::consts::TAU;
+                    env::TrackPoint {
+                        alpha: a,
+                        beta: a,
+                        x: 100.0 * a.cos(),
+                        y: 100.0 * a.sin(),
+                    }
+                })
+                .collect(),
+            1,
+        );
+        let mut r = RandomAgent::new(param_seed);
+        r.reset(
+            race_seed,
+            &RaceInfo {
+                car: 0,
+                num_agents: 1,
+                track: &track,
+                direction: env::Direction::Ccw,
+            },
+        );
+        let obs = Observation {
+            car: 0,
+            pixels: &[],
+            state: None,
+            track: &track,
+            all_pixels: &[],
+            prev_actions: &[],
+        };
+        (0..200).map(|_| r.act(&obs)).collect()
+    }
+
+    #[test]
+    fn seeded_uniform_in_the_box() {
+        let a = actions(3, 10);
+        assert_eq!(a, actions(3, 10));
+        assert_ne!(a, actions(4, 10));
+        assert_ne!(a, actions(3, 11));
+        assert!(a.iter().all(|x| (-1.0..=1.0).contains(&x.steer)
+            && (0.0..1.0).contains(&x.gas)
+            && (0.0..1.0).contains(&x.brake)));
+        let mean_steer = a.iter().map(|x| x.steer).sum::<f64>() / a.len() as f64;
+        assert!(mean_steer.abs() < 0.15, "{mean_steer}");
+        assert!(a.iter().any(|x| x.steer < -0.5) && a.iter().any(|x| x.steer > 0.5));
+    }
+}
