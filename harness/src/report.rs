@@ -11,7 +11,8 @@
 //! - Any other directory is searched (recursively, in sorted order) for run directories; each is
 //!   rebuilt, and runs whose `meta` carries `stage` and `replicate` (reproduce's tournaments and
 //!   single-agent evals) are combined into panels A–D (protocol.md, "Figures"):
-//!   `stage_summary.csv`, `panel_{A,B,C,D}.{png,svg}` and `competition_combined.{png,svg}`.
+//!   `stage_summary.csv`, `panel_{A,B,C,D}.{png,svg}` and `competition_combined.{png,svg}`, plus
+//!   `checkpoint_ratings.csv` (every checkpoint's Bradley–Terry rating within its tournament).
 //!   Units that are missing or incomplete are listed in `missing.txt` and returned.
 //!
 //! Conventions of the stage panels: an agent's label is its method; B compares every method with
@@ -522,6 +523,9 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
     type Cells = BTreeMap<(char, String), BTreeMap<u64, BTreeMap<String, f64>>>;
     let mut cells: Cells = BTreeMap::new();
     let mut order: Vec<String> = Vec::new();
+    // Every checkpoint's rating within its own tournament (checkpoints of different replicates or
+    // stages never meet, so there is no common scale across tournaments to fit jointly).
+    let mut checkpoint_ratings: Vec<Vec<String>> = Vec::new();
     // (unit kind, replicate, stage, agent for single-agent units) → completed.
     let mut units: BTreeMap<(&'static str, String, u64, String), bool> = BTreeMap::new();
     let mut preset = None;
@@ -604,6 +608,16 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
                 .unwrap_or_else(|| s.labels[0].clone());
             let b = s.labels.iter().position(|l| *l == baseline).unwrap();
             for (i, a) in s.agents.iter().enumerate() {
+                checkpoint_ratings.push(vec![
+                    r.clone(),
+                    st.to_string(),
+                    a.agent.clone(),
+                    f(s.ratings[i].point),
+                    f(s.ratings[i].ci[0]),
+                    f(s.ratings[i].ci[1]),
+                    f(a.win_ratio),
+                    run.display().to_string(),
+                ]);
                 cells
                     .entry(('A', a.agent.clone()))
                     .or_default()
@@ -653,6 +667,24 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
                 }
             }
         }
+    }
+    if !checkpoint_ratings.is_empty() {
+        let header: Vec<String> = [
+            "replicate",
+            "stage",
+            "method",
+            "rating",
+            "ci_low",
+            "ci_high",
+            "win_ratio",
+            "run",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let p = dir.join("checkpoint_ratings.csv");
+        write_csv(&p, &header, &checkpoint_ratings)?;
+        out.files.push(p);
     }
     if !cells.is_empty() {
         let preset = preset.unwrap_or_else(|| "custom".into());
