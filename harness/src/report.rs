@@ -511,6 +511,15 @@ fn find_runs(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
 /// `harness report --run DIR`.
 pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
     ensure!(dir.is_dir(), "{} is not a directory", dir.display());
+    if dir.join(MANIFEST).is_file() {
+        // A single run: its errors are the command's errors.
+        let files = rebuild_run(dir)?;
+        return Ok(ReportOutcome {
+            runs: vec![dir.to_path_buf()],
+            files,
+            missing: vec![],
+        });
+    }
     let mut runs = Vec::new();
     find_runs(dir, &mut runs)?;
     ensure!(
@@ -691,7 +700,10 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
         out.files
             .extend(write_panels(dir, &cells, &order, &preset)?);
     }
-    if !out.missing.is_empty() {
+    if out.missing.is_empty() {
+        // A stale list from an earlier report would now be wrong.
+        let _ = std::fs::remove_file(dir.join("missing.txt"));
+    } else {
         let p = dir.join("missing.txt");
         crate::io::write_atomic(&p, (out.missing.join("\n") + "\n").as_bytes())?;
         out.files.push(p);
