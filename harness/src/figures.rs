@@ -541,11 +541,13 @@ pub struct RatingsFigure<'a> {
     pub labels: &'a [String],
     pub ratings: &'a [Estimate],
     pub title: String,
+    /// A footnote under the chart (e.g. that clean sweeps are rated by the prior alone).
+    pub note: Option<String>,
 }
 
 impl Figure for RatingsFigure<'_> {
     fn size(&self) -> (u32, u32) {
-        (1050, (self.labels.len() as u32 * 60 + 170).max(320))
+        (1050, (self.labels.len() as u32 * 60 + 200).max(350))
     }
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
         let k = self.labels.len();
@@ -569,7 +571,9 @@ impl Figure for RatingsFigure<'_> {
         let (lo, hi) = min_max(&vals);
         let m = ((hi - lo) * 0.1).max(20.0);
         let kf = k as f64;
-        let mut chart = ChartBuilder::on(area)
+        let (_, h) = area.dim_in_pixel();
+        let (chart_area, foot) = area.split_vertically(h.saturating_sub(30));
+        let mut chart = ChartBuilder::on(&chart_area)
             .caption(&self.title, (FONT, 22).into_font())
             .margin(16)
             .margin_right(30)
@@ -625,6 +629,14 @@ impl Figure for RatingsFigure<'_> {
                 short_label(&self.labels[i], 34),
                 (left.0 - 10, left.1),
                 right_aligned(15),
+            ))
+            .map_err(pe)?;
+        }
+        if let Some(note) = &self.note {
+            foot.draw(&Text::new(
+                note.clone(),
+                (20, 4),
+                (FONT, 13).into_font().color(&RGBColor(80, 80, 80)),
             ))
             .map_err(pe)?;
         }

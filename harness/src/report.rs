@@ -386,10 +386,34 @@ pub fn write_tournament(dir: &Path, s: &TournamentSummary) -> Result<Vec<PathBuf
                 "Bradley–Terry ratings — {total_races} races, seed {} [{preset}]",
                 s.config.seed
             ),
+            note: sweeps(s),
         },
         &dir.join("ratings"),
     )?);
     Ok(out)
+}
+
+/// A footnote naming the pairings that were clean sweeps: their rating gap comes from the
+/// virtual-draw prior alone, and resampling races cannot vary it (a zero-width CI).
+fn sweeps(s: &TournamentSummary) -> Option<String> {
+    let k = s.labels.len();
+    let swept: Vec<String> = (0..k)
+        .flat_map(|i| (0..k).map(move |j| (i, j)))
+        .filter(|&(i, j)| s.games[i][j] > 0 && s.points[i][j] == s.games[i][j] as f64)
+        .map(|(i, j)| {
+            format!(
+                "{} > {}",
+                figures::short_label(&s.labels[i], 20),
+                figures::short_label(&s.labels[j], 20)
+            )
+        })
+        .collect();
+    (!swept.is_empty()).then(|| {
+        format!(
+            "Clean sweeps ({}): those gaps are set by the 1-virtual-draw prior and cannot vary under resampling.",
+            swept.join(", ")
+        )
+    })
 }
 
 /// One eval's summary.
