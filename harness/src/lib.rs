@@ -3,3 +3,10 @@
 
 pub mod commands;
 pub mod io;
+// issue 3: races, tournaments, evaluations, statistics, figures.
+pub mod eval;
+pub mod figures;
+pub mod race;
+pub mod report;
+pub mod stats;
+pub mod tournament;

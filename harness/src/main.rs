@@ -20,6 +20,16 @@ enum Command {
     BenchEnv(commands::bench_env::Args),
     /// Redraw one car's 96x96 observation of a recorded scene (e.g. a golden frame's state).
     Render(commands::render::Args),
+    /// One race between agents; JSON result, optional GIF replay.
+    Race(commands::race::Args),
+    /// Round-robin tournament into a run directory (races.csv, summary.csv, ratings, figures).
+    Tournament(commands::tournament::Args),
+    /// Single-agent evaluation into a run directory (scores.csv, eval_summary.csv).
+    Eval(commands::eval::Args),
+    /// IQM / mean / median with stratified-bootstrap CIs and probability of improvement of a CSV.
+    Stats(commands::stats::Args),
+    /// Rebuild every summary and figure of a run directory from its raw CSVs.
+    Report(commands::report::Args),
 }
 
 fn main() {
@@ -29,6 +39,11 @@ fn main() {
         Command::Trace(a) => commands::trace::run(a),
         Command::BenchEnv(a) => commands::bench_env::run(a),
         Command::Render(a) => commands::render::run(a),
+        Command::Race(a) => commands::race::run(a),
+        Command::Tournament(a) => commands::tournament::run(a),
+        Command::Eval(a) => commands::eval::run(a),
+        Command::Stats(a) => commands::stats::run(a),
+        Command::Report(a) => commands::report::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -3,3 +3,9 @@ pub mod bench_env;
 pub mod render;
 pub mod trace;
 pub mod track;
+// issue 3: race, tournament, eval, stats, report.
+pub mod eval;
+pub mod race;
+pub mod report;
+pub mod stats;
+pub mod tournament;
