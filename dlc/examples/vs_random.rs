@@ -11,6 +11,7 @@ fn main() -> anyhow::Result<()> {
     let steps: u32 = a.get(3).and_then(|s| s.parse().ok()).unwrap_or(1000);
     let policy = load_policy(spec)?;
     let (mut sc, mut sr, mut wins) = (0.0, 0.0, 0.0);
+    let mut mean_act = [0.0f64; 3];
     for k in 0..races {
         let mut e = env::MultiCarRacing::new(env::EnvConfig { num_agents: 2, max_episode_steps: steps, start_order: env::StartOrder::Identity, ..Default::default() })?;
         let mut obs = e.reset(Some(1000 + k))?;
@@ -29,6 +30,9 @@ fn main() -> anyhow::Result<()> {
         loop {
             let acts: Vec<env::Action> = agents.iter_mut().enumerate().map(|(i, ag)| ag.act(&Observation { car: i, pixels: &obs[i], state: None, track: &track, all_pixels: &obs, prev_actions: &prev })).collect();
             prev = acts.clone();
+            for (j, v) in [acts[ck_car].steer, acts[ck_car].gas, acts[ck_car].brake].into_iter().enumerate() {
+                mean_act[j] += v / steps as f64 / races as f64;
+            }
             let r = e.step(&acts)?;
             ret[0] += r.rewards[0];
             ret[1] += r.rewards[1];
@@ -44,6 +48,7 @@ fn main() -> anyhow::Result<()> {
         eprintln!("race {k}: checkpoint {c:.1} random {rnd:.1}");
     }
     let n = races as f64;
+    eprintln!("checkpoint's mean env action (steer, gas, brake): {mean_act:.3?}");
     println!("{{\"checkpoint\":\"{spec}\",\"races\":{races},\"steps\":{steps},\"checkpoint_mean\":{:.2},\"random_mean\":{:.2},\"checkpoint_win_ratio\":{:.3}}}", sc / n, sr / n, wins / n);
     Ok(())
 }

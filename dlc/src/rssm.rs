@@ -184,8 +184,8 @@ impl Rssm {
         Tensor::cat(vec![x.clone().narrow(0, 0, j), x.narrow(0, j, j)], 1)
     }
 
-    /// KL(post‖prior) summed over each agent's... summed over the cell's dims: [M] (dlc.md §3: the 60
-    /// joint dims for the joint cell, the 30 of one agent for `individual`).
+    /// KL(post‖prior) summed over the cell's stochastic dims: [M] (dlc.md §3: the 60 joint dims for the
+    /// joint cell, the 30 of one agent for `individual`).
     pub fn kl(&self, post: &State, prior: &State) -> Tensor<1> {
         let m = post.rows();
         kl_diag(post.mean.clone(), post.std.clone(), prior.mean.clone(), prior.std.clone()).sum_dim(1).reshape([m])

@@ -1,0 +1,31 @@
+//! `harness bench-train --method M --preset P [--steps N] --json`: seconds per DLC train step (model +
+//! behaviour update) and per acting step, on synthetic data.
+
+use anyhow::Result;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[arg(long, default_value = "dlc")]
+    pub method: String,
+    #[arg(long, default_value = "quick")]
+    pub preset: String,
+    /// Train steps timed (after one warm-up step).
+    #[arg(long, default_value_t = 5)]
+    pub steps: usize,
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let cfg = dlc::cli::config(&a.method, &a.preset, 0)?;
+    let r = dlc::cli::bench_command(&cfg, a.steps)?;
+    if a.json {
+        println!("{}", serde_json::to_string(&r)?);
+    } else {
+        println!(
+            "{} {}: {:.3} s per train step (median of {}, min {:.3}), {:.5} s per acting step (2 cars), {} params, peak {:.0} MiB, {} threads",
+            r.method, r.preset, r.train_step_s, r.train_steps_timed, r.train_step_min_s, r.act_step_s, r.params, r.peak_rss_mb, r.threads
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,42 @@
+//! `harness train --method individual|joint|dlc --preset paper|quick|smoke --seed S --out DIR`:
+//! DLC's Algorithm 1 (the `dlc` crate does the work). Rerunning the same command on the same DIR
+//! resumes from its last checkpoint and ends as an uninterrupted run would.
+
+use anyhow::Result;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// individual, joint or dlc.
+    #[arg(long)]
+    pub method: String,
+    /// paper, quick or smoke (the full config is written to DIR/config.json).
+    #[arg(long, default_value = "quick")]
+    pub preset: String,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    #[arg(long)]
+    pub out: PathBuf,
+    /// One log line per race on stderr instead of the progress bar.
+    #[arg(long)]
+    pub log: bool,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let cfg = dlc::cli::config(&a.method, &a.preset, a.seed)?;
+    let mut opts = dlc::train_loop::TrainOptions::new(&a.out);
+    opts.progress = a.log;
+    if !a.log {
+        let bar = ProgressBar::new(cfg.races as u64);
+        bar.set_style(ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} races {elapsed} (eta {eta}) {msg}").unwrap().progress_chars("=> "));
+        bar.set_prefix(format!("train {} {} seed {}", cfg.method, cfg.preset, cfg.seed));
+        opts.on_race = Some(Box::new(move |row, _| {
+            bar.set_position(row.race as u64);
+            bar.set_message(format!("scores {:.0} {:.0} model {:.1}", row.score_car1, row.score_car2, row.model_loss));
+        }));
+    }
+    let s = dlc::cli::train_command(&cfg, &mut opts)?;
+    eprintln!("{}: {} races, {} env steps, {} train steps; train.csv and checkpoints/ written", a.out.display(), s.races_done, s.env_steps, s.train_steps);
+    Ok(())
+}
