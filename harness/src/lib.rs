@@ -10,3 +10,4 @@ pub mod race;
 pub mod report;
 pub mod stats;
 pub mod tournament;
+pub mod reproduce;

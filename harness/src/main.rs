@@ -30,6 +30,14 @@ enum Command {
     Stats(commands::stats::Args),
     /// Rebuild every summary and figure of a run directory from its raw CSVs.
     Report(commands::report::Args),
+    /// Train one method (individual, joint, dlc) with a preset; resumable.
+    Train(commands::train::Args),
+    /// The open-loop prediction figure of a trained checkpoint.
+    Imagine(commands::imagine::Args),
+    /// Seconds per train step and per acting step of a method and preset.
+    BenchTrain(commands::bench_train::Args),
+    /// The paper's experiment end to end: training, tournaments, single-agent runs, report.
+    Reproduce(commands::reproduce::Args),
 }
 
 fn main() {
@@ -44,6 +52,10 @@ fn main() {
         Command::Eval(a) => commands::eval::run(a),
         Command::Stats(a) => commands::stats::run(a),
         Command::Report(a) => commands::report::run(a),
+        Command::Train(a) => commands::train::run(a),
+        Command::Imagine(a) => commands::imagine::run(a),
+        Command::BenchTrain(a) => commands::bench_train::run(a),
+        Command::Reproduce(a) => commands::reproduce::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -49,7 +49,10 @@ pub enum StartChoice {
 /// The agent kinds the command line knows: the scripted baselines. The DLC crate's
 /// `checkpoint:PATH` is to be registered here (`Registry::register`) once it exists.
 pub fn default_registry() -> Registry {
-    Registry::builtin()
+    let mut r = Registry::builtin();
+    // Trained DLC-crate methods race as `checkpoint:DIR[@N]` (issue 4).
+    r.register(dlc::harness_agent::checkpoint_kind());
+    r
 }
 
 /// Everything that fixes a race besides the agents.

@@ -9,3 +9,8 @@ pub mod race;
 pub mod report;
 pub mod stats;
 pub mod tournament;
+// issue 4 (the dlc crate): train, imagine, bench-train; and the whole experiment.
+pub mod bench_train;
+pub mod imagine;
+pub mod reproduce;
+pub mod train;

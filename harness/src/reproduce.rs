@@ -1,0 +1,203 @@
+//! `harness reproduce`: the paper's experiment (protocol.md) as a list of independent units —
+//! train(method, seed), tournament(seed, stage), single(method, seed, stage), report — each writing its
+//! own run directory, each resumable, each runnable anywhere (`--unit ID`, e.g. as a Slurm array task:
+//! `scripts/slurm/reproduce.sh`) in any order once its inputs exist.
+//!
+//! Layout of a reproduce directory:
+//! `reproduce.json` (preset and full config) · `train/<method>-s<k>/` (dlc training runs) ·
+//! `tournament/s<k>/stage-<N>/` · `single/<method>/s<k>/stage-<N>/` · `report/` (figures, CSVs).
+
+use crate::tournament::{self, AgentEntry, RunConfig};
+use anyhow::{bail, ensure, Context, Result};
+use baselines::seed::mix;
+use baselines::Registry;
+use dlc::config::{DlcConfig, Method};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+pub const METHODS: [Method; 3] = [Method::Individual, Method::Joint, Method::Dlc];
+/// Domain tags of `mix` for the seeds this module derives.
+const TAG_TRAIN: u64 = 0x7472_6169_6e00_0001;
+const TAG_TOURNAMENT: u64 = 0x746f_7572_6e00_0002;
+const TAG_SINGLE: u64 = 0x7369_6e67_6c00_0003;
+
+/// The experiment's scale. `paper` is protocol.md exactly; smaller presets keep the pipeline.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReproduceConfig {
+    pub preset: String,
+    pub master_seed: u64,
+    /// Replicates (random seeds) per method (paper 5).
+    pub seeds: u64,
+    /// Races per pairing of a tournament (paper 100: 50 tracks × 2 start orders).
+    pub races_per_pairing: usize,
+    /// Single-agent races per (method, seed, stage) (protocol 10).
+    pub single_races: usize,
+    /// Env steps per evaluation race (paper 1000).
+    pub max_steps: u32,
+    /// The training config of each method (seed filled per replicate).
+    pub train: DlcConfig,
+}
+
+impl ReproduceConfig {
+    pub fn preset(name: &str, master_seed: u64) -> Result<Self> {
+        let (seeds, races_per_pairing, single_races, max_steps) = match name {
+            "paper" => (5, 100, 10, 1000),
+            "quick" => (3, 10, 4, 300),
+            "smoke" => (2, 2, 2, 120),
+            other => bail!("unknown preset `{other}`; presets are: paper, quick, smoke"),
+        };
+        let train = DlcConfig::preset(name, Method::Dlc, 0).map_err(anyhow::Error::msg)?;
+        Ok(ReproduceConfig { preset: name.into(), master_seed, seeds, races_per_pairing, single_races, max_steps, train })
+    }
+
+    /// Training stages at which checkpoints are evaluated (protocol: 0, 50, …, 500 in `paper`).
+    pub fn stages(&self) -> Vec<usize> {
+        let every = self.train.checkpoint_every.max(1);
+        (0..=self.train.races).step_by(every).collect()
+    }
+
+    pub fn train_config(&self, method: Method, replicate: u64) -> DlcConfig {
+        DlcConfig { method, seed: mix(&[TAG_TRAIN, self.master_seed, replicate]), ..self.train.clone() }
+    }
+}
+
+/// One unit of work.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Unit {
+    Train { method: Method, replicate: u64 },
+    Tournament { replicate: u64, stage: usize },
+    Single { method: Method, replicate: u64, stage: usize },
+    Report,
+}
+
+impl Unit {
+    /// The unit's id as `--unit` takes it: `train:dlc:s0`, `tournament:s0:50`, `single:joint:s1:100`, `report`.
+    pub fn id(&self) -> String {
+        match self {
+            Unit::Train { method, replicate } => format!("train:{}:s{replicate}", method.name()),
+            Unit::Tournament { replicate, stage } => format!("tournament:s{replicate}:{stage}"),
+            Unit::Single { method, replicate, stage } => format!("single:{}:s{replicate}:{stage}", method.name()),
+            Unit::Report => "report".into(),
+        }
+    }
+
+    pub fn parse(id: &str) -> Result<Unit> {
+        let bad = || anyhow::anyhow!("unit `{id}` is not of the form train:METHOD:sK, tournament:sK:STAGE, single:METHOD:sK:STAGE or report");
+        let rep = |s: &str| s.strip_prefix('s').and_then(|k| k.parse::<u64>().ok()).ok_or_else(bad);
+        let method = |s: &str| Method::parse(s).map_err(|e| anyhow::anyhow!("unit `{id}`: {e}"));
+        let parts: Vec<&str> = id.split(':').collect();
+        Ok(match parts.as_slice() {
+            ["train", m, k] => Unit::Train { method: method(m)?, replicate: rep(k)? },
+            ["tournament", k, st] => Unit::Tournament { replicate: rep(k)?, stage: st.parse().map_err(|_| bad())? },
+            ["single", m, k, st] => Unit::Single { method: method(m)?, replicate: rep(k)?, stage: st.parse().map_err(|_| bad())? },
+            ["report"] => Unit::Report,
+            _ => return Err(bad()),
+        })
+    }
+
+    /// Phase for scheduling: 0 train, 1 evaluations (need that seed's training), 2 report.
+    pub fn phase(&self) -> u8 {
+        match self {
+            Unit::Train { .. } => 0,
+            Unit::Tournament { .. } | Unit::Single { .. } => 1,
+            Unit::Report => 2,
+        }
+    }
+}
+
+/// Every unit of the experiment, in an order that respects dependencies.
+pub fn plan(cfg: &ReproduceConfig) -> Vec<Unit> {
+    let mut units = Vec::new();
+    for replicate in 0..cfg.seeds {
+        for method in METHODS {
+            units.push(Unit::Train { method, replicate });
+        }
+    }
+    for replicate in 0..cfg.seeds {
+        for &stage in &cfg.stages() {
+            units.push(Unit::Tournament { replicate, stage });
+            for method in METHODS {
+                units.push(Unit::Single { method, replicate, stage });
+            }
+        }
+    }
+    units.push(Unit::Report);
+    units
+}
+
+fn train_dir(root: &Path, method: Method, replicate: u64) -> PathBuf {
+    root.join("train").join(format!("{}-s{replicate}", method.name()))
+}
+
+fn checkpoint_spec(root: &Path, method: Method, replicate: u64, stage: usize) -> String {
+    format!("{}@{stage}", train_dir(root, method, replicate).display())
+}
+
+/// Creates the directory or checks that it holds this same experiment.
+pub fn open(root: &Path, cfg: &ReproduceConfig) -> Result<()> {
+    let manifest = root.join("reproduce.json");
+    if manifest.exists() {
+        let old: ReproduceConfig = serde_json::from_slice(&std::fs::read(&manifest)?)
+            .with_context(|| format!("{}: not a reproduce manifest", manifest.display()))?;
+        ensure!(
+            old == *cfg,
+            "{} holds a different experiment (preset {}, master seed {}); use another --out or the same settings",
+            root.display(),
+            old.preset,
+            old.master_seed
+        );
+        return Ok(());
+    }
+    std::fs::create_dir_all(root).with_context(|| format!("creating {}", root.display()))?;
+    crate::io::write_atomic(&manifest, serde_json::to_string_pretty(cfg)?.as_bytes())
+}
+
+fn meta(cfg: &ReproduceConfig, replicate: u64, stage: usize) -> std::collections::BTreeMap<String, String> {
+    [("preset", cfg.preset.clone()), ("replicate", format!("s{replicate}")), ("stage", stage.to_string()), ("baseline", "individual".into())]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect()
+}
+
+/// Runs one unit (idempotent: a finished unit is skipped, an interrupted one resumes).
+pub fn run_unit(root: &Path, cfg: &ReproduceConfig, unit: &Unit, registry: &Registry, progress: bool) -> Result<()> {
+    match unit {
+        Unit::Train { method, replicate } => {
+            let tc = cfg.train_config(*method, *replicate);
+            let out = train_dir(root, *method, *replicate);
+            let mut opts = dlc::train_loop::TrainOptions::new(&out);
+            opts.progress = progress;
+            let s = dlc::cli::train_command(&tc, &mut opts).with_context(|| format!("unit {}", unit.id()))?;
+            eprintln!("{}: {} races, {} env steps, {} train steps", unit.id(), s.races_done, s.env_steps, s.train_steps);
+        }
+        Unit::Tournament { replicate, stage } => {
+            let agents = METHODS
+                .iter()
+                .map(|m| AgentEntry { label: m.name().into(), spec: format!("checkpoint:{}", checkpoint_spec(root, *m, *replicate, *stage)) })
+                .collect();
+            // Paired design: the same tracks for every pairing and stage of a replicate.
+            let mut rc = RunConfig::tournament(agents, cfg.races_per_pairing, mix(&[TAG_TOURNAMENT, cfg.master_seed, *replicate]));
+            rc.max_steps = cfg.max_steps;
+            rc.meta = meta(cfg, *replicate, *stage);
+            let dir = root.join("tournament").join(format!("s{replicate}")).join(format!("stage-{stage:05}"));
+            tournament::run(&rc, &dir, registry, progress).with_context(|| format!("unit {}", unit.id()))?;
+        }
+        Unit::Single { method, replicate, stage } => {
+            let agent = AgentEntry { label: method.name().into(), spec: format!("checkpoint:{}", checkpoint_spec(root, *method, *replicate, *stage)) };
+            let mut rc = RunConfig::eval(agent, cfg.single_races, mix(&[TAG_SINGLE, cfg.master_seed, *replicate]));
+            rc.max_steps = cfg.max_steps;
+            rc.meta = meta(cfg, *replicate, *stage);
+            let dir = root.join("single").join(method.name()).join(format!("s{replicate}")).join(format!("stage-{stage:05}"));
+            crate::eval::run(&rc, &dir, registry, progress).with_context(|| format!("unit {}", unit.id()))?;
+        }
+        Unit::Report => {
+            let outcome = crate::report::rebuild(root)?;
+            eprintln!("report: {} run(s) summarised, {} file(s) written", outcome.runs.len(), outcome.files.len());
+            for m in &outcome.missing {
+                eprintln!("report: missing unit {m}");
+            }
+        }
+    }
+    Ok(())
+}
