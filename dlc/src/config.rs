@@ -206,8 +206,10 @@ impl DlcConfig {
         }
     }
 
-    /// A few minutes per method on 2 cores, still learning: 32×32 images, quarter-width networks,
-    /// short races with action repeat 2, few train steps. **[choice]** numbers measured to fit.
+    /// A few minutes per method on 2 cores (measured: individual ≈ 3 min, dlc ≈ 8 min): 32×32 images,
+    /// small networks, 400-step races with action repeat 2, 30 train steps per race, 20 races.
+    /// **[choice]** `action_init_std` 1 instead of 5: with 5, the first 20 races' training scores got
+    /// worse (mean −22 → −26 per race, seed 0) as the mode saturated; with 1 they improved (−13 → −9).
     pub fn quick(method: Method, seed: u64) -> Self {
         Self {
             preset: "quick".into(),
@@ -227,6 +229,7 @@ impl DlcConfig {
             prefill_races: 2,
             model_lr: 1e-3,
             value_lr: 1e-3,
+            action_init_std: 1.0,
             replay_races: 1000,
             checkpoint_every: 4,
             resume_every: 1,

@@ -29,7 +29,7 @@ PAPER = dict(image_size=96, cnn_depth=32, deter=200, stoch=30, rssm_hidden=300, 
              lambda_=0.95, model_lr=6e-4, value_lr=6e-4, actor_lr=8e-5, adam_eps=1e-7, grad_clip=100.0,
              action_mean_scale=5.0, action_init_std=5.0, action_min_std=1e-4, batch=50, seq_len=50)
 QUICK = dict(PAPER, image_size=32, cnn_depth=8, deter=64, stoch=16, rssm_hidden=64, head_units=64, horizon=10,
-             batch=12, seq_len=16, model_lr=1e-3, value_lr=1e-3)
+             batch=12, seq_len=16, model_lr=1e-3, value_lr=1e-3, action_init_std=1.0)
 SMOKE = dict(PAPER, image_size=32, cnn_depth=4, deter=16, stoch=4, rssm_hidden=16, head_units=16, horizon=4,
              batch=3, seq_len=6)
 PRESETS = dict(paper=PAPER, quick=QUICK, smoke=SMOKE)
