@@ -5,7 +5,8 @@
 set -euo pipefail
 if [ "${1:-}" = stop ]; then
   pkill -x slurmd || true; pkill -x slurmctld || true; pkill -x munged || true
-  exit 0
+  for _ in $(seq 1 30); do { pgrep -x slurmd || pgrep -x slurmctld || pgrep -x munged; } >/dev/null || exit 0; sleep 1; done
+  echo "Slurm daemons did not stop" >&2; exit 1
 fi
 if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null || ! command -v sbatch >/dev/null; then
   export DEBIAN_FRONTEND=noninteractive
