@@ -649,7 +649,8 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
                     f(s.ratings[i].ci[0]),
                     f(s.ratings[i].ci[1]),
                     f(a.win_ratio),
-                    run.display().to_string(),
+                    // Relative to the report root, so the same experiment reports the same bytes anywhere.
+                    run.strip_prefix(dir).unwrap_or(run).display().to_string(),
                 ]);
                 cells
                     .entry(('A', a.agent.clone()))

@@ -201,3 +201,48 @@ pub fn run_unit(root: &Path, cfg: &ReproduceConfig, unit: &Unit, registry: &Regi
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plan_covers_every_unit_once_and_ids_round_trip() {
+        let cfg = ReproduceConfig::preset("paper", 0).unwrap();
+        assert_eq!(cfg.stages(), (0..=500).step_by(50).collect::<Vec<_>>(), "protocol: 11 stages");
+        let units = plan(&cfg);
+        // 3 methods × 5 seeds training; 5 seeds × 11 stages × (1 tournament + 3 single); report.
+        assert_eq!(units.len(), 15 + 5 * 11 * 4 + 1);
+        let ids: std::collections::BTreeSet<String> = units.iter().map(Unit::id).collect();
+        assert_eq!(ids.len(), units.len());
+        for u in &units {
+            assert_eq!(&Unit::parse(&u.id()).unwrap(), u);
+        }
+        // Phases are in order, so running the plan top to bottom respects dependencies.
+        assert!(units.windows(2).all(|w| w[0].phase() <= w[1].phase()));
+        assert!(Unit::parse("train:dreamer:s0").unwrap_err().to_string().contains("dreamer"));
+        assert!(Unit::parse("tournament:0:5").is_err());
+        assert!(ReproduceConfig::preset("huge", 0).unwrap_err().to_string().contains("paper, quick, smoke"));
+    }
+
+    #[test]
+    fn seeds_differ_per_replicate_and_method_configs_differ_only_in_method_and_seed() {
+        let cfg = ReproduceConfig::preset("smoke", 7).unwrap();
+        let a = cfg.train_config(Method::Dlc, 0);
+        let b = cfg.train_config(Method::Dlc, 1);
+        assert_ne!(a.seed, b.seed);
+        let j = cfg.train_config(Method::Joint, 0);
+        assert_eq!(DlcConfig { method: Method::Dlc, ..j.clone() }, a);
+    }
+
+    #[test]
+    fn a_directory_of_another_experiment_is_refused() {
+        let dir = std::env::temp_dir().join(format!("mcr-reproduce-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        open(&dir, &ReproduceConfig::preset("smoke", 0).unwrap()).unwrap();
+        open(&dir, &ReproduceConfig::preset("smoke", 0).unwrap()).unwrap();
+        let e = open(&dir, &ReproduceConfig::preset("smoke", 1).unwrap()).unwrap_err();
+        assert!(e.to_string().contains("different experiment"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
