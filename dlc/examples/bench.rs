@@ -3,7 +3,8 @@
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let method = dlc::Method::parse(a.get(1).map(|s| s.as_str()).unwrap_or("dlc")).unwrap();
-    let cfg = dlc::DlcConfig::preset(a.get(2).map(|s| s.as_str()).unwrap_or("quick"), method, 0).unwrap();
+    let cfg =
+        dlc::DlcConfig::preset(a.get(2).map(|s| s.as_str()).unwrap_or("quick"), method, 0).unwrap();
     let steps = a.get(3).and_then(|s| s.parse().ok()).unwrap_or(5);
     let r = dlc::bench::bench_train(&cfg, steps);
     println!("{}", serde_json::to_string(&r).unwrap());

@@ -7,6 +7,9 @@ fn main() -> anyhow::Result<()> {
     let mut opts = dlc::train_loop::TrainOptions::new(get(4, "/tmp/dlc-train"));
     opts.progress = true;
     let s = dlc::cli::train_command(&cfg, &mut opts)?;
-    eprintln!("done: {} races, {} env steps, {} train steps", s.races_done, s.env_steps, s.train_steps);
+    eprintln!(
+        "done: {} races, {} env steps, {} train steps",
+        s.races_done, s.env_steps, s.train_steps
+    );
     Ok(())
 }

@@ -26,7 +26,11 @@ pub const ENV_SIZE: usize = 96;
 
 /// Policy space [−1, 1]³ → env action (steer, gas, brake): gas and brake (a + 1)/2 **[choice]**.
 pub fn to_env_action(a: [f32; ACT]) -> [f32; 3] {
-    [a[0].clamp(-1.0, 1.0), ((a[1] + 1.0) / 2.0).clamp(0.0, 1.0), ((a[2] + 1.0) / 2.0).clamp(0.0, 1.0)]
+    [
+        a[0].clamp(-1.0, 1.0),
+        ((a[1] + 1.0) / 2.0).clamp(0.0, 1.0),
+        ((a[2] + 1.0) / 2.0).clamp(0.0, 1.0),
+    ]
 }
 
 /// Networks needed to act (frozen copies: no autodiff graph is recorded while racing).
@@ -40,7 +44,12 @@ pub struct Policy {
 
 impl Policy {
     pub fn new(cfg: &DlcConfig, device: &Device, world: &WorldModel, actor: &ActorModel) -> Self {
-        Self { cfg: cfg.clone(), device: device.clone(), world: frozen(world), actor: frozen(actor) }
+        Self {
+            cfg: cfg.clone(),
+            device: device.clone(),
+            world: frozen(world),
+            actor: frozen(actor),
+        }
     }
 }
 
@@ -69,7 +78,13 @@ impl Racer {
     pub fn new(policy: Policy, cars: usize, training: bool) -> Self {
         let state = policy.world.rssm.initial(cars, &policy.device);
         let n = policy.world.rssm.agents;
-        Self { policy, training, k: cars, state, prev: vec![0.0; cars * n * ACT], }
+        Self {
+            policy,
+            training,
+            k: cars,
+            state,
+            prev: vec![0.0; cars * n * ACT],
+        }
     }
 
     pub fn cars(&self) -> usize {
@@ -87,7 +102,11 @@ impl Racer {
         let s = self.policy.cfg.image_size;
         let mut v = Vec::with_capacity(frames.len() * 3 * s * s);
         for f in frames {
-            let small = if f.len() == s * s * 3 { f.to_vec() } else { downsample(f, ENV_SIZE, s) };
+            let small = if f.len() == s * s * 3 {
+                f.to_vec()
+            } else {
+                downsample(f, ENV_SIZE, s)
+            };
             push_chw(&small, s, &mut v);
         }
         tensor4(v, [frames.len(), 3, s, s], &self.policy.device)
@@ -116,27 +135,47 @@ impl Racer {
         let emb = match c.method {
             Method::Individual => z,
             Method::Joint => {
-                let opp: Vec<&[u8]> = views.iter().map(|v| v.opponent.map(|o| o.0).unwrap_or(v.own)).collect();
+                let opp: Vec<&[u8]> = views
+                    .iter()
+                    .map(|v| v.opponent.map(|o| o.0).unwrap_or(v.own))
+                    .collect();
                 let zo = p.world.encoder.forward(self.images(&opp));
                 Tensor::cat(vec![z, zo], 1)
             }
             Method::Dlc => {
-                let zp = p.world.observer.as_ref().expect("dlc observer").forward(own);
+                let zp = p
+                    .world
+                    .observer
+                    .as_ref()
+                    .expect("dlc observer")
+                    .forward(own);
                 Tensor::cat(vec![z, zp], 1)
             }
         };
         debug_assert_eq!(emb.dims(), [k, n * e]);
         let prev = tensor2(self.prev.clone(), [k, n * ACT], d);
-        let (h, pm, ps) = rssm.prior_params(self.state.stoch.clone(), prev, self.state.deter.clone());
+        let (h, pm, ps) =
+            rssm.prior_params(self.state.stoch.clone(), prev, self.state.deter.clone());
         let _ = (pm, ps);
         let (qm, qs) = rssm.post_params(h.clone(), emb);
         let ks = n * c.stoch;
-        let stoch = if self.training { qm.clone() + qs.clone() * tensor2(rng.normals(k * ks), [k, ks], d) } else { qm.clone() };
-        self.state = State { deter: h, stoch, mean: qm, std: qs };
+        let stoch = if self.training {
+            qm.clone() + qs.clone() * tensor2(rng.normals(k * ks), [k, ks], d)
+        } else {
+            qm.clone()
+        };
+        self.state = State {
+            deter: h,
+            stoch,
+            mean: qm,
+            std: qs,
+        };
         let feats = rssm.agent_feats(&self.state); // [K·n/… ] agent-major: ego rows first
         let ego: Tensor<2> = feats.clone().narrow(0, 0, k);
         let acts: Vec<f32> = if self.training {
-            let s = p.actor.sample(ego, tensor2(rng.normals(k * ACT), [k, ACT], d));
+            let s = p
+                .actor
+                .sample(ego, tensor2(rng.normals(k * ACT), [k, ACT], d));
             let mut a = to_vec(s);
             for x in a.iter_mut() {
                 let noise = rng.normals(1)[0] as f64 * c.expl_noise;
@@ -156,7 +195,8 @@ impl Racer {
             // ã^¬i: mode of the shared action model on the opponent half (dlc.md §5).
             let opp = to_vec(p.actor.mode(feats.narrow(0, k, k)));
             for i in 0..k {
-                self.prev[i * 2 * ACT + ACT..(i + 1) * 2 * ACT].copy_from_slice(&opp[i * ACT..(i + 1) * ACT]);
+                self.prev[i * 2 * ACT + ACT..(i + 1) * 2 * ACT]
+                    .copy_from_slice(&opp[i * ACT..(i + 1) * ACT]);
             }
         }
         out

@@ -47,11 +47,22 @@ pub fn synthetic_replay(cfg: &DlcConfig, rng: &mut Rng) -> Replay {
     let s = cfg.image_size;
     let mut r = Replay::new(4);
     for _ in 0..2 {
-        let frame = |rng: &mut Rng| (0..s * s * 3).map(|_| (rng.next_u64() & 255) as u8).collect::<Vec<u8>>();
+        let frame = |rng: &mut Rng| {
+            (0..s * s * 3)
+                .map(|_| (rng.next_u64() & 255) as u8)
+                .collect::<Vec<u8>>()
+        };
         let mut e = Episode::new(s, [frame(rng), frame(rng)]);
         for _ in 0..cfg.seq_len + 4 {
-            let a = [[rng.uniform() as f32 * 2.0 - 1.0; 3], [rng.uniform() as f32 * 2.0 - 1.0; 3]];
-            e.push([frame(rng), frame(rng)], a, [rng.uniform() as f32, rng.uniform() as f32]);
+            let a = [
+                [rng.uniform() as f32 * 2.0 - 1.0; 3],
+                [rng.uniform() as f32 * 2.0 - 1.0; 3],
+            ];
+            e.push(
+                [frame(rng), frame(rng)],
+                a,
+                [rng.uniform() as f32, rng.uniform() as f32],
+            );
         }
         r.add(e);
     }
@@ -75,12 +86,25 @@ pub fn bench_train(cfg: &DlcConfig, steps: usize) -> BenchResult {
             times.push(dt);
         }
     }
-    let mut racer = Racer::new(Policy::new(cfg, &device, &tr.nets.world, &tr.nets.actor), 2, true);
+    let mut racer = Racer::new(
+        Policy::new(cfg, &device, &tr.nets.world, &tr.nets.actor),
+        2,
+        true,
+    );
     let frame: Vec<u8> = (0..96 * 96 * 3).map(|i| (i % 253) as u8).collect();
     let mut at = vec![];
     for _ in 0..51 {
         let t0 = Instant::now();
-        let views = [View { own: &frame, opponent: Some((&frame, [0.0; 3])) }, View { own: &frame, opponent: Some((&frame, [0.0; 3])) }];
+        let views = [
+            View {
+                own: &frame,
+                opponent: Some((&frame, [0.0; 3])),
+            },
+            View {
+                own: &frame,
+                opponent: Some((&frame, [0.0; 3])),
+            },
+        ];
         racer.act(&views, &mut rng);
         at.push(t0.elapsed().as_secs_f64());
     }
@@ -88,7 +112,9 @@ pub fn bench_train(cfg: &DlcConfig, steps: usize) -> BenchResult {
     BenchResult {
         method: cfg.method.name().into(),
         preset: cfg.preset.clone(),
-        threads: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+        threads: std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1),
         params: tr.nets.num_params(),
         batch: cfg.batch,
         seq_len: cfg.seq_len,

@@ -35,15 +35,26 @@ fn fnv1a(data: &[u8]) -> u64 {
 
 /// Writes `bytes` to `path` atomically: `path.tmp`, fsync, rename, fsync the directory.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension(format!("{}.tmp", path.extension().and_then(|e| e.to_str()).unwrap_or("")));
+    let tmp = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("")
+    ));
     {
-        let mut f = std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        f.write_all(bytes).with_context(|| format!("writing {}", tmp.display()))?;
-        f.sync_all().with_context(|| format!("syncing {}", tmp.display()))?;
+        let mut f =
+            std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        f.write_all(bytes)
+            .with_context(|| format!("writing {}", tmp.display()))?;
+        f.sync_all()
+            .with_context(|| format!("syncing {}", tmp.display()))?;
     }
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+    std::fs::rename(&tmp, path)
+        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
     if let Some(dir) = path.parent() {
-        if let Ok(d) = std::fs::File::open(if dir.as_os_str().is_empty() { Path::new(".") } else { dir }) {
+        if let Ok(d) = std::fs::File::open(if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        }) {
             let _ = d.sync_all();
         }
     }
@@ -63,7 +74,17 @@ fn encode(magic: &[u8], header: &[u8], payload: &[u8]) -> Vec<u8> {
 }
 
 fn decode<'a>(magic: &[u8], bytes: &'a [u8], path: &Path) -> Result<(&'a [u8], &'a [u8])> {
-    let bad = |why: &str| anyhow!("{}: not a valid {} file ({why})", path.display(), if magic == CKPT_MAGIC { "checkpoint" } else { "episode" });
+    let bad = |why: &str| {
+        anyhow!(
+            "{}: not a valid {} file ({why})",
+            path.display(),
+            if magic == CKPT_MAGIC {
+                "checkpoint"
+            } else {
+                "episode"
+            }
+        )
+    };
     if bytes.len() < magic.len() + 24 || &bytes[..magic.len()] != magic {
         return Err(bad("wrong magic or too short"));
     }
@@ -107,7 +128,11 @@ impl Reader<'_> {
         let end = self.pos.checked_add(n.checked_mul(4)?)?;
         let s = self.data.get(self.pos..end)?;
         self.pos = end;
-        Some(s.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect())
+        Some(
+            s.chunks_exact(4)
+                .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+                .collect(),
+        )
     }
     fn bytes(&mut self, n: usize) -> Option<&[u8]> {
         let end = self.pos.checked_add(n)?;
@@ -140,16 +165,24 @@ pub fn save_episode(path: &Path, e: &Episode) -> Result<()> {
     for r in &e.rewards {
         push_f32s(&mut payload, r);
     }
-    let header = serde_json::to_vec(&EpisodeHeader { size: e.size, len: e.len() })?;
+    let header = serde_json::to_vec(&EpisodeHeader {
+        size: e.size,
+        len: e.len(),
+    })?;
     write_atomic(path, &encode(EPIS_MAGIC, &header, &payload))
 }
 
 pub fn load_episode(path: &Path) -> Result<Episode> {
-    let bytes = std::fs::read(path).with_context(|| format!("reading episode {}", path.display()))?;
+    let bytes =
+        std::fs::read(path).with_context(|| format!("reading episode {}", path.display()))?;
     let (h, payload) = decode(EPIS_MAGIC, &bytes, path)?;
-    let h: EpisodeHeader = serde_json::from_slice(h).with_context(|| format!("{}: bad header", path.display()))?;
+    let h: EpisodeHeader =
+        serde_json::from_slice(h).with_context(|| format!("{}: bad header", path.display()))?;
     let frame = h.size * h.size * 3;
-    let mut r = Reader { data: payload, pos: 0 };
+    let mut r = Reader {
+        data: payload,
+        pos: 0,
+    };
     let bad = || anyhow!("{}: payload does not match its header", path.display());
     let mut obs: [Vec<Vec<u8>>; 2] = [vec![], vec![]];
     for o in obs.iter_mut() {
@@ -170,7 +203,12 @@ pub fn load_episode(path: &Path) -> Result<Episode> {
     if r.pos != payload.len() {
         return Err(bad());
     }
-    Ok(Episode { size: h.size, obs, actions, rewards })
+    Ok(Episode {
+        size: h.size,
+        obs,
+        actions,
+        rewards,
+    })
 }
 
 // ---------------------------------------------------------------- checkpoints
@@ -245,7 +283,11 @@ pub fn save_checkpoint(path: &Path, meta_in: &CheckpointMeta, tr: &Trainer) -> R
         crate::nets::read_params(&tr.nets.value),
         crate::nets::read_params(&tr.nets.actor),
     ];
-    let opts = [tr.opt_model.state(), tr.opt_value.state(), tr.opt_actor.state()];
+    let opts = [
+        tr.opt_model.state(),
+        tr.opt_value.state(),
+        tr.opt_actor.state(),
+    ];
     let mut payload = Vec::new();
     for (gi, g) in groups.iter().enumerate() {
         meta.shapes[gi] = g.iter().map(|(s, _)| s.clone()).collect();
@@ -255,7 +297,9 @@ pub fn save_checkpoint(path: &Path, meta_in: &CheckpointMeta, tr: &Trainer) -> R
     }
     for (gi, o) in opts.iter().enumerate() {
         meta.adam_t[gi] = o.t;
-        meta.adam_has[gi] = (0..groups[gi].len()).map(|i| matches!(o.moments.get(i), Some(Some(_)))).collect();
+        meta.adam_has[gi] = (0..groups[gi].len())
+            .map(|i| matches!(o.moments.get(i), Some(Some(_))))
+            .collect();
         for (i, (_, v)) in groups[gi].iter().enumerate() {
             if let Some(Some((m, s))) = o.moments.get(i) {
                 assert_eq!(m.len(), v.len());
@@ -276,18 +320,31 @@ pub struct Loaded {
 }
 
 pub fn read_checkpoint(path: &Path) -> Result<Loaded> {
-    let bytes = std::fs::read(path).with_context(|| format!("reading checkpoint {}", path.display()))?;
+    let bytes =
+        std::fs::read(path).with_context(|| format!("reading checkpoint {}", path.display()))?;
     let (h, payload) = decode(CKPT_MAGIC, &bytes, path)?;
-    let meta: CheckpointMeta = serde_json::from_slice(h).with_context(|| format!("{}: bad checkpoint header", path.display()))?;
-    let bad = || anyhow!("{}: checkpoint payload does not match its header", path.display());
-    let mut r = Reader { data: payload, pos: 0 };
+    let meta: CheckpointMeta = serde_json::from_slice(h)
+        .with_context(|| format!("{}: bad checkpoint header", path.display()))?;
+    let bad = || {
+        anyhow!(
+            "{}: checkpoint payload does not match its header",
+            path.display()
+        )
+    };
+    let mut r = Reader {
+        data: payload,
+        pos: 0,
+    };
     let mut params: [Vec<(Vec<usize>, Vec<f32>)>; 3] = [vec![], vec![], vec![]];
     for gi in 0..3 {
         for s in &meta.shapes[gi] {
             params[gi].push((s.clone(), r.f32s(s.iter().product()).ok_or_else(bad)?));
         }
     }
-    let mut adam: [AdamState; 3] = std::array::from_fn(|_| AdamState { t: 0, moments: vec![] });
+    let mut adam: [AdamState; 3] = std::array::from_fn(|_| AdamState {
+        t: 0,
+        moments: vec![],
+    });
     for gi in 0..3 {
         if meta.adam_has[gi].len() != params[gi].len() {
             return Err(bad());
@@ -295,7 +352,11 @@ pub fn read_checkpoint(path: &Path) -> Result<Loaded> {
         adam[gi].t = meta.adam_t[gi];
         for (i, &has) in meta.adam_has[gi].iter().enumerate() {
             let n = params[gi][i].1.len();
-            adam[gi].moments.push(if has { Some((r.f32s(n).ok_or_else(bad)?, r.f32s(n).ok_or_else(bad)?)) } else { None });
+            adam[gi].moments.push(if has {
+                Some((r.f32s(n).ok_or_else(bad)?, r.f32s(n).ok_or_else(bad)?))
+            } else {
+                None
+            });
         }
     }
     if r.pos != payload.len() {
@@ -306,7 +367,11 @@ pub fn read_checkpoint(path: &Path) -> Result<Loaded> {
 
 /// Loads a checkpoint into a fresh trainer built from its own config. `expect`, if given, must equal
 /// the checkpoint's config (a resume of a different run is an error naming the file).
-pub fn load_trainer(path: &Path, expect: Option<&DlcConfig>, device: &burn::tensor::Device) -> Result<(Trainer, CheckpointMeta)> {
+pub fn load_trainer(
+    path: &Path,
+    expect: Option<&DlcConfig>,
+    device: &burn::tensor::Device,
+) -> Result<(Trainer, CheckpointMeta)> {
     let l = read_checkpoint(path)?;
     if let Some(c) = expect {
         if *c != l.meta.config {
@@ -322,11 +387,20 @@ pub fn load_trainer(path: &Path, expect: Option<&DlcConfig>, device: &burn::tens
             );
         }
     }
-    l.meta.config.validate().map_err(|e| anyhow!("{}: invalid config in checkpoint: {e}", path.display()))?;
+    l.meta
+        .config
+        .validate()
+        .map_err(|e| anyhow!("{}: invalid config in checkpoint: {e}", path.display()))?;
     let mut tr = Trainer::new(l.meta.config.clone(), device.clone());
     let [pw, pv, pa] = l.params;
-    let ctx = |g: &str, e: String| anyhow!("{}: {g} parameters do not fit the model of its config: {e}", path.display());
-    tr.nets.world = crate::nets::write_params(tr.nets.world, pw).map_err(|e| ctx("world-model", e))?;
+    let ctx = |g: &str, e: String| {
+        anyhow!(
+            "{}: {g} parameters do not fit the model of its config: {e}",
+            path.display()
+        )
+    };
+    tr.nets.world =
+        crate::nets::write_params(tr.nets.world, pw).map_err(|e| ctx("world-model", e))?;
     tr.nets.value = crate::nets::write_params(tr.nets.value, pv).map_err(|e| ctx("value", e))?;
     tr.nets.actor = crate::nets::write_params(tr.nets.actor, pa).map_err(|e| ctx("actor", e))?;
     let [aw, av, aa] = l.adam;
@@ -347,10 +421,16 @@ pub const RESUME: &str = "resume.ckpt";
 
 /// Resolves `DIR` (newest stage checkpoint) or `DIR@N` (the one after N races) or a checkpoint file.
 pub fn resolve(spec: &str) -> Result<PathBuf> {
-    let (dir, n) = match spec.rsplit_once('@') {
-        Some((d, n)) => (d, Some(n.parse::<usize>().map_err(|_| anyhow!("checkpoint spec {spec:?}: after @ must be a race count"))?)),
-        None => (spec, None),
-    };
+    let (dir, n) =
+        match spec.rsplit_once('@') {
+            Some((d, n)) => (
+                d,
+                Some(n.parse::<usize>().map_err(|_| {
+                    anyhow!("checkpoint spec {spec:?}: after @ must be a race count")
+                })?),
+            ),
+            None => (spec, None),
+        };
     let p = Path::new(dir);
     if p.is_file() && n.is_none() {
         return Ok(p.to_path_buf());
@@ -359,7 +439,11 @@ pub fn resolve(spec: &str) -> Result<PathBuf> {
     if let Some(n) = n {
         let f = ck.join(stage_name(n));
         if !f.is_file() {
-            bail!("{}: no checkpoint after {n} races (expected {})", dir, f.display());
+            bail!(
+                "{}: no checkpoint after {n} races (expected {})",
+                dir,
+                f.display()
+            );
         }
         return Ok(f);
     }
@@ -369,6 +453,8 @@ pub fn resolve(spec: &str) -> Result<PathBuf> {
         .filter(|n| n.starts_with("ckpt-") && n.ends_with(".ckpt"))
         .collect();
     names.sort();
-    let last = names.pop().ok_or_else(|| anyhow!("{}: no stage checkpoints in {}", dir, ck.display()))?;
+    let last = names
+        .pop()
+        .ok_or_else(|| anyhow!("{}: no stage checkpoints in {}", dir, ck.display()))?;
     Ok(ck.join(last))
 }

@@ -16,7 +16,9 @@ pub fn config(method: &str, preset: &str, seed: u64) -> Result<DlcConfig> {
 /// `harness train --method M --preset P --seed S --out DIR`: runs or resumes Algorithm 1 in DIR.
 pub fn train_command(cfg: &DlcConfig, opts: &mut TrainOptions) -> Result<TrainSummary> {
     let steps = cfg.race_steps;
-    train(cfg, opts, &mut || Ok(Box::new(McrEnv::training(steps)?) as Box<dyn RaceEnv>))
+    train(cfg, opts, &mut || {
+        Ok(Box::new(McrEnv::training(steps)?) as Box<dyn RaceEnv>)
+    })
 }
 
 /// `harness bench-train --method M --preset P [--steps N] --json`.
@@ -25,7 +27,12 @@ pub fn bench_command(cfg: &DlcConfig, steps: usize) -> Result<BenchResult> {
 }
 
 /// `harness imagine --checkpoint SPEC --track-seed S --context C --horizon H`: the figure's pixels.
-pub fn imagine_command(checkpoint: &str, track_seed: u64, context: usize, horizon: usize) -> Result<Image> {
+pub fn imagine_command(
+    checkpoint: &str,
+    track_seed: u64,
+    context: usize,
+    horizon: usize,
+) -> Result<Image> {
     let policy = crate::harness_agent::load_policy(checkpoint)?;
     let mut envr = McrEnv::training(((context + horizon) * policy.cfg.action_repeat) as u32)?;
     crate::imagine::imagine(&policy, &mut envr, track_seed, context, horizon)

@@ -34,7 +34,9 @@ impl Method {
             "individual" => Ok(Method::Individual),
             "joint" => Ok(Method::Joint),
             "dlc" => Ok(Method::Dlc),
-            _ => Err(format!("unknown method {s:?}: expected individual, joint or dlc")),
+            _ => Err(format!(
+                "unknown method {s:?}: expected individual, joint or dlc"
+            )),
         }
     }
 
@@ -67,7 +69,11 @@ pub struct ConvLayer {
 }
 
 const fn cl(kernel: usize, stride: usize, out_pad: usize) -> ConvLayer {
-    ConvLayer { kernel, stride, out_pad }
+    ConvLayer {
+        kernel,
+        stride,
+        out_pad,
+    }
 }
 
 /// Encoder and decoder layer geometry for an image size.
@@ -81,8 +87,14 @@ const fn cl(kernel: usize, stride: usize, out_pad: usize) -> ConvLayer {
 ///   1152 images at d = 8 on burn-flex; this one costs 0.33 s (5× fewer multiply-adds).
 pub fn conv_geometry(image_size: usize) -> Option<([ConvLayer; 4], [ConvLayer; 4])> {
     match image_size {
-        96 => Some(([cl(4, 3, 0), cl(4, 2, 0), cl(4, 2, 0), cl(4, 2, 0)], [cl(5, 2, 0), cl(5, 2, 0), cl(6, 2, 1), cl(6, 3, 0)])),
-        32 => Some(([cl(4, 2, 0), cl(4, 2, 0), cl(4, 2, 0), cl(2, 1, 0)], [cl(2, 1, 0), cl(4, 2, 0), cl(4, 2, 0), cl(6, 2, 0)])),
+        96 => Some((
+            [cl(4, 3, 0), cl(4, 2, 0), cl(4, 2, 0), cl(4, 2, 0)],
+            [cl(5, 2, 0), cl(5, 2, 0), cl(6, 2, 1), cl(6, 3, 0)],
+        )),
+        32 => Some((
+            [cl(4, 2, 0), cl(4, 2, 0), cl(4, 2, 0), cl(2, 1, 0)],
+            [cl(2, 1, 0), cl(4, 2, 0), cl(4, 2, 0), cl(6, 2, 0)],
+        )),
         _ => None,
     }
 }
@@ -267,7 +279,9 @@ impl DlcConfig {
             "paper" => Ok(Self::paper(method, seed)),
             "quick" => Ok(Self::quick(method, seed)),
             "smoke" => Ok(Self::smoke(method, seed)),
-            _ => Err(format!("unknown preset {name:?}: expected paper, quick or smoke")),
+            _ => Err(format!(
+                "unknown preset {name:?}: expected paper, quick or smoke"
+            )),
         }
     }
 
@@ -296,7 +310,10 @@ impl DlcConfig {
     /// Every field checked; the message names the field.
     pub fn validate(&self) -> Result<(), String> {
         if conv_geometry(self.image_size).is_none() {
-            return Err(format!("image_size must be 96 or 32 (got {})", self.image_size));
+            return Err(format!(
+                "image_size must be 96 or 32 (got {})",
+                self.image_size
+            ));
         }
         let pos = [
             ("cnn_depth", self.cnn_depth),
@@ -336,7 +353,13 @@ impl DlcConfig {
                 return Err(format!("{name} must be in [0, 1] (got {v})"));
             }
         }
-        for (name, v) in [("model_lr", self.model_lr), ("value_lr", self.value_lr), ("actor_lr", self.actor_lr), ("grad_clip", self.grad_clip), ("min_std", self.min_std)] {
+        for (name, v) in [
+            ("model_lr", self.model_lr),
+            ("value_lr", self.value_lr),
+            ("actor_lr", self.actor_lr),
+            ("grad_clip", self.grad_clip),
+            ("min_std", self.min_std),
+        ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("{name} must be a positive number (got {v})"));
             }
@@ -368,9 +391,33 @@ mod tests {
     #[test]
     fn paper_matches_spec() {
         let c = DlcConfig::paper(Method::Dlc, 0);
-        assert_eq!((c.image_size, c.deter, c.stoch, c.feat_size(), c.embed_size()), (96, 200, 30, 230, 1024));
-        assert_eq!((c.train_steps, c.batch, c.seq_len, c.horizon, c.race_steps), (200, 50, 50, 15, 1000));
-        assert_eq!((c.model_lr, c.value_lr, c.actor_lr, c.free_nats, c.grad_clip), (6e-4, 6e-4, 8e-5, 3.0, 100.0));
-        assert_eq!((c.gamma, c.lambda, c.prefill_races, c.checkpoint_every, c.races), (0.99, 0.95, 5, 50, 500));
+        assert_eq!(
+            (
+                c.image_size,
+                c.deter,
+                c.stoch,
+                c.feat_size(),
+                c.embed_size()
+            ),
+            (96, 200, 30, 230, 1024)
+        );
+        assert_eq!(
+            (c.train_steps, c.batch, c.seq_len, c.horizon, c.race_steps),
+            (200, 50, 50, 15, 1000)
+        );
+        assert_eq!(
+            (c.model_lr, c.value_lr, c.actor_lr, c.free_nats, c.grad_clip),
+            (6e-4, 6e-4, 8e-5, 3.0, 100.0)
+        );
+        assert_eq!(
+            (
+                c.gamma,
+                c.lambda,
+                c.prefill_races,
+                c.checkpoint_every,
+                c.races
+            ),
+            (0.99, 0.95, 5, 50, 500)
+        );
     }
 }

@@ -37,7 +37,11 @@ pub fn load_policy(spec: &str) -> anyhow::Result<Policy> {
 
 /// Env action → policy space (inverse of [`to_env_action`]).
 pub fn from_env_action(a: &env::Action) -> [f32; ACT] {
-    [a.steer.clamp(-1.0, 1.0) as f32, (2.0 * a.gas - 1.0).clamp(-1.0, 1.0) as f32, (2.0 * a.brake - 1.0).clamp(-1.0, 1.0) as f32]
+    [
+        a.steer.clamp(-1.0, 1.0) as f32,
+        (2.0 * a.gas - 1.0).clamp(-1.0, 1.0) as f32,
+        (2.0 * a.brake - 1.0).clamp(-1.0, 1.0) as f32,
+    ]
 }
 
 pub struct CheckpointAgent {
@@ -47,7 +51,10 @@ pub struct CheckpointAgent {
 
 impl CheckpointAgent {
     pub fn new(policy: Policy) -> Self {
-        Self { racer: Racer::new(policy, 1, false), rng: Rng::new(0) }
+        Self {
+            racer: Racer::new(policy, 1, false),
+            rng: Rng::new(0),
+        }
     }
 
     pub fn method(&self) -> Method {
@@ -64,12 +71,19 @@ impl Agent for CheckpointAgent {
         let n = obs.all_pixels.len();
         let opponent = if self.method() == Method::Joint && n > 1 {
             let j = (obs.car + 1) % n;
-            let prev = obs.prev_actions.get(j).map(from_env_action).unwrap_or([0.0; ACT]);
+            let prev = obs
+                .prev_actions
+                .get(j)
+                .map(from_env_action)
+                .unwrap_or([0.0; ACT]);
             Some((obs.all_pixels[j].as_slice(), prev))
         } else {
             None
         };
-        let view = View { own: obs.pixels, opponent };
+        let view = View {
+            own: obs.pixels,
+            opponent,
+        };
         let a = to_env_action(self.racer.act(&[view], &mut self.rng)[0]);
         env::Action::new(a[0] as f64, a[1] as f64, a[2] as f64)
     }

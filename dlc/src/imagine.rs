@@ -29,14 +29,22 @@ fn to_u8(chw: &[f32], s: usize) -> Vec<u8> {
     let mut out = vec![0u8; s * s * 3];
     for c in 0..3 {
         for p in 0..s * s {
-            out[p * 3 + c] = ((chw[c * s * s + p] + 0.5) * 255.0).round().clamp(0.0, 255.0) as u8;
+            out[p * 3 + c] = ((chw[c * s * s + p] + 0.5) * 255.0)
+                .round()
+                .clamp(0.0, 255.0) as u8;
         }
     }
     out
 }
 
 /// Runs the figure's race and model; `envr` must be a two-car env.
-pub fn imagine(policy: &Policy, envr: &mut dyn RaceEnv, track_seed: u64, context: usize, horizon: usize) -> Result<Image> {
+pub fn imagine(
+    policy: &Policy,
+    envr: &mut dyn RaceEnv,
+    track_seed: u64,
+    context: usize,
+    horizon: usize,
+) -> Result<Image> {
     if context == 0 || horizon == 0 {
         bail!("--context and --horizon must be at least 1");
     }
@@ -47,9 +55,18 @@ pub fn imagine(policy: &Policy, envr: &mut dyn RaceEnv, track_seed: u64, context
     let mut racer = Racer::new(policy.clone(), 2, false);
     let mut cfg = c.clone();
     cfg.race_steps = (steps * c.action_repeat) as u32;
-    let (ep, _, _) = run_race(&cfg, envr, Driver::Learner(&mut racer), track_seed, &mut Rng::new(track_seed))?;
+    let (ep, _, _) = run_race(
+        &cfg,
+        envr,
+        Driver::Learner(&mut racer),
+        track_seed,
+        &mut Rng::new(track_seed),
+    )?;
     if ep.len() < steps {
-        bail!("the race ended after {} steps, before context + horizon = {steps}", ep.len());
+        bail!(
+            "the race ended after {} steps, before context + horizon = {steps}",
+            ep.len()
+        );
     }
     let w = &policy.world;
     let rssm = &w.rssm;
@@ -64,19 +81,39 @@ pub fn imagine(policy: &Policy, envr: &mut dyn RaceEnv, track_seed: u64, context
     let mut recon: [Vec<Vec<u8>>; 2] = [vec![], vec![]];
     for t in 0..steps {
         let a = ep.actions[t];
-        let act = if n == 2 { tensor2(vec![a[0][0], a[0][1], a[0][2], a[1][0], a[1][1], a[1][2]], [1, 2 * ACT], d) } else { tensor2(a.iter().flatten().copied().collect(), [2, ACT], d) };
+        let act = if n == 2 {
+            tensor2(
+                vec![a[0][0], a[0][1], a[0][2], a[1][0], a[1][1], a[1][2]],
+                [1, 2 * ACT],
+                d,
+            )
+        } else {
+            tensor2(a.iter().flatten().copied().collect(), [2, ACT], d)
+        };
         let (h, pm, ps) = rssm.prior_params(st.stoch.clone(), act, st.deter.clone());
         st = if t < context {
             let z1 = w.encoder.forward(img(0, t));
             let emb = match c.method {
                 Method::Individual => Tensor::cat(vec![z1, w.encoder.forward(img(1, t))], 0),
                 Method::Joint => Tensor::cat(vec![z1, w.encoder.forward(img(1, t))], 1),
-                Method::Dlc => Tensor::cat(vec![z1, w.observer.as_ref().unwrap().forward(img(0, t))], 1),
+                Method::Dlc => {
+                    Tensor::cat(vec![z1, w.observer.as_ref().unwrap().forward(img(0, t))], 1)
+                }
             };
             let (qm, qs) = rssm.post_params(h.clone(), emb);
-            State { deter: h, stoch: qm.clone(), mean: qm, std: qs }
+            State {
+                deter: h,
+                stoch: qm.clone(),
+                mean: qm,
+                std: qs,
+            }
         } else {
-            State { deter: h, stoch: pm.clone(), mean: pm, std: ps }
+            State {
+                deter: h,
+                stoch: pm.clone(),
+                mean: pm,
+                std: ps,
+            }
         };
         let dec = to_vec(w.decoder.forward(rssm.agent_feats(&st)));
         let x = 3 * s * s;
@@ -90,7 +127,12 @@ pub fn imagine(policy: &Policy, envr: &mut dyn RaceEnv, track_seed: u64, context
     let width = steps * (tile + gap) + gap;
     let height = 4 * (tile + gap) + gap + 4;
     let mut rgb = vec![255u8; width * height * 3];
-    let rows: [&dyn Fn(usize) -> Vec<u8>; 4] = [&|t| ep.obs[0][t].clone(), &|t| recon[0][t].clone(), &|t| ep.obs[1][t].clone(), &|t| recon[1][t].clone()];
+    let rows: [&dyn Fn(usize) -> Vec<u8>; 4] = [
+        &|t| ep.obs[0][t].clone(),
+        &|t| recon[0][t].clone(),
+        &|t| ep.obs[1][t].clone(),
+        &|t| recon[1][t].clone(),
+    ];
     for (r, f) in rows.iter().enumerate() {
         for t in 0..steps {
             let im = f(t);

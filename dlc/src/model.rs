@@ -30,7 +30,16 @@ impl WorldModel {
         Self {
             encoder: Encoder::new(c.cnn_depth, &enc, d),
             observer: (c.method == Method::Dlc).then(|| Encoder::new(c.cnn_depth, &enc, d)),
-            rssm: Rssm::new(c.method.cell_agents(), c.deter, c.stoch, c.rssm_hidden, c.embed_size(), c.min_std, c.symmetrize, d),
+            rssm: Rssm::new(
+                c.method.cell_agents(),
+                c.deter,
+                c.stoch,
+                c.rssm_hidden,
+                c.embed_size(),
+                c.min_std,
+                c.symmetrize,
+                d,
+            ),
             decoder: Decoder::new(f, c.cnn_depth, &dec, d),
             reward: Mlp::new(&[f, c.head_units, c.head_units, 1], false, d),
         }
@@ -46,7 +55,9 @@ pub struct ValueModel {
 impl ValueModel {
     pub fn new(c: &DlcConfig, d: &Device) -> Self {
         let u = c.head_units;
-        Self { mlp: Mlp::new(&[c.feat_size(), u, u, u, 1], false, d) }
+        Self {
+            mlp: Mlp::new(&[c.feat_size(), u, u, u, 1], false, d),
+        }
     }
 
     /// [N, F] → [N].
@@ -80,8 +91,10 @@ impl ActorModel {
     /// Pre-tanh Gaussian: mean = s·tanh(m/s), std = softplus(x + softplus⁻¹(init)) + min.
     pub fn dist(&self, f: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
         let x = self.mlp.forward(f);
-        let m = tanh(x.clone().narrow(1, 0, ACT).div_scalar(self.mean_scale)).mul_scalar(self.mean_scale);
-        let s = softplus(x.narrow(1, ACT, ACT).add_scalar(self.raw_init_std), 1.0).add_scalar(self.min_std);
+        let m = tanh(x.clone().narrow(1, 0, ACT).div_scalar(self.mean_scale))
+            .mul_scalar(self.mean_scale);
+        let s = softplus(x.narrow(1, ACT, ACT).add_scalar(self.raw_init_std), 1.0)
+            .add_scalar(self.min_std);
         (m, s)
     }
 
@@ -113,7 +126,11 @@ impl Nets {
         let world = WorldModel::new(c, d).map(&mut GlorotInit { rng: &mut rng });
         let value = ValueModel::new(c, d).map(&mut GlorotInit { rng: &mut rng });
         let actor = ActorModel::new(c, d).map(&mut GlorotInit { rng: &mut rng });
-        Self { world, value, actor }
+        Self {
+            world,
+            value,
+            actor,
+        }
     }
 
     pub fn num_params(&self) -> usize {

@@ -21,7 +21,10 @@ pub struct Mlp {
 
 impl Mlp {
     pub fn new(dims: &[usize], act_last: bool, d: &Device) -> Self {
-        let layers = dims.windows(2).map(|w| LinearConfig::new(w[0], w[1]).init(d)).collect();
+        let layers = dims
+            .windows(2)
+            .map(|w| LinearConfig::new(w[0], w[1]).init(d))
+            .collect();
         Self { layers, act_last }
     }
 
@@ -49,7 +52,11 @@ pub struct GruCell {
 
 impl GruCell {
     pub fn new(d_in: usize, size: usize, d: &Device) -> Self {
-        Self { input: LinearConfig::new(d_in, 3 * size).init(d), hidden: LinearConfig::new(size, 3 * size).init(d), size }
+        Self {
+            input: LinearConfig::new(d_in, 3 * size).init(d),
+            hidden: LinearConfig::new(size, 3 * size).init(d),
+            size,
+        }
     }
 
     pub fn forward(&self, x: Tensor<2>, h: Tensor<2>) -> Tensor<2> {
@@ -90,7 +97,9 @@ impl Encoder {
         let ch = [3, depth, 2 * depth, 4 * depth, 8 * depth];
         let convs = (0..4)
             .map(|i| {
-                Conv2dConfig::new([ch[i], ch[i + 1]], [layers[i].kernel; 2]).with_stride([layers[i].stride; 2]).init(d)
+                Conv2dConfig::new([ch[i], ch[i + 1]], [layers[i].kernel; 2])
+                    .with_stride([layers[i].stride; 2])
+                    .init(d)
             })
             .collect();
         Self { convs }
@@ -126,7 +135,11 @@ impl Decoder {
                     .init(d)
             })
             .collect();
-        Self { fc: LinearConfig::new(feat, width).init(d), deconvs, width }
+        Self {
+            fc: LinearConfig::new(feat, width).init(d),
+            deconvs,
+            width,
+        }
     }
 
     /// [N, feat] → [N, 3, S, S].
@@ -203,7 +216,9 @@ impl ModuleMapper for GlorotInit<'_> {
         } else {
             let rf: usize = dims[2..].iter().product();
             let limit = (6.0 / ((dims[0] + dims[1]) * rf) as f64).sqrt();
-            (0..n).map(|_| ((self.rng.uniform() * 2.0 - 1.0) * limit) as f32).collect()
+            (0..n)
+                .map(|_| ((self.rng.uniform() * 2.0 - 1.0) * limit) as f32)
+                .collect()
         };
         let req = t.is_require_grad();
         let mut nt: Tensor<D> = Tensor::from_data(TensorData::new(vals, dims), &t.device());
@@ -260,13 +275,16 @@ impl ModuleMapper for WriteParams {
         let i = self.index;
         self.index += 1;
         let Some((shape, vals)) = self.tensors.next() else {
-            self.error.get_or_insert(format!("parameter {i}: missing from the file"));
+            self.error
+                .get_or_insert(format!("parameter {i}: missing from the file"));
             return param;
         };
         let (id, t, mapper) = param.consume();
         let dims = t.dims();
         if shape != dims.to_vec() || vals.len() != dims.iter().product::<usize>() {
-            self.error.get_or_insert(format!("parameter {i}: shape {shape:?} in the file, {dims:?} in the model"));
+            self.error.get_or_insert(format!(
+                "parameter {i}: shape {shape:?} in the file, {dims:?} in the model"
+            ));
             return Param::from_mapped_value(id, t, mapper);
         }
         let req = t.is_require_grad();
@@ -280,13 +298,20 @@ impl ModuleMapper for WriteParams {
 
 pub fn write_params<M: Module>(m: M, tensors: Vec<(Vec<usize>, Vec<f32>)>) -> Result<M, String> {
     let n = tensors.len();
-    let mut w = WriteParams { tensors: tensors.into_iter(), error: None, index: 0 };
+    let mut w = WriteParams {
+        tensors: tensors.into_iter(),
+        error: None,
+        index: 0,
+    };
     let m = m.map(&mut w);
     if let Some(e) = w.error {
         return Err(e);
     }
     if w.index != n {
-        return Err(format!("{n} parameters in the file, {} in the model", w.index));
+        return Err(format!(
+            "{n} parameters in the file, {} in the model",
+            w.index
+        ));
     }
     Ok(m)
 }

@@ -86,9 +86,10 @@ impl ModuleMapper for Step<'_> {
         let (b1, b2) = (self.opt.beta1, self.opt.beta2);
         let (m, v) = match self.opt.moments[i].take() {
             Some(Moments::Device(m, v)) => (m, v),
-            Some(Moments::Host(m, v)) => {
-                (Tensor::from_data(TensorData::new(m, [n]), &g.device()), Tensor::from_data(TensorData::new(v, [n]), &g.device()))
-            }
+            Some(Moments::Host(m, v)) => (
+                Tensor::from_data(TensorData::new(m, [n]), &g.device()),
+                Tensor::from_data(TensorData::new(v, [n]), &g.device()),
+            ),
             None => (g.zeros_like(), g.zeros_like()),
         };
         let m = m.mul_scalar(b1) + g.clone().mul_scalar(1.0 - b1);
@@ -106,18 +107,36 @@ impl ModuleMapper for Step<'_> {
 
 impl Adam {
     pub fn new(lr: f64, eps: f64, clip: f64) -> Self {
-        Self { lr, beta1: 0.9, beta2: 0.999, eps, clip, t: 0, moments: vec![] }
+        Self {
+            lr,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps,
+            clip,
+            t: 0,
+            moments: vec![],
+        }
     }
 
     /// Clips `grads` to global norm `clip` (TF's clip_by_global_norm: g·clip/max(norm, clip)) and takes
     /// one Adam step on every parameter of `m` that has a gradient. Returns the pre-clip norm.
     pub fn step<M: Module>(&mut self, m: M, mut grads: GradientsParams) -> (M, f64) {
         let norm = global_norm(&m, &grads);
-        let scale = if norm.is_finite() && norm > self.clip { self.clip / norm } else { 1.0 };
+        let scale = if norm.is_finite() && norm > self.clip {
+            self.clip / norm
+        } else {
+            1.0
+        };
         self.t += 1;
         let t = self.t as i32;
         let lr_t = self.lr * (1.0 - self.beta2.powi(t)).sqrt() / (1.0 - self.beta1.powi(t));
-        let mut s = Step { opt: self, grads: &mut grads, scale, lr_t, index: 0 };
+        let mut s = Step {
+            opt: self,
+            grads: &mut grads,
+            scale,
+            lr_t,
+            index: 0,
+        };
         let m = m.map(&mut s);
         (m, norm)
     }
@@ -139,6 +158,10 @@ impl Adam {
 
     pub fn load_state(&mut self, s: AdamState) {
         self.t = s.t;
-        self.moments = s.moments.into_iter().map(|x| x.map(|(m, v)| Moments::Host(m, v))).collect();
+        self.moments = s
+            .moments
+            .into_iter()
+            .map(|x| x.map(|(m, v)| Moments::Host(m, v)))
+            .collect();
     }
 }

@@ -26,7 +26,12 @@ pub struct Episode {
 impl Episode {
     pub fn new(size: usize, first: [Vec<u8>; 2]) -> Self {
         let [a, b] = first;
-        Self { size, obs: [vec![a], vec![b]], actions: vec![[[0.0; ACT]; 2]], rewards: vec![[0.0; 2]] }
+        Self {
+            size,
+            obs: [vec![a], vec![b]],
+            actions: vec![[[0.0; ACT]; 2]],
+            rewards: vec![[0.0; 2]],
+        }
     }
 
     pub fn push(&mut self, obs: [Vec<u8>; 2], actions: [[f32; ACT]; 2], rewards: [f32; 2]) {
@@ -49,7 +54,11 @@ impl Episode {
 
 /// Block-average a square HWC u8 frame of side `from` down to side `to` (`from` a multiple of `to`).
 pub fn downsample(frame: &[u8], from: usize, to: usize) -> Vec<u8> {
-    assert_eq!(frame.len(), from * from * 3, "frame must be {from}×{from}×3");
+    assert_eq!(
+        frame.len(),
+        from * from * 3,
+        "frame must be {from}×{from}×3"
+    );
     if from == to {
         return frame.to_vec();
     }
@@ -105,7 +114,10 @@ pub struct Replay {
 
 impl Replay {
     pub fn new(capacity: usize) -> Self {
-        Self { episodes: VecDeque::new(), capacity }
+        Self {
+            episodes: VecDeque::new(),
+            capacity,
+        }
     }
 
     pub fn add(&mut self, e: Episode) {
@@ -160,7 +172,14 @@ impl Replay {
                 }
             }
         }
-        Batch { b, l, size, images, actions, rewards }
+        Batch {
+            b,
+            l,
+            size,
+            images,
+            actions,
+            rewards,
+        }
     }
 }
 
@@ -192,7 +211,11 @@ mod tests {
         for k in 0..3u8 {
             let mut e = Episode::new(2, [vec![k; 12], vec![k + 10; 12]]);
             for t in 0..9 {
-                e.push([vec![k; 12], vec![k + 10; 12]], [[t as f32 / 10.0; 3], [0.5; 3]], [1.0, -1.0]);
+                e.push(
+                    [vec![k; 12], vec![k + 10; 12]],
+                    [[t as f32 / 10.0; 3], [0.5; 3]],
+                    [1.0, -1.0],
+                );
             }
             r.add(e);
         }
@@ -204,6 +227,10 @@ mod tests {
         assert_eq!(a.actions.len(), 5 * 4 * 2 * 3);
         assert_eq!(a.rewards.len(), 2 * 5 * 4);
         // episode 0 (k = 0) was dropped: car 0 images are 1 or 2.
-        assert!(a.images[..5 * 4 * 12].iter().all(|&v| v == 1.0 / 255.0 - 0.5 || v == 2.0 / 255.0 - 0.5));
+        assert!(
+            a.images[..5 * 4 * 12]
+                .iter()
+                .all(|&v| v == 1.0 / 255.0 - 0.5 || v == 2.0 / 255.0 - 0.5)
+        );
     }
 }

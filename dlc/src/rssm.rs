@@ -26,7 +26,12 @@ pub struct State {
 
 impl State {
     pub fn detach(self) -> State {
-        State { deter: self.deter.detach(), stoch: self.stoch.detach(), mean: self.mean.detach(), std: self.std.detach() }
+        State {
+            deter: self.deter.detach(),
+            stoch: self.stoch.detach(),
+            mean: self.mean.detach(),
+            std: self.std.detach(),
+        }
     }
 
     pub fn rows(&self) -> usize {
@@ -45,7 +50,12 @@ impl State {
             m.push(x.mean);
             sd.push(x.std);
         }
-        State { deter: Tensor::cat(d, 0), stoch: Tensor::cat(s, 0), mean: Tensor::cat(m, 0), std: Tensor::cat(sd, 0) }
+        State {
+            deter: Tensor::cat(d, 0),
+            stoch: Tensor::cat(s, 0),
+            mean: Tensor::cat(m, 0),
+            std: Tensor::cat(sd, 0),
+        }
     }
 }
 
@@ -70,13 +80,26 @@ pub struct Rssm {
 pub const ACT: usize = 3;
 
 impl Rssm {
-    pub fn new(agents: usize, deter: usize, stoch: usize, hidden: usize, embed: usize, min_std: f64, symmetrize: bool, d: &Device) -> Self {
+    pub fn new(
+        agents: usize,
+        deter: usize,
+        stoch: usize,
+        hidden: usize,
+        embed: usize,
+        min_std: f64,
+        symmetrize: bool,
+        d: &Device,
+    ) -> Self {
         let n = agents;
         Self {
             img_in: LinearConfig::new(n * (stoch + ACT), n * hidden).init(d),
             gru: GruCell::new(n * hidden, n * deter, d),
             img_out: Mlp::new(&[n * deter, n * hidden, 2 * n * stoch], false, d),
-            obs_out: Mlp::new(&[n * deter + n * embed, n * hidden, 2 * n * stoch], false, d),
+            obs_out: Mlp::new(
+                &[n * deter + n * embed, n * hidden, 2 * n * stoch],
+                false,
+                d,
+            ),
             agents,
             deter,
             stoch,
@@ -98,7 +121,11 @@ impl Rssm {
 
     /// Runs `f` in both agent orders and averages (dlc.md §2): inputs are stacked with their halves
     /// swapped along the batch, one cell call of 2M rows, the second half swapped back.
-    fn symmetric<const K: usize>(&self, inputs: [Tensor<2>; K], f: impl Fn([Tensor<2>; K]) -> Vec<Tensor<2>>) -> Vec<Tensor<2>> {
+    fn symmetric<const K: usize>(
+        &self,
+        inputs: [Tensor<2>; K],
+        f: impl Fn([Tensor<2>; K]) -> Vec<Tensor<2>>,
+    ) -> Vec<Tensor<2>> {
         if !self.symmetrize {
             return f(inputs);
         }
@@ -111,13 +138,26 @@ impl Rssm {
     }
 
     /// One prior step without sampling: (stoch, action, deter) → (deter', mean, std).
-    pub fn prior_params(&self, stoch: Tensor<2>, act: Tensor<2>, deter: Tensor<2>) -> (Tensor<2>, Tensor<2>, Tensor<2>) {
+    pub fn prior_params(
+        &self,
+        stoch: Tensor<2>,
+        act: Tensor<2>,
+        deter: Tensor<2>,
+    ) -> (Tensor<2>, Tensor<2>, Tensor<2>) {
         let k = self.agents * self.stoch;
         let mut out = self.symmetric([stoch, act, deter], |[s, a, h]| {
             // Keep each agent's (stoch, action) together so that swapping halves swaps agents.
             let x = if self.agents == 2 {
                 let (ks, ka) = (self.stoch, ACT);
-                Tensor::cat(vec![s.clone().narrow(1, 0, ks), a.clone().narrow(1, 0, ka), s.narrow(1, ks, ks), a.narrow(1, ka, ka)], 1)
+                Tensor::cat(
+                    vec![
+                        s.clone().narrow(1, 0, ks),
+                        a.clone().narrow(1, 0, ka),
+                        s.narrow(1, ks, ks),
+                        a.narrow(1, ka, ka),
+                    ],
+                    1,
+                )
             } else {
                 Tensor::cat(vec![s, a], 1)
             };
@@ -136,7 +176,12 @@ impl Rssm {
     pub fn img_step(&self, prev: &State, act: Tensor<2>, eps: Tensor<2>) -> State {
         let (deter, mean, std) = self.prior_params(prev.stoch.clone(), act, prev.deter.clone());
         let stoch = mean.clone() + std.clone() * eps;
-        State { deter, stoch, mean, std }
+        State {
+            deter,
+            stoch,
+            mean,
+            std,
+        }
     }
 
     /// Posterior parameters from the prior's deter and the embeddings (per-agent halves for joint).
@@ -145,7 +190,15 @@ impl Rssm {
         let mut out = self.symmetric([deter, emb], |[h, e]| {
             let x = if self.agents == 2 {
                 let (kd, ke) = (self.deter, e.dims()[1] / 2);
-                Tensor::cat(vec![h.clone().narrow(1, 0, kd), e.clone().narrow(1, 0, ke), h.narrow(1, kd, kd), e.narrow(1, ke, ke)], 1)
+                Tensor::cat(
+                    vec![
+                        h.clone().narrow(1, 0, kd),
+                        e.clone().narrow(1, 0, ke),
+                        h.narrow(1, kd, kd),
+                        e.narrow(1, ke, ke),
+                    ],
+                    1,
+                )
             } else {
                 Tensor::cat(vec![h, e], 1)
             };
@@ -161,7 +214,12 @@ impl Rssm {
     pub fn obs_step(&self, prior: &State, emb: Tensor<2>, eps: Tensor<2>) -> State {
         let (mean, std) = self.post_params(prior.deter.clone(), emb);
         let stoch = mean.clone() + std.clone() * eps;
-        State { deter: prior.deter.clone(), stoch, mean, std }
+        State {
+            deter: prior.deter.clone(),
+            stoch,
+            mean,
+            std,
+        }
     }
 
     /// Per-agent features [2J, deter + stoch], agent-major (see the module doc).
@@ -170,8 +228,20 @@ impl Rssm {
             return Tensor::cat(vec![s.deter.clone(), s.stoch.clone()], 1);
         }
         let (kd, ks) = (self.deter, self.stoch);
-        let f1 = Tensor::cat(vec![s.deter.clone().narrow(1, 0, kd), s.stoch.clone().narrow(1, 0, ks)], 1);
-        let f2 = Tensor::cat(vec![s.deter.clone().narrow(1, kd, kd), s.stoch.clone().narrow(1, ks, ks)], 1);
+        let f1 = Tensor::cat(
+            vec![
+                s.deter.clone().narrow(1, 0, kd),
+                s.stoch.clone().narrow(1, 0, ks),
+            ],
+            1,
+        );
+        let f2 = Tensor::cat(
+            vec![
+                s.deter.clone().narrow(1, kd, kd),
+                s.stoch.clone().narrow(1, ks, ks),
+            ],
+            1,
+        );
         Tensor::cat(vec![f1, f2], 0)
     }
 
@@ -188,6 +258,13 @@ impl Rssm {
     /// joint cell, the 30 of one agent for `individual`).
     pub fn kl(&self, post: &State, prior: &State) -> Tensor<1> {
         let m = post.rows();
-        kl_diag(post.mean.clone(), post.std.clone(), prior.mean.clone(), prior.std.clone()).sum_dim(1).reshape([m])
+        kl_diag(
+            post.mean.clone(),
+            post.std.clone(),
+            prior.mean.clone(),
+            prior.std.clone(),
+        )
+        .sum_dim(1)
+        .reshape([m])
     }
 }

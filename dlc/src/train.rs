@@ -82,7 +82,15 @@ impl Trainer {
         let opt_model = Adam::new(cfg.model_lr, cfg.adam_eps, cfg.grad_clip);
         let opt_value = Adam::new(cfg.value_lr, cfg.adam_eps, cfg.grad_clip);
         let opt_actor = Adam::new(cfg.actor_lr, cfg.adam_eps, cfg.grad_clip);
-        Self { cfg, device, nets, opt_model, opt_value, opt_actor, steps: 0 }
+        Self {
+            cfg,
+            device,
+            nets,
+            opt_model,
+            opt_value,
+            opt_actor,
+            steps: 0,
+        }
     }
 
     /// Embedding combinations filtered for this method (dlc.md §3) and their weights.
@@ -94,7 +102,12 @@ impl Trainer {
     }
 
     /// Representation loss (paper Eq. 2) with the 2:1:1 weighting and free nats.
-    pub fn representation(&self, world: &WorldModel, batch: &Batch, rng: &mut Rng) -> Representation {
+    pub fn representation(
+        &self,
+        world: &WorldModel,
+        batch: &Batch,
+        rng: &mut Rng,
+    ) -> Representation {
         let c = &self.cfg;
         let d = &self.device;
         let (b, l, s) = (batch.b, batch.l, batch.size);
@@ -104,7 +117,9 @@ impl Trainer {
         let imgs = tensor4(batch.images.clone(), [2 * l * b, 3, s, s], d);
         let emb = world.encoder.forward(imgs.clone());
         let e = emb.dims()[1];
-        let agent = |t: &Tensor<2>, i: usize| -> Tensor<3> { t.clone().narrow(0, i * l * b, l * b).reshape([l, b, e]) };
+        let agent = |t: &Tensor<2>, i: usize| -> Tensor<3> {
+            t.clone().narrow(0, i * l * b, l * b).reshape([l, b, e])
+        };
         let (e1, e2) = (agent(&emb, 0), agent(&emb, 1));
         let acts: Tensor<3> = tensor3(batch.actions.clone(), [l, b, 2 * ACT], d);
         let weights = self.combos();
@@ -123,14 +138,18 @@ impl Trainer {
                 let (p2, p1) = (agent(&pred, 0), agent(&pred, 1));
                 let first = Tensor::cat(vec![e1.clone(), e1, p1], 1);
                 let second = Tensor::cat(vec![e2.clone(), p2, e2], 1);
-                (Tensor::cat(vec![first, second], 2), Tensor::cat(vec![acts.clone(), acts.clone(), acts], 1))
+                (
+                    Tensor::cat(vec![first, second], 2),
+                    Tensor::cat(vec![acts.clone(), acts.clone(), acts], 1),
+                )
             }
         };
         let m = cell_emb.dims()[1];
         let ks = n * c.stoch;
         let eps = tensor3(rng.normals(l * m * ks), [l, m, ks], d);
         let mut state = rssm.initial(m, d);
-        let (mut hs, mut ss, mut qms, mut qss, mut pms, mut pss) = (vec![], vec![], vec![], vec![], vec![], vec![]);
+        let (mut hs, mut ss, mut qms, mut qss, mut pms, mut pss) =
+            (vec![], vec![], vec![], vec![], vec![], vec![]);
         for t in 0..l {
             let a_t: Tensor<2> = cell_act.clone().narrow(0, t, 1).reshape([m, n * ACT]);
             let e_t: Tensor<2> = cell_emb.clone().narrow(0, t, 1).reshape([m, n * e]);
@@ -144,15 +163,31 @@ impl Trainer {
             qss.push(qs.clone());
             pms.push(pm);
             pss.push(ps);
-            state = State { deter: h, stoch: st, mean: qm, std: qs };
+            state = State {
+                deter: h,
+                stoch: st,
+                mean: qm,
+                std: qs,
+            };
         }
-        let post = State { deter: Tensor::cat(hs, 0), stoch: Tensor::cat(ss, 0), mean: Tensor::cat(qms, 0), std: Tensor::cat(qss, 0) };
+        let post = State {
+            deter: Tensor::cat(hs, 0),
+            stoch: Tensor::cat(ss, 0),
+            mean: Tensor::cat(qms, 0),
+            std: Tensor::cat(qss, 0),
+        };
         let prior_mean = Tensor::cat(pms, 0);
         let prior_std = Tensor::cat(pss, 0);
-        let kl_rows = crate::nets::kl_diag(post.mean.clone(), post.std.clone(), prior_mean, prior_std).sum_dim(1); // [L·M, 1]
+        let kl_rows =
+            crate::nets::kl_diag(post.mean.clone(), post.std.clone(), prior_mean, prior_std)
+                .sum_dim(1); // [L·M, 1]
         // Groups for KL: combos (joint) or agents (individual), each averaged over time and batch.
         let g = if n == 2 { nc } else { 2 };
-        let kl_g: Tensor<1> = kl_rows.reshape([l, g, b]).mean_dim(2).mean_dim(0).reshape([g]);
+        let kl_g: Tensor<1> = kl_rows
+            .reshape([l, g, b])
+            .mean_dim(2)
+            .mean_dim(0)
+            .reshape([g]);
         let kl_free = kl_g.clone().clamp_min(c.free_nats);
 
         let feats = rssm.agent_feats(&post);
@@ -160,7 +195,10 @@ impl Trainer {
         let dec: Tensor<2> = world.decoder.forward(feats.clone()).reshape([rows, x]);
         let rew: Tensor<1> = world.reward.forward(feats).reshape([rows]);
         let tgt_img: Tensor<3> = imgs.reshape([2, l * b, x]);
-        let tgt_rew: Tensor<2> = Tensor::<2>::from_data(burn::tensor::TensorData::new(batch.rewards.clone(), [2, l * b]), d);
+        let tgt_rew: Tensor<2> = Tensor::<2>::from_data(
+            burn::tensor::TensorData::new(batch.rewards.clone(), [2, l * b]),
+            d,
+        );
         let lb = (l * b) as f64;
         // Per-combination image and reward losses: sum over agents and pixels, mean over time and batch.
         let (mut recs, mut rews) = (vec![], vec![]);
@@ -169,12 +207,29 @@ impl Trainer {
             let rew4: Tensor<3> = rew.reshape([2, l, nc * b]);
             for ci in 0..nc {
                 let dc: Tensor<3> = dec5.clone().narrow(2, ci, 1).reshape([2, l * b, x]);
-                recs.push((dc - tgt_img.clone()).powi_scalar(2).sum().mul_scalar(0.5 / lb));
-                let rc: Tensor<2> = rew4.clone().reshape([2, l, nc, b]).narrow(2, ci, 1).reshape([2, l * b]);
-                rews.push((rc - tgt_rew.clone()).powi_scalar(2).sum().mul_scalar(0.5 / lb));
+                recs.push(
+                    (dc - tgt_img.clone())
+                        .powi_scalar(2)
+                        .sum()
+                        .mul_scalar(0.5 / lb),
+                );
+                let rc: Tensor<2> = rew4
+                    .clone()
+                    .reshape([2, l, nc, b])
+                    .narrow(2, ci, 1)
+                    .reshape([2, l * b]);
+                rews.push(
+                    (rc - tgt_rew.clone())
+                        .powi_scalar(2)
+                        .sum()
+                        .mul_scalar(0.5 / lb),
+                );
             }
         } else {
-            let dc: Tensor<3> = dec.reshape([l, 2, b * x]).swap_dims(0, 1).reshape([2, l * b, x]);
+            let dc: Tensor<3> = dec
+                .reshape([l, 2, b * x])
+                .swap_dims(0, 1)
+                .reshape([2, l * b, x]);
             recs.push((dc - tgt_img).powi_scalar(2).sum().mul_scalar(0.5 / lb));
             let rc: Tensor<2> = rew.reshape([l, 2, b]).swap_dims(0, 1).reshape([2, l * b]);
             rews.push((rc - tgt_rew).powi_scalar(2).sum().mul_scalar(0.5 / lb));
@@ -187,36 +242,77 @@ impl Trainer {
             for (ci, &w) in weights.iter().enumerate() {
                 let klc = kl_free.clone().narrow(0, ci, 1).mul_scalar(c.kl_scale);
                 let term = (recs[ci].clone() + rews[ci].clone() + klc).mul_scalar(w);
-                total = Some(match total { None => term, Some(t) => t + term });
+                total = Some(match total {
+                    None => term,
+                    Some(t) => t + term,
+                });
                 let iw = recs[ci].clone().mul_scalar(w / wsum);
-                im = Some(match im { None => iw, Some(t) => t + iw });
+                im = Some(match im {
+                    None => iw,
+                    Some(t) => t + iw,
+                });
                 let rw_ = rews[ci].clone().mul_scalar(w / wsum);
-                rw = Some(match rw { None => rw_, Some(t) => t + rw_ });
+                rw = Some(match rw {
+                    None => rw_,
+                    Some(t) => t + rw_,
+                });
             }
-            let klw = kl_g.clone().mul(Tensor::<1>::from_data(burn::tensor::TensorData::new(weights.iter().map(|&w| (w / wsum) as f32).collect::<Vec<_>>(), [nc]), d)).sum();
+            let klw = kl_g
+                .clone()
+                .mul(Tensor::<1>::from_data(
+                    burn::tensor::TensorData::new(
+                        weights
+                            .iter()
+                            .map(|&w| (w / wsum) as f32)
+                            .collect::<Vec<_>>(),
+                        [nc],
+                    ),
+                    d,
+                ))
+                .sum();
             (total.unwrap(), im.unwrap(), rw.unwrap(), klw)
         } else {
             let total = recs[0].clone() + rews[0].clone() + kl_free.sum().mul_scalar(c.kl_scale);
             (total, recs[0].clone(), rews[0].clone(), kl_g.clone().sum())
         };
-        let image_loss_pred = (nc == 3).then(|| (recs[1].clone() + recs[2].clone()).mul_scalar(0.5));
+        let image_loss_pred =
+            (nc == 3).then(|| (recs[1].clone() + recs[2].clone()).mul_scalar(0.5));
         // Imagination starts from every posterior state of combination (z¹, z²): rows (t, combo, b).
         let starts = if n == 2 && nc > 1 {
             let pick = |t: Tensor<2>| -> Tensor<2> {
                 let k = t.dims()[1];
                 t.reshape([l, nc, b, k]).narrow(1, 0, 1).reshape([l * b, k])
             };
-            State { deter: pick(post.deter), stoch: pick(post.stoch), mean: pick(post.mean), std: pick(post.std) }
+            State {
+                deter: pick(post.deter),
+                stoch: pick(post.stoch),
+                mean: pick(post.mean),
+                std: pick(post.std),
+            }
         } else {
             post
         };
-        Representation { model_loss, image_loss, reward_loss, kl, image_loss_pred, starts }
+        Representation {
+            model_loss,
+            image_loss,
+            reward_loss,
+            kl,
+            image_loss_pred,
+            starts,
+        }
     }
 
     /// Imagined self-play (paper Eq. 3–4) from detached `starts`: both agents' actions from the same
     /// action model (the opponent's on its half of the joint state), H prior steps through frozen
     /// dynamics, λ-returns, actor and value losses.
-    pub fn behaviour(&self, world: &WorldModel, value: &ValueModel, actor: &ActorModel, starts: State, rng: &mut Rng) -> Behaviour {
+    pub fn behaviour(
+        &self,
+        world: &WorldModel,
+        value: &ValueModel,
+        actor: &ActorModel,
+        starts: State,
+        rng: &mut Rng,
+    ) -> Behaviour {
         let c = &self.cfg;
         let d = &self.device;
         let rssm = frozen(&world.rssm);
@@ -246,7 +342,8 @@ impl Trainer {
         // R_{H−2} = r_{H−2} + γ·v_{H−1};  R_k = r_k + γ·((1−λ)·v_{k+1} + λ·R_{k+1})   (states 1..H)
         let mut rets: Vec<Tensor<2>> = vec![row(&r, h - 2) + row(&v, h - 1).mul_scalar(gamma)];
         for k in (0..h - 2).rev() {
-            let next = row(&v, k + 1).mul_scalar(1.0 - lambda) + rets.last().unwrap().clone().mul_scalar(lambda);
+            let next = row(&v, k + 1).mul_scalar(1.0 - lambda)
+                + rets.last().unwrap().clone().mul_scalar(lambda);
             rets.push(row(&r, k) + next.mul_scalar(gamma));
         }
         rets.reverse();
@@ -263,13 +360,23 @@ impl Trainer {
         }
         let actor_loss = Tensor::cat(actor_terms, 0).sum().mul_scalar(-1.0 / n_ret);
         let value_loss = Tensor::cat(value_terms, 0).sum().mul_scalar(1.0 / n_ret);
-        Behaviour { actor_loss, value_loss, imag_reward: mean_all(r.detach()) }
+        Behaviour {
+            actor_loss,
+            value_loss,
+            imag_reward: mean_all(r.detach()),
+        }
     }
 
     /// One train step on `batch`: model update, then behaviour update (dlc.md §6 step 3).
     pub fn train_step(&mut self, batch: &Batch, rng: &mut Rng) -> StepMetrics {
         let rep = self.representation(&self.nets.world, batch, rng);
-        let beh = self.behaviour(&self.nets.world, &self.nets.value, &self.nets.actor, rep.starts.clone(), rng);
+        let beh = self.behaviour(
+            &self.nets.world,
+            &self.nets.value,
+            &self.nets.actor,
+            rep.starts.clone(),
+            rng,
+        );
         let total = rep.model_loss.clone() + beh.actor_loss.clone() + beh.value_loss.clone();
         let mut grads = total.backward();
         let g_world = GradientsParams::from_module(&mut grads, &self.nets.world);
@@ -278,7 +385,11 @@ impl Trainer {
         let (world, gw) = self.opt_model.step(self.nets.world.clone(), g_world);
         let (value, gv) = self.opt_value.step(self.nets.value.clone(), g_value);
         let (actor, ga) = self.opt_actor.step(self.nets.actor.clone(), g_actor);
-        self.nets = Nets { world, value, actor };
+        self.nets = Nets {
+            world,
+            value,
+            actor,
+        };
         self.steps += 1;
         StepMetrics {
             model_loss: scalar(rep.model_loss),

@@ -47,7 +47,9 @@ impl McrEnv {
             max_episode_steps: race_steps,
             ..Default::default()
         };
-        Ok(McrEnv(env::MultiCarRacing::new(cfg).map_err(|e| anyhow::anyhow!("{e}"))?))
+        Ok(McrEnv(
+            env::MultiCarRacing::new(cfg).map_err(|e| anyhow::anyhow!("{e}"))?,
+        ))
     }
 }
 
@@ -60,11 +62,17 @@ fn two(v: Vec<Vec<u8>>) -> Result<[Vec<u8>; 2]> {
 #[cfg(feature = "env")]
 impl RaceEnv for McrEnv {
     fn reset(&mut self, seed: u64) -> Result<[Vec<u8>; 2]> {
-        two(self.0.reset(Some(seed)).map_err(|e| anyhow::anyhow!("{e}"))?)
+        two(self
+            .0
+            .reset(Some(seed))
+            .map_err(|e| anyhow::anyhow!("{e}"))?)
     }
 
     fn step(&mut self, a: [[f32; 3]; 2]) -> Result<([Vec<u8>; 2], [f64; 2], bool)> {
-        let acts: Vec<env::Action> = a.iter().map(|x| env::Action::new(x[0] as f64, x[1] as f64, x[2] as f64)).collect();
+        let acts: Vec<env::Action> = a
+            .iter()
+            .map(|x| env::Action::new(x[0] as f64, x[1] as f64, x[2] as f64))
+            .collect();
         let r = self.0.step(&acts).map_err(|e| anyhow::anyhow!("{e}"))?;
         let done = r.terminated.iter().chain(&r.truncated).any(|&d| d);
         Ok((two(r.observations)?, [r.rewards[0], r.rewards[1]], done))
@@ -80,7 +88,13 @@ pub enum Driver<'a> {
 
 /// One race of at most `cfg.agent_steps()` agent steps; returns the episode and both cars' scores
 /// (cumulative env reward, −100 included) and the env steps taken.
-pub fn run_race(cfg: &DlcConfig, envr: &mut dyn RaceEnv, driver: Driver, track_seed: u64, rng: &mut Rng) -> Result<(Episode, [f64; 2], u64)> {
+pub fn run_race(
+    cfg: &DlcConfig,
+    envr: &mut dyn RaceEnv,
+    driver: Driver,
+    track_seed: u64,
+    rng: &mut Rng,
+) -> Result<(Episode, [f64; 2], u64)> {
     let s = cfg.image_size;
     let mut frames = envr.reset(track_seed)?;
     let small = |f: &[Vec<u8>; 2]| [downsample(&f[0], 96, s), downsample(&f[1], 96, s)];
@@ -97,11 +111,19 @@ pub fn run_race(cfg: &DlcConfig, envr: &mut dyn RaceEnv, driver: Driver, track_s
     };
     for _ in 0..cfg.agent_steps() {
         let acts: [[f32; ACT]; 2] = match racer.as_mut() {
-            None => std::array::from_fn(|_| std::array::from_fn(|_| (rng.uniform() * 2.0 - 1.0) as f32)),
+            None => {
+                std::array::from_fn(|_| std::array::from_fn(|_| (rng.uniform() * 2.0 - 1.0) as f32))
+            }
             Some(r) => {
                 let views = [
-                    View { own: &frames[0], opponent: Some((&frames[1], prev[1])) },
-                    View { own: &frames[1], opponent: Some((&frames[0], prev[0])) },
+                    View {
+                        own: &frames[0],
+                        opponent: Some((&frames[1], prev[1])),
+                    },
+                    View {
+                        own: &frames[1],
+                        opponent: Some((&frames[0], prev[0])),
+                    },
                 ];
                 let a = r.act(&views, rng);
                 [a[0], a[1]]
@@ -164,7 +186,12 @@ pub struct TrainOptions {
 
 impl TrainOptions {
     pub fn new(out: impl Into<PathBuf>) -> Self {
-        Self { out: out.into(), progress: false, stop_after: None, on_race: None }
+        Self {
+            out: out.into(),
+            progress: false,
+            stop_after: None,
+            on_race: None,
+        }
     }
 }
 
@@ -188,8 +215,13 @@ fn write_csv(path: &Path, rows: &[RaceRow]) -> Result<()> {
 }
 
 /// Runs (or resumes) Algorithm 1 in `opts.out` with `env_factory` building the race env.
-pub fn train(cfg: &DlcConfig, opts: &mut TrainOptions, env_factory: &mut dyn FnMut() -> Result<Box<dyn RaceEnv>>) -> Result<TrainSummary> {
-    cfg.validate().map_err(|e| anyhow::anyhow!("invalid config: {e}"))?;
+pub fn train(
+    cfg: &DlcConfig,
+    opts: &mut TrainOptions,
+    env_factory: &mut dyn FnMut() -> Result<Box<dyn RaceEnv>>,
+) -> Result<TrainSummary> {
+    cfg.validate()
+        .map_err(|e| anyhow::anyhow!("invalid config: {e}"))?;
     let out = &opts.out;
     let ck_dir = out.join("checkpoints");
     let ep_dir = out.join("episodes");
@@ -200,7 +232,13 @@ pub fn train(cfg: &DlcConfig, opts: &mut TrainOptions, env_factory: &mut dyn FnM
         let old: DlcConfig = serde_json::from_slice(&std::fs::read(&cfg_path)?)
             .with_context(|| format!("{}: not a DLC config", cfg_path.display()))?;
         if old != *cfg {
-            bail!("{}: this directory was trained with a different config (method {}, preset {}, seed {}); use another --out", cfg_path.display(), old.method, old.preset, old.seed);
+            bail!(
+                "{}: this directory was trained with a different config (method {}, preset {}, seed {}); use another --out",
+                cfg_path.display(),
+                old.method,
+                old.preset,
+                old.seed
+            );
         }
     } else {
         checkpoint::write_atomic(&cfg_path, cfg.to_json().as_bytes())?;
@@ -216,7 +254,12 @@ pub fn train(cfg: &DlcConfig, opts: &mut TrainOptions, env_factory: &mut dyn FnM
             replay.add(checkpoint::load_episode(&out.join(name))?);
         }
         if opts.progress {
-            eprintln!("resuming {} after {} races from {}", out.display(), meta.races_done, resume_path.display());
+            eprintln!(
+                "resuming {} after {} races from {}",
+                out.display(),
+                meta.races_done,
+                resume_path.display()
+            );
         }
         (tr, meta, replay)
     } else {
@@ -226,7 +269,13 @@ pub fn train(cfg: &DlcConfig, opts: &mut TrainOptions, env_factory: &mut dyn FnM
         let mut env_steps = 0;
         for k in 0..cfg.prefill_races {
             let mut rng = Rng::derived(cfg.seed, "prefill", k as u64);
-            let (ep, _, n) = run_race(cfg, envr.as_mut(), Driver::Random, derive(cfg.seed, "prefill-track", k as u64), &mut rng)?;
+            let (ep, _, n) = run_race(
+                cfg,
+                envr.as_mut(),
+                Driver::Random,
+                derive(cfg.seed, "prefill-track", k as u64),
+                &mut rng,
+            )?;
             env_steps += n;
             let name = format!("episodes/prefill-{k:04}.ep");
             checkpoint::save_episode(&out.join(&name), &ep)?;
@@ -261,7 +310,13 @@ pub fn train(cfg: &DlcConfig, opts: &mut TrainOptions, env_factory: &mut dyn FnM
         let policy = Policy::new(cfg, &device, &tr.nets.world, &tr.nets.actor);
         let mut racer = Racer::new(policy, 2, true);
         let mut rng = Rng::derived(cfg.seed, "explore", race as u64);
-        let (ep, scores, n) = run_race(cfg, envr.as_mut(), Driver::Learner(&mut racer), derive(cfg.seed, "track", race as u64), &mut rng)?;
+        let (ep, scores, n) = run_race(
+            cfg,
+            envr.as_mut(),
+            Driver::Learner(&mut racer),
+            derive(cfg.seed, "track", race as u64),
+            &mut rng,
+        )?;
         meta.env_steps += n;
         let name = format!("episodes/race-{race:05}.ep");
         checkpoint::save_episode(&out.join(&name), &ep)?;
@@ -299,7 +354,19 @@ pub fn train(cfg: &DlcConfig, opts: &mut TrainOptions, env_factory: &mut dyn FnM
         if opts.progress {
             eprintln!(
                 "[{} {}] race {}/{}: scores {:.1} {:.1}  model {:.2} (img {:.2} rew {:.3} kl {:.2})  actor {:.3} value {:.3}  {:.0}s",
-                cfg.method, cfg.preset, row.race, cfg.races, row.score_car1, row.score_car2, row.model_loss, row.image_loss, row.reward_loss, row.kl, row.actor_loss, row.value_loss, row.wall_s
+                cfg.method,
+                cfg.preset,
+                row.race,
+                cfg.races,
+                row.score_car1,
+                row.score_car2,
+                row.model_loss,
+                row.image_loss,
+                row.reward_loss,
+                row.kl,
+                row.actor_loss,
+                row.value_loss,
+                row.wall_s
             );
         }
         if let Some(f) = opts.on_race.as_mut() {
@@ -307,7 +374,11 @@ pub fn train(cfg: &DlcConfig, opts: &mut TrainOptions, env_factory: &mut dyn FnM
         }
         meta.rows.push(row);
         if meta.races_done % cfg.checkpoint_every == 0 || meta.races_done == cfg.races {
-            checkpoint::save_checkpoint(&ck_dir.join(checkpoint::stage_name(meta.races_done)), &meta, &tr)?;
+            checkpoint::save_checkpoint(
+                &ck_dir.join(checkpoint::stage_name(meta.races_done)),
+                &meta,
+                &tr,
+            )?;
         }
         if meta.races_done % cfg.resume_every == 0 || meta.races_done == cfg.races {
             checkpoint::save_checkpoint(&resume_path, &meta, &tr)?;
@@ -315,5 +386,10 @@ pub fn train(cfg: &DlcConfig, opts: &mut TrainOptions, env_factory: &mut dyn FnM
         }
         this_call += 1;
     }
-    Ok(TrainSummary { races_done: meta.races_done, env_steps: meta.env_steps, train_steps: meta.train_steps, rows: meta.rows })
+    Ok(TrainSummary {
+        races_done: meta.races_done,
+        env_steps: meta.env_steps,
+        train_steps: meta.train_steps,
+        rows: meta.rows,
+    })
 }

@@ -40,29 +40,71 @@ fn layer_shapes_match_the_paper_table() {
     let want = [[32, 31], [64, 14], [128, 6], [256, 2]];
     for (i, conv) in world.encoder.convs.iter().enumerate() {
         x = conv.forward(x);
-        assert_eq!(x.dims(), [1, want[i][0], want[i][1], want[i][1]], "encoder layer {i} (k{} s{})", enc[i].kernel, enc[i].stride);
+        assert_eq!(
+            x.dims(),
+            [1, want[i][0], want[i][1], want[i][1]],
+            "encoder layer {i} (k{} s{})",
+            enc[i].kernel,
+            enc[i].stride
+        );
     }
-    assert_eq!(world.encoder.forward(Tensor::zeros([2, 3, 96, 96], &d)).dims(), [2, 1024]);
-    assert_eq!(world.observer.as_ref().unwrap().forward(Tensor::zeros([1, 3, 96, 96], &d)).dims(), [1, 1024]);
-    let mut y: Tensor<4> = world.decoder.fc.forward(Tensor::<2>::zeros([1, 230], &d)).reshape([1, 1024, 1, 1]);
+    assert_eq!(
+        world
+            .encoder
+            .forward(Tensor::zeros([2, 3, 96, 96], &d))
+            .dims(),
+        [2, 1024]
+    );
+    assert_eq!(
+        world
+            .observer
+            .as_ref()
+            .unwrap()
+            .forward(Tensor::zeros([1, 3, 96, 96], &d))
+            .dims(),
+        [1, 1024]
+    );
+    let mut y: Tensor<4> = world
+        .decoder
+        .fc
+        .forward(Tensor::<2>::zeros([1, 230], &d))
+        .reshape([1, 1024, 1, 1]);
     let want = [[128, 5], [64, 13], [32, 31], [3, 96]];
     for (i, dc) in world.decoder.deconvs.iter().enumerate() {
         y = dc.forward(y);
-        assert_eq!(y.dims(), [1, want[i][0], want[i][1], want[i][1]], "decoder layer {i} (k{} s{} op{})", dec[i].kernel, dec[i].stride, dec[i].out_pad);
+        assert_eq!(
+            y.dims(),
+            [1, want[i][0], want[i][1], want[i][1]],
+            "decoder layer {i} (k{} s{} op{})",
+            dec[i].kernel,
+            dec[i].stride,
+            dec[i].out_pad
+        );
     }
     // Dense layers: [in, out] per Linear (burn's row layout).
     let r = &world.rssm;
     assert_eq!(r.img_in.weight.val().dims(), [60 + 6, 600]);
     assert_eq!(r.gru.input.weight.val().dims(), [600, 3 * 400]);
     assert_eq!(r.gru.hidden.weight.val().dims(), [400, 3 * 400]);
-    let dims = |m: &dlc::nets::Mlp| m.layers.iter().map(|l| l.weight.val().dims()).collect::<Vec<_>>();
+    let dims = |m: &dlc::nets::Mlp| {
+        m.layers
+            .iter()
+            .map(|l| l.weight.val().dims())
+            .collect::<Vec<_>>()
+    };
     assert_eq!(dims(&r.img_out), vec![[400, 600], [600, 120]]);
     assert_eq!(dims(&r.obs_out), vec![[400 + 2048, 600], [600, 120]]);
     assert_eq!(dims(&world.reward), vec![[230, 400], [400, 400], [400, 1]]);
     let v = dlc::model::ValueModel::new(&c, &d);
-    assert_eq!(dims(&v.mlp), vec![[230, 400], [400, 400], [400, 400], [400, 1]]);
+    assert_eq!(
+        dims(&v.mlp),
+        vec![[230, 400], [400, 400], [400, 400], [400, 1]]
+    );
     let a = dlc::model::ActorModel::new(&c, &d);
-    assert_eq!(dims(&a.mlp), vec![[230, 400], [400, 400], [400, 400], [400, 400], [400, 6]]);
+    assert_eq!(
+        dims(&a.mlp),
+        vec![[230, 400], [400, 400], [400, 400], [400, 400], [400, 6]]
+    );
     // individual: per-agent sizes, Dense 300, own embedding only.
     let ci = DlcConfig::paper(Method::Individual, 0);
     let wi = dlc::model::WorldModel::new(&ci, &d);
@@ -73,8 +115,16 @@ fn layer_shapes_match_the_paper_table() {
     // quick/smoke geometry (32×32)
     let cq = DlcConfig::quick(Method::Joint, 0);
     let wq = dlc::model::WorldModel::new(&cq, &d);
-    assert_eq!(wq.decoder.forward(Tensor::zeros([2, cq.feat_size()], &d)).dims(), [2, 3, 32, 32]);
-    assert_eq!(wq.encoder.forward(Tensor::zeros([2, 3, 32, 32], &d)).dims(), [2, cq.embed_size()]);
+    assert_eq!(
+        wq.decoder
+            .forward(Tensor::zeros([2, cq.feat_size()], &d))
+            .dims(),
+        [2, 3, 32, 32]
+    );
+    assert_eq!(
+        wq.encoder.forward(Tensor::zeros([2, 3, 32, 32], &d)).dims(),
+        [2, cq.embed_size()]
+    );
 }
 
 #[test]
@@ -82,7 +132,9 @@ fn joint_transition_is_order_independent() {
     let d = dlc::default_device();
     for symmetrize in [true, false] {
         let r = Rssm::new(2, 8, 4, 12, 10, 0.1, symmetrize, &d);
-        let r = r.map(&mut dlc::nets::GlorotInit { rng: &mut Rng::new(5) });
+        let r = r.map(&mut dlc::nets::GlorotInit {
+            rng: &mut Rng::new(5),
+        });
         let n = 6;
         let s: Tensor<2> = Tensor::random([n, 8], Distribution::Normal(0.0, 1.0), &d);
         let a: Tensor<2> = Tensor::random([n, 6], Distribution::Uniform(-1.0, 1.0), &d);
@@ -92,12 +144,28 @@ fn joint_transition_is_order_independent() {
         let (h2, m2, s2) = r.prior_params(swap_halves(s), swap_halves(a), swap_halves(h.clone()));
         let (qm1, qs1) = r.post_params(h.clone(), e.clone());
         let (qm2, qs2) = r.post_params(swap_halves(h), swap_halves(e));
-        let diff = |x: Tensor<2>, y: Tensor<2>| -> f32 { (swap_halves(x) - y).abs().max().into_scalar::<f32>() };
-        let worst = [diff(h1, h2), diff(m1, m2), diff(s1, s2), diff(qm1, qm2), diff(qs1, qs2)].into_iter().fold(0.0f32, f32::max);
+        let diff = |x: Tensor<2>, y: Tensor<2>| -> f32 {
+            (swap_halves(x) - y).abs().max().into_scalar::<f32>()
+        };
+        let worst = [
+            diff(h1, h2),
+            diff(m1, m2),
+            diff(s1, s2),
+            diff(qm1, qm2),
+            diff(qs1, qs2),
+        ]
+        .into_iter()
+        .fold(0.0f32, f32::max);
         if symmetrize {
-            assert!(worst < 1e-5, "swapping the agents' inputs must swap the outputs (max diff {worst})");
+            assert!(
+                worst < 1e-5,
+                "swapping the agents' inputs must swap the outputs (max diff {worst})"
+            );
         } else {
-            assert!(worst > 1e-3, "without symmetrisation the cell is order dependent (the test is meaningful)");
+            assert!(
+                worst > 1e-3,
+                "without symmetrisation the cell is order dependent (the test is meaningful)"
+            );
         }
     }
 }
@@ -106,7 +174,8 @@ fn joint_transition_is_order_independent() {
 fn actor_loss(tr: &Trainer, actor: &dlc::model::ActorModel, batch: &Batch, seed: u64) -> Tensor<1> {
     let mut rng = Rng::new(seed);
     let rep = tr.representation(&tr.nets.world, batch, &mut rng);
-    tr.behaviour(&tr.nets.world, &tr.nets.value, actor, rep.starts, &mut rng).actor_loss
+    tr.behaviour(&tr.nets.world, &tr.nets.value, actor, rep.starts, &mut rng)
+        .actor_loss
 }
 
 #[test]
@@ -122,8 +191,16 @@ fn actor_gradient_flows_through_the_dynamics_and_never_reaches_the_model() {
         let mut grads = loss.backward();
         // No gradient for the world model or the value model from the actor loss: imagination uses frozen
         // copies, starts are detached.
-        assert_eq!(GradientsParams::from_module(&mut grads, &tr.nets.world).len(), 0, "{method}: actor loss reached the world model");
-        assert_eq!(GradientsParams::from_module(&mut grads, &tr.nets.value).len(), 0, "{method}: actor loss reached the value model");
+        assert_eq!(
+            GradientsParams::from_module(&mut grads, &tr.nets.world).len(),
+            0,
+            "{method}: actor loss reached the world model"
+        );
+        assert_eq!(
+            GradientsParams::from_module(&mut grads, &tr.nets.value).len(),
+            0,
+            "{method}: actor loss reached the value model"
+        );
         let ga = GradientsParams::from_module(&mut grads, &tr.nets.actor);
         assert!(ga.len() > 0);
         // The actor loss depends on the actor only through the actions fed to the transition (rewards and
@@ -131,7 +208,11 @@ fn actor_gradient_flows_through_the_dynamics_and_never_reaches_the_model() {
         // it against a central finite difference on the first-layer weight with the largest gradient.
         let w0 = tr.nets.actor.mlp.layers[0].weight.clone();
         let g: Vec<f32> = dlc::nets::to_vec(ga.get::<2>(w0.id).expect("first-layer gradient"));
-        let (imax, gmax) = g.iter().enumerate().fold((0, 0.0f32), |b, (i, &v)| if v.abs() > b.1.abs() { (i, v) } else { b });
+        let (imax, gmax) =
+            g.iter().enumerate().fold(
+                (0, 0.0f32),
+                |b, (i, &v)| if v.abs() > b.1.abs() { (i, v) } else { b },
+            );
         assert!(gmax.abs() > 1e-6, "{method}: actor gradient is zero");
         let params = read_params(&tr.nets.actor);
         let eps = 1e-2f32;
@@ -143,7 +224,10 @@ fn actor_gradient_flows_through_the_dynamics_and_never_reaches_the_model() {
         };
         let fd = (eval(eps) - eval(-eps)) / (2.0 * eps as f64);
         let rel = (fd - gmax as f64).abs() / (gmax.abs() as f64).max(1e-8);
-        assert!(rel < 0.05, "{method}: finite difference {fd} vs autodiff {gmax} (rel {rel})");
+        assert!(
+            rel < 0.05,
+            "{method}: finite difference {fd} vs autodiff {gmax} (rel {rel})"
+        );
     }
 }
 
@@ -156,7 +240,13 @@ fn train_step_updates_groups_with_their_own_losses_only() {
     // Gradient of the world model from the full train-step objective equals that of the model loss.
     let mut rng = Rng::new(4);
     let rep = tr.representation(&tr.nets.world, &batch, &mut rng);
-    let beh = tr.behaviour(&tr.nets.world, &tr.nets.value, &tr.nets.actor, rep.starts.clone(), &mut rng);
+    let beh = tr.behaviour(
+        &tr.nets.world,
+        &tr.nets.value,
+        &tr.nets.actor,
+        rep.starts.clone(),
+        &mut rng,
+    );
     let mut g_all = (rep.model_loss.clone() + beh.actor_loss + beh.value_loss).backward();
     let mut rng = Rng::new(4);
     let rep2 = tr.representation(&tr.nets.world, &batch, &mut rng);
@@ -164,9 +254,19 @@ fn train_step_updates_groups_with_their_own_losses_only() {
     let a = GradientsParams::from_module(&mut g_all, &tr.nets.world);
     let b = GradientsParams::from_module(&mut g_model, &tr.nets.world);
     let p = tr.nets.world.rssm.gru.hidden.weight.id;
-    let (ga, gb) = (dlc::nets::to_vec(a.get::<2>(p).unwrap()), dlc::nets::to_vec(b.get::<2>(p).unwrap()));
-    let worst = ga.iter().zip(&gb).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
-    assert!(worst < 1e-5, "world-model gradient changed by the behaviour losses ({worst})");
+    let (ga, gb) = (
+        dlc::nets::to_vec(a.get::<2>(p).unwrap()),
+        dlc::nets::to_vec(b.get::<2>(p).unwrap()),
+    );
+    let worst = ga
+        .iter()
+        .zip(&gb)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0f32, f32::max);
+    assert!(
+        worst < 1e-5,
+        "world-model gradient changed by the behaviour losses ({worst})"
+    );
 }
 
 /// Structured frames (a moving bright square on a flat background) that a model can learn.
@@ -186,7 +286,11 @@ fn square_replay(c: &DlcConfig) -> Replay {
     let mut r = Replay::new(4);
     let mut e = Episode::new(s, [frame(0, 0), frame(0, 1)]);
     for t in 1..c.seq_len + 3 {
-        e.push([frame(t, 0), frame(t, 1)], [[0.5, 0.2, -0.3], [-0.5, 0.1, 0.3]], [0.1 * t as f32, -0.1]);
+        e.push(
+            [frame(t, 0), frame(t, 1)],
+            [[0.5, 0.2, -0.3], [-0.5, 0.1, 0.3]],
+            [0.1 * t as f32, -0.1],
+        );
     }
     r.add(e);
     r
@@ -208,8 +312,18 @@ fn tiny_model_overfits_a_fixed_batch() {
     for _ in 0..150 {
         last = tr.train_step(&batch, &mut rng);
     }
-    assert!(last.image_loss < first.image_loss / 5.0, "image loss {} → {}", first.image_loss, last.image_loss);
-    assert!(last.model_loss < first.model_loss / 4.0, "model loss {} → {}", first.model_loss, last.model_loss);
+    assert!(
+        last.image_loss < first.image_loss / 5.0,
+        "image loss {} → {}",
+        first.image_loss,
+        last.image_loss
+    );
+    assert!(
+        last.model_loss < first.model_loss / 4.0,
+        "model loss {} → {}",
+        first.model_loss,
+        last.model_loss
+    );
 }
 
 #[test]
@@ -221,14 +335,23 @@ fn same_seed_gives_the_same_first_20_losses() {
         let replay = synthetic_replay(&c, &mut Rng::new(1));
         let mut rs = Rng::new(2);
         let mut rn = Rng::new(3);
-        (0..20).map(|_| tr.train_step(&replay.sample(c.batch, c.seq_len, &mut rs), &mut rn)).collect::<Vec<_>>()
+        (0..20)
+            .map(|_| tr.train_step(&replay.sample(c.batch, c.seq_len, &mut rs), &mut rn))
+            .collect::<Vec<_>>()
     };
     let (a, b) = (run(), run());
     assert_eq!(a, b);
 }
 
 fn frames(k: u8) -> [Vec<u8>; 2] {
-    [(0..96 * 96 * 3).map(|i| ((i * 7 + k as usize * 13) % 256) as u8).collect(), (0..96 * 96 * 3).map(|i| ((i * 3 + k as usize) % 256) as u8).collect()]
+    [
+        (0..96 * 96 * 3)
+            .map(|i| ((i * 7 + k as usize * 13) % 256) as u8)
+            .collect(),
+        (0..96 * 96 * 3)
+            .map(|i| ((i * 3 + k as usize) % 256) as u8)
+            .collect(),
+    ]
 }
 
 #[test]
@@ -264,16 +387,39 @@ fn save_load_gives_bit_identical_actions_and_continuation() {
             let mut out = vec![];
             for k in 0..5 {
                 let f = frames(k);
-                let views = [View { own: &f[0], opponent: Some((&f[1], [0.1, 0.2, 0.3])) }, View { own: &f[1], opponent: Some((&f[0], [0.0; 3])) }];
-                out.push(r.act(&views, &mut Rng::new(0)).iter().flatten().map(|x| x.to_bits()).collect::<Vec<u32>>());
+                let views = [
+                    View {
+                        own: &f[0],
+                        opponent: Some((&f[1], [0.1, 0.2, 0.3])),
+                    },
+                    View {
+                        own: &f[1],
+                        opponent: Some((&f[0], [0.0; 3])),
+                    },
+                ];
+                out.push(
+                    r.act(&views, &mut Rng::new(0))
+                        .iter()
+                        .flatten()
+                        .map(|x| x.to_bits())
+                        .collect::<Vec<u32>>(),
+                );
             }
             out
         };
-        assert_eq!(act(&tr), act(&tr2), "{method}: actions differ after save → load");
+        assert_eq!(
+            act(&tr),
+            act(&tr2),
+            "{method}: actions differ after save → load"
+        );
         // The optimizer state came along too: the next train step is identical.
         let b = replay.sample(c.batch, c.seq_len, &mut rs);
         let mut rn2 = rn.clone();
-        assert_eq!(tr.train_step(&b, &mut rn), tr2.train_step(&b, &mut rn2), "{method}: train step differs after reload");
+        assert_eq!(
+            tr.train_step(&b, &mut rn),
+            tr2.train_step(&b, &mut rn2),
+            "{method}: train step differs after reload"
+        );
         assert_eq!(read_params(&tr.nets.world), read_params(&tr2.nets.world));
         let _ = std::fs::remove_dir_all(dir);
     }
@@ -321,7 +467,11 @@ impl RaceEnv for LineEnv {
 }
 
 fn csv_without_wall(p: &std::path::Path) -> Vec<String> {
-    std::fs::read_to_string(p).unwrap().lines().map(|l| l.rsplit_once(',').unwrap().0.to_string()).collect()
+    std::fs::read_to_string(p)
+        .unwrap()
+        .lines()
+        .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+        .collect()
 }
 
 #[test]
@@ -330,27 +480,59 @@ fn interrupted_training_resumes_to_the_same_result() {
     c.races = 3;
     c.race_steps = 16;
     c.checkpoint_every = 2;
-    let mk = |len| move || -> anyhow::Result<Box<dyn RaceEnv>> { Ok(Box::new(LineEnv { x: [0.0; 2], t: 0, len })) };
+    let mk = |len| {
+        move || -> anyhow::Result<Box<dyn RaceEnv>> {
+            Ok(Box::new(LineEnv {
+                x: [0.0; 2],
+                t: 0,
+                len,
+            }))
+        }
+    };
     let a = tmpdir("resume-a");
     let b = tmpdir("resume-b");
     let full = train(&c, &mut TrainOptions::new(a.clone()), &mut mk(c.race_steps)).unwrap();
     assert_eq!(full.races_done, 3);
     // "kill" after one race, then after one more, then finish.
     for stop in [Some(1), Some(1), None] {
-        train(&c, &mut TrainOptions { stop_after: stop, ..TrainOptions::new(b.clone()) }, &mut mk(c.race_steps)).unwrap();
+        train(
+            &c,
+            &mut TrainOptions {
+                stop_after: stop,
+                ..TrainOptions::new(b.clone())
+            },
+            &mut mk(c.race_steps),
+        )
+        .unwrap();
     }
-    assert_eq!(csv_without_wall(&a.join("train.csv")), csv_without_wall(&b.join("train.csv")));
+    assert_eq!(
+        csv_without_wall(&a.join("train.csv")),
+        csv_without_wall(&b.join("train.csv"))
+    );
     assert_eq!(csv_without_wall(&a.join("train.csv")).len(), 4);
     let d = dlc::default_device();
-    let (ta, _) = checkpoint::load_trainer(&a.join("checkpoints/resume.ckpt"), Some(&c), &d).unwrap();
-    let (tb, _) = checkpoint::load_trainer(&b.join("checkpoints/resume.ckpt"), Some(&c), &d).unwrap();
+    let (ta, _) =
+        checkpoint::load_trainer(&a.join("checkpoints/resume.ckpt"), Some(&c), &d).unwrap();
+    let (tb, _) =
+        checkpoint::load_trainer(&b.join("checkpoints/resume.ckpt"), Some(&c), &d).unwrap();
     assert_eq!(read_params(&ta.nets.world), read_params(&tb.nets.world));
     assert_eq!(read_params(&ta.nets.actor), read_params(&tb.nets.actor));
     for n in [0, 2, 3] {
-        assert!(a.join("checkpoints").join(checkpoint::stage_name(n)).is_file(), "stage {n}");
+        assert!(
+            a.join("checkpoints")
+                .join(checkpoint::stage_name(n))
+                .is_file(),
+            "stage {n}"
+        );
     }
-    assert_eq!(checkpoint::resolve(a.to_str().unwrap()).unwrap(), a.join("checkpoints").join(checkpoint::stage_name(3)));
-    assert_eq!(checkpoint::resolve(&format!("{}@2", a.display())).unwrap(), a.join("checkpoints").join(checkpoint::stage_name(2)));
+    assert_eq!(
+        checkpoint::resolve(a.to_str().unwrap()).unwrap(),
+        a.join("checkpoints").join(checkpoint::stage_name(3))
+    );
+    assert_eq!(
+        checkpoint::resolve(&format!("{}@2", a.display())).unwrap(),
+        a.join("checkpoints").join(checkpoint::stage_name(2))
+    );
     assert!(checkpoint::resolve(&format!("{}@1", a.display())).is_err());
 
     // A corrupted checkpoint is an error that names the file.
@@ -362,14 +544,24 @@ fn interrupted_training_resumes_to_the_same_result() {
     let e = train(&c, &mut TrainOptions::new(b.clone()), &mut mk(c.race_steps)).unwrap_err();
     assert!(format!("{e:#}").contains("resume.ckpt"), "{e:#}");
     let e = checkpoint::load_trainer(&p, None, &d).err().unwrap();
-    assert!(format!("{e:#}").contains("resume.ckpt") && format!("{e:#}").contains("checksum"), "{e:#}");
+    assert!(
+        format!("{e:#}").contains("resume.ckpt") && format!("{e:#}").contains("checksum"),
+        "{e:#}"
+    );
     // A checkpoint of another config is an error that names the file.
     let mut other = c.clone();
     other.seed += 1;
-    let e = checkpoint::load_trainer(&a.join("checkpoints/resume.ckpt"), Some(&other), &d).err().unwrap();
+    let e = checkpoint::load_trainer(&a.join("checkpoints/resume.ckpt"), Some(&other), &d)
+        .err()
+        .unwrap();
     assert!(format!("{e:#}").contains("resume.ckpt"), "{e:#}");
     // ... and so is resuming into a directory of another config.
-    let e = train(&other, &mut TrainOptions::new(a.clone()), &mut mk(c.race_steps)).unwrap_err();
+    let e = train(
+        &other,
+        &mut TrainOptions::new(a.clone()),
+        &mut mk(c.race_steps),
+    )
+    .unwrap_err();
     assert!(format!("{e:#}").contains("config.json"), "{e:#}");
     let _ = std::fs::remove_dir_all(a);
     let _ = std::fs::remove_dir_all(b);

@@ -27,7 +27,16 @@ pub const WHEEL_POS: [[f64; 2]; 4] = [[-1.1, 1.6], [1.1, 1.6], [-1.1, -1.64], [1
 pub const HULL_POLYS: [&[[f64; 2]]; 4] = [
     &[[1.2, 2.2], [1.2, 2.6], [-1.2, 2.6], [-1.2, 2.2]],
     &[[0.4, 0.4], [0.3, 2.4], [-0.3, 2.4], [-0.4, 0.4]],
-    &[[1.0, -0.8], [1.0, -0.2], [0.5, 0.4], [-0.5, 0.4], [-1.0, -0.2], [-1.0, -0.8], [-0.4, -1.8], [0.4, -1.8]],
+    &[
+        [1.0, -0.8],
+        [1.0, -0.2],
+        [0.5, 0.4],
+        [-0.5, 0.4],
+        [-1.0, -0.2],
+        [-1.0, -0.8],
+        [-0.4, -1.8],
+        [0.4, -1.8],
+    ],
     &[[1.0, -2.4], [1.0, -1.8], [-1.0, -1.8], [-1.0, -2.4]],
 ];
 /// §3.7 item 1: the whole car's mass, local centre of mass and inertia about it.
@@ -108,16 +117,27 @@ pub fn apply_controls(wheels: &mut [Wheel; 4], steer: f64, gas: f64, brake: f64)
 /// spin and phase; returns the forces to integrate.
 pub fn wheel_forces(k: &Kinematics, wheels: &mut [Wheel; 4], dt: f64) -> [WheelForce; 4] {
     let com_world = add(k.position, rotate(k.angle, CAR_COM));
-    let mut out = [WheelForce { force: [0.0; 2], point: [0.0; 2], motor_speed: 0.0 }; 4];
+    let mut out = [WheelForce {
+        force: [0.0; 2],
+        point: [0.0; 2],
+        motor_speed: 0.0,
+    }; 4];
     for (i, w) in wheels.iter_mut().enumerate() {
         let err = w.steer - w.joint_angle;
         let motor_speed = sign(err) * (50.0 * err.abs()).min(3.0);
-        let friction_limit = if w.tiles.is_empty() { FRICTION_LIMIT * 0.6 } else { FRICTION_LIMIT * 0.6_f64.max(1.0) };
+        let friction_limit = if w.tiles.is_empty() {
+            FRICTION_LIMIT * 0.6
+        } else {
+            FRICTION_LIMIT * 0.6_f64.max(1.0)
+        };
         let wa = k.angle + w.joint_angle;
         let forw = rotate(wa, [0.0, 1.0]);
         let side = rotate(wa, [1.0, 0.0]);
         let lever = rotate(k.prev_angle, sub(WHEEL_POS[i], CAR_COM));
-        let v = [k.velocity[0] - k.angvel * lever[1], k.velocity[1] + k.angvel * lever[0]];
+        let v = [
+            k.velocity[0] - k.angvel * lever[1],
+            k.velocity[1] + k.angvel * lever[0],
+        ];
         let vf = forw[0] * v[0] + forw[1] * v[1];
         let vs = side[0] * v[0] + side[1] * v[1];
         w.omega += dt * ENGINE_POWER * w.gas / WHEEL_MOMENT_OF_INERTIA / (w.omega.abs() + 5.0);
@@ -141,10 +161,17 @@ pub fn wheel_forces(k: &Kinematics, wheels: &mut [Wheel; 4], dt: f64) -> [WheelF
             p_force = p_force / force * friction_limit;
         }
         w.omega -= dt * f_force * WHEEL_RAD / WHEEL_MOMENT_OF_INERTIA;
-        let f = [p_force * side[0] + f_force * forw[0], p_force * side[1] + f_force * forw[1]];
+        let f = [
+            p_force * side[0] + f_force * forw[0],
+            p_force * side[1] + f_force * forw[1],
+        ];
         let point = add(k.position, rotate(k.angle, WHEEL_POS[i]));
         let _ = com_world;
-        out[i] = WheelForce { force: f, point, motor_speed };
+        out[i] = WheelForce {
+            force: f,
+            point,
+            motor_speed,
+        };
     }
     out
 }
@@ -161,7 +188,10 @@ pub fn integrate_velocity(k: &Kinematics, forces: &[WheelForce; 4], dt: f64) -> 
         torque += r[0] * wf.force[1] - r[1] * wf.force[0];
     }
     let omega = k.angvel * (1.0 - YAW_KEEP * (1.0 - (k.angle - k.prev_angle).cos()));
-    let mut v = [k.velocity[0] + f[0] * dt / CAR_MASS, k.velocity[1] + f[1] * dt / CAR_MASS];
+    let mut v = [
+        k.velocity[0] + f[0] * dt / CAR_MASS,
+        k.velocity[1] + f[1] * dt / CAR_MASS,
+    ];
     let mut w = omega + torque * dt / CAR_INERTIA;
     let speed = (v[0] * v[0] + v[1] * v[1]).sqrt();
     if speed > MAX_SPEED {
@@ -179,10 +209,18 @@ pub fn advance_joint(a0: f64, motor_speed: f64, dt: f64) -> f64 {
     }
     if a0 <= -JOINT_LIMIT {
         let a = a0 + d.max(0.0);
-        if a < -JOINT_OVERSHOOT { (a + MAX_ANGULAR_CORRECTION).min(-JOINT_OVERSHOOT) } else { a }
+        if a < -JOINT_OVERSHOOT {
+            (a + MAX_ANGULAR_CORRECTION).min(-JOINT_OVERSHOOT)
+        } else {
+            a
+        }
     } else {
         let a = a0 + d.min(0.0);
-        if a > JOINT_OVERSHOOT { (a - MAX_ANGULAR_CORRECTION).max(JOINT_OVERSHOOT) } else { a }
+        if a > JOINT_OVERSHOOT {
+            (a - MAX_ANGULAR_CORRECTION).max(JOINT_OVERSHOOT)
+        } else {
+            a
+        }
     }
 }
 
@@ -221,7 +259,10 @@ mod tests {
             a = advance_joint(a, ms, 0.02);
             seq.push((a * 100.0).round() / 100.0);
         }
-        assert_eq!(seq, vec![-0.06, -0.12, -0.18, -0.24, -0.3, -0.36, -0.42, -0.42, -0.42]);
+        assert_eq!(
+            seq,
+            vec![-0.06, -0.12, -0.18, -0.24, -0.3, -0.36, -0.42, -0.42, -0.42]
+        );
     }
 
     #[test]
@@ -235,6 +276,9 @@ mod tests {
         apply_controls(&mut w, 0.0, 0.0, 0.0);
         assert_eq!(w[3].gas, 0.0, "decreases are instant");
         apply_controls(&mut w, 0.0, 7.0, 0.0);
-        assert!((w[3].gas - 0.1).abs() < 1e-12, "gas is clipped to [0, 1] before the ramp");
+        assert!(
+            (w[3].gas - 0.1).abs() < 1e-12,
+            "gas is clipped to [0, 1] before the ramp"
+        );
     }
 }

@@ -18,19 +18,39 @@ pub struct TileGrid {
 }
 
 fn bbox(v: &[[f64; 2]]) -> [f64; 4] {
-    let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    let mut b = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
     for p in v {
-        b = [b[0].min(p[0]), b[1].min(p[1]), b[2].max(p[0]), b[3].max(p[1])];
+        b = [
+            b[0].min(p[0]),
+            b[1].min(p[1]),
+            b[2].max(p[0]),
+            b[3].max(p[1]),
+        ];
     }
     b
 }
 
 impl TileGrid {
     pub fn new(track: &Track) -> Self {
-        let mut all = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        let mut all = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
         for t in &track.tiles {
             let b = bbox(t);
-            all = [all[0].min(b[0]), all[1].min(b[1]), all[2].max(b[2]), all[3].max(b[3])];
+            all = [
+                all[0].min(b[0]),
+                all[1].min(b[1]),
+                all[2].max(b[2]),
+                all[3].max(b[3]),
+            ];
         }
         let origin = [all[0] - CELL, all[1] - CELL];
         let nx = ((all[2] - origin[0]) / CELL).ceil() as usize + 2;
@@ -50,7 +70,12 @@ impl TileGrid {
                 }
             }
         }
-        TileGrid { origin, nx, ny, cells }
+        TileGrid {
+            origin,
+            nx,
+            ny,
+            cells,
+        }
     }
 
     /// Tiles overlapping the convex polygon `poly` (sorted, unique) appended to `out`.
@@ -67,7 +92,8 @@ impl TileGrid {
         for cy in (cy0.max(0.0) as usize)..=(cy1 as usize).min(self.ny - 1) {
             for cx in (cx0.max(0.0) as usize)..=(cx1 as usize).min(self.nx - 1) {
                 for &t in &self.cells[cy * self.nx + cx] {
-                    if !out[start..].contains(&t) && convex_overlap(poly, &track.tiles[t as usize]) {
+                    if !out[start..].contains(&t) && convex_overlap(poly, &track.tiles[t as usize])
+                    {
                         out.push(t);
                     }
                 }

@@ -4,15 +4,17 @@
 //! Per env step: controls → wheel forces from the previous step's tile sets → tile overlaps at the
 //! pre-integration pose (rewards, tile colours) → rapier integration → observations → step rewards.
 
-use crate::car::{self, Kinematics, Wheel, CAR_COM, WHEEL_POS};
+use crate::car::{self, CAR_COM, Kinematics, WHEEL_POS, Wheel};
 use crate::config::{Direction, EnvConfig, StartOrder};
 use crate::contact::TileGrid;
 use crate::error::EnvError;
 use crate::physics::Physics;
-use crate::render::scene::{draw_observation, Camera, CarDrawing, Hud, Scene, View, WheelPose, STATE_H, STATE_W};
-use crate::render::{font, Canvas};
+use crate::render::scene::{
+    Camera, CarDrawing, Hud, STATE_H, STATE_W, Scene, View, WheelPose, draw_observation,
+};
+use crate::render::{Canvas, font};
 use crate::seeding::GymRng;
-use crate::track::{Track, TrackPoint, PLAYFIELD};
+use crate::track::{PLAYFIELD, Track, TrackPoint};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 use serde::Serialize;
@@ -61,7 +63,9 @@ impl Action {
                 v.len()
             )));
         }
-        Ok(v.chunks_exact(3).map(|c| Action::new(c[0], c[1], c[2])).collect())
+        Ok(v.chunks_exact(3)
+            .map(|c| Action::new(c[0], c[1], c[2]))
+            .collect())
     }
 }
 
@@ -206,8 +210,12 @@ impl MultiCarRacing {
     /// The calibration setting of `dynamics.json` (`env_prestep`): no track, one car at the origin,
     /// angle 0, at rest, on an unbounded road or grass surface it knows from step 1.
     pub fn new_flat(surface: Flat) -> Self {
-        let mut env = MultiCarRacing::new(EnvConfig { num_agents: 1, render_observations: false, ..Default::default() })
-            .expect("default config is valid");
+        let mut env = MultiCarRacing::new(EnvConfig {
+            num_agents: 1,
+            render_observations: false,
+            ..Default::default()
+        })
+        .expect("default config is valid");
         env.flat = Some(surface);
         env.start_race(vec![0], vec![CAR_COLORS[0]], Some(([0.0, 0.0], 0.0)));
         env
@@ -242,7 +250,11 @@ impl MultiCarRacing {
         let n = self.config.num_agents;
         // §6 draw order: direction, permutation, then the track (from its own stream).
         self.direction = if self.config.use_random_direction {
-            if self.rng.next_u32() & 1 == 0 { Direction::Cw } else { Direction::Ccw }
+            if self.rng.next_u32() & 1 == 0 {
+                Direction::Cw
+            } else {
+                Direction::Ccw
+            }
         } else {
             self.config.direction
         };
@@ -261,7 +273,12 @@ impl MultiCarRacing {
     }
 
     /// Spawns the cars and runs the reset step (`step(None)` of §6).
-    fn start_race(&mut self, order: Vec<usize>, colors: Vec<[f64; 3]>, at: Option<([f64; 2], f64)>) {
+    fn start_race(
+        &mut self,
+        order: Vec<usize>,
+        colors: Vec<[f64; 3]>,
+        at: Option<([f64; 2], f64)>,
+    ) {
         let n = order.len();
         let n_tiles = self.track.n_tiles();
         self.touched = vec![false; n_tiles];
@@ -277,7 +294,13 @@ impl MultiCarRacing {
             let (pos, theta) = at.unwrap_or_else(|| self.grid_pose(slot));
             self.physics.add_car(pos, theta);
             self.cars.push(CarSim {
-                kin: Kinematics { position: pos, angle: theta, velocity: [0.0; 2], angvel: 0.0, prev_angle: theta },
+                kin: Kinematics {
+                    position: pos,
+                    angle: theta,
+                    velocity: [0.0; 2],
+                    angvel: 0.0,
+                    prev_angle: theta,
+                },
                 wheels: Default::default(),
                 color: colors[i],
                 slot,
@@ -294,7 +317,10 @@ impl MultiCarRacing {
             for c in (0..n).rev() {
                 let k = self.cars[c].kin;
                 let wheel_boxes: [Vec<[f64; 2]>; 4] = std::array::from_fn(|w| {
-                    let center = [k.position[0] + WHEEL_POS[w][0], k.position[1] + WHEEL_POS[w][1]];
+                    let center = [
+                        k.position[0] + WHEEL_POS[w][0],
+                        k.position[1] + WHEEL_POS[w][1],
+                    ];
                     wheel_box(center, k.angle)
                 });
                 self.fire_contacts(c, &wheel_boxes);
@@ -340,7 +366,10 @@ impl MultiCarRacing {
         if self.direction == Direction::Cw {
             theta -= PI;
         }
-        let pos = [p.x + 3.0 * side * (theta - PI / 2.0).sin(), p.y + 3.0 * side * (theta - PI / 2.0).cos()];
+        let pos = [
+            p.x + 3.0 * side * (theta - PI / 2.0).sin(),
+            p.y + 3.0 * side * (theta - PI / 2.0).cos(),
+        ];
         (pos, theta)
     }
 
@@ -374,7 +403,10 @@ impl MultiCarRacing {
         }
         let k = self.cars[c].kin;
         for poly in car::HULL_POLYS {
-            let world: Vec<[f64; 2]> = poly.iter().map(|v| car::add(k.position, car::rotate(k.angle, *v))).collect();
+            let world: Vec<[f64; 2]> = poly
+                .iter()
+                .map(|v| car::add(k.position, car::rotate(k.angle, *v)))
+                .collect();
             self.scratch.clear();
             self.grid.overlaps(&self.track, &world, &mut self.scratch);
             for &t in &self.scratch {
@@ -393,7 +425,10 @@ impl MultiCarRacing {
             return Err(EnvError::EpisodeOver(reason));
         }
         if actions.len() != n {
-            return Err(EnvError::WrongActionCount { expected: n, got: actions.len() });
+            return Err(EnvError::WrongActionCount {
+                expected: n,
+                got: actions.len(),
+            });
         }
         for (car, a) in actions.iter().enumerate() {
             for (field, value) in [("steer", a.steer), ("gas", a.gas), ("brake", a.brake)] {
@@ -420,7 +455,10 @@ impl MultiCarRacing {
         }
         // (4) integrate: rapier resolves car–car contacts and moves the bodies.
         for (c, (v, w, _)) in motion.iter().enumerate() {
-            let ja = [self.cars[c].wheels[0].joint_angle, self.cars[c].wheels[1].joint_angle];
+            let ja = [
+                self.cars[c].wheels[0].joint_angle,
+                self.cars[c].wheels[1].joint_angle,
+            ];
             self.physics.set_motion(c, *v, *w, ja);
         }
         self.physics.step();
@@ -505,7 +543,12 @@ impl MultiCarRacing {
         let k = &self.cars[c].kin;
         let [vx, vy] = k.velocity;
         let two_pi = 2.0 * PI;
-        let heading = if (vx * vx + vy * vy).sqrt() > 0.5 { -vx.atan2(vy) } else { k.angle }.rem_euclid(two_pi);
+        let heading = if (vx * vx + vy * vy).sqrt() > 0.5 {
+            -vx.atan2(vy)
+        } else {
+            k.angle
+        }
+        .rem_euclid(two_pi);
         let i = self.track.nearest_point(k.position);
         let mut desired = self.track.points[i].beta;
         if self.direction == Direction::Cw {
@@ -565,7 +608,11 @@ impl MultiCarRacing {
         }
         let drawings = self.car_drawings();
         let views: Vec<View> = (0..self.cars.len()).map(|i| self.view(i)).collect();
-        let scene = Scene { track: &self.track, touched: &self.touched, cars: &drawings };
+        let scene = Scene {
+            track: &self.track,
+            touched: &self.touched,
+            cars: &drawings,
+        };
         for (canvas, view) in self.canvases.iter_mut().zip(&views) {
             draw_observation(canvas, &scene, view);
         }
@@ -580,13 +627,21 @@ impl MultiCarRacing {
 
     /// The current observation of car `i` (empty when rendering is off).
     pub fn observation(&self, i: usize) -> &[u8] {
-        if self.config.render_observations { &self.canvases[i].data } else { &[] }
+        if self.config.render_observations {
+            &self.canvases[i].data
+        } else {
+            &[]
+        }
     }
 
     /// A top-down picture of the race at `size × size` pixels.
     pub fn render_topdown(&self, size: usize) -> Canvas {
         let drawings = self.car_drawings();
-        let scene = Scene { track: &self.track, touched: &self.touched, cars: &drawings };
+        let scene = Scene {
+            track: &self.track,
+            touched: &self.touched,
+            cars: &drawings,
+        };
         let colors: Vec<[f64; 3]> = self.cars.iter().map(|c| c.color).collect();
         crate::render::topdown::topdown(&scene, &colors, size)
     }
@@ -633,7 +688,10 @@ impl MultiCarRacing {
 
 fn wheel_box(center: [f64; 2], angle: f64) -> Vec<[f64; 2]> {
     let [hx, hy] = car::WHEEL_HALF;
-    [[hx, -hy], [hx, hy], [-hx, hy], [-hx, -hy]].iter().map(|v| car::add(center, car::rotate(angle, *v))).collect()
+    [[hx, -hy], [hx, hy], [-hx, hy], [-hx, -hy]]
+        .iter()
+        .map(|v| car::add(center, car::rotate(angle, *v)))
+        .collect()
 }
 
 /// Fisher–Yates with the env's generator (unbiased bounded draws by rejection).

@@ -13,8 +13,14 @@ pub enum EnvError {
     InvalidConfig(String),
     #[error("expected {expected} actions (one per car), got {got}")]
     WrongActionCount { expected: usize, got: usize },
-    #[error("action of car {car} has a non-finite {field} ({value}); actions must be finite numbers (steer in [-1, 1], gas and brake in [0, 1])")]
-    NonFiniteAction { car: usize, field: &'static str, value: f64 },
+    #[error(
+        "action of car {car} has a non-finite {field} ({value}); actions must be finite numbers (steer in [-1, 1], gas and brake in [0, 1])"
+    )]
+    NonFiniteAction {
+        car: usize,
+        field: &'static str,
+        value: f64,
+    },
     #[error("step() called before reset(): call reset first")]
     NotReset,
     #[error("the episode has ended ({0}); call reset() to start a new race")]

@@ -36,8 +36,8 @@ pub mod vec_env;
 
 pub use config::{Direction, EnvConfig, StartOrder};
 pub use env::{
-    Action, CarState, Flat, MultiCarRacing, RaceState, StepInfo, StepResult, ACTION_HIGH, ACTION_LOW, CAR_COLORS, OBS_C,
-    OBS_H, OBS_LEN, OBS_SHAPE, OBS_W,
+    ACTION_HIGH, ACTION_LOW, Action, CAR_COLORS, CarState, Flat, MultiCarRacing, OBS_C, OBS_H,
+    OBS_LEN, OBS_SHAPE, OBS_W, RaceState, StepInfo, StepResult,
 };
 pub use error::EnvError;
 pub use track::{Track, TrackPoint};

@@ -6,7 +6,9 @@
 //! Tiles are not physics objects here: their overlap with wheels is a geometric test in
 //! `crate::contact` that follows Box2D's event timing (§3.6, §5).
 
-use crate::car::{self, Kinematics, CAR_COM, CAR_INERTIA, CAR_MASS, HULL_POLYS, WHEEL_HALF, WHEEL_POS};
+use crate::car::{
+    self, CAR_COM, CAR_INERTIA, CAR_MASS, HULL_POLYS, Kinematics, WHEEL_HALF, WHEEL_POS,
+};
 use rapier2d::prelude::*;
 
 /// Membership groups: hulls collide with hulls and wheels; wheels only with hulls (§3.1: wheel
@@ -40,7 +42,10 @@ impl Physics {
         world.integration_parameters.dt = dt;
         // §3.7 item 5: keep at least 4 solver iterations.
         world.integration_parameters.num_solver_iterations = 4;
-        Physics { world, cars: Vec::new() }
+        Physics {
+            world,
+            cars: Vec::new(),
+        }
     }
 
     /// Adds a car with its body origin at `position`, hull angle `angle`, at rest.
@@ -53,8 +58,13 @@ impl Physics {
             .can_sleep(false)
             .build();
         let handle = self.world.insert_body(body);
-        let groups_hull = InteractionGroups::new(HULL_GROUP, HULL_GROUP | WHEEL_GROUP, InteractionTestMode::And);
-        let groups_wheel = InteractionGroups::new(WHEEL_GROUP, HULL_GROUP, InteractionTestMode::And);
+        let groups_hull = InteractionGroups::new(
+            HULL_GROUP,
+            HULL_GROUP | WHEEL_GROUP,
+            InteractionTestMode::And,
+        );
+        let groups_wheel =
+            InteractionGroups::new(WHEEL_GROUP, HULL_GROUP, InteractionTestMode::And);
         for poly in HULL_POLYS {
             let pts: Vec<Vector> = poly.iter().map(|p| v2(*p)).collect();
             let c = ColliderBuilder::convex_hull(&pts)
@@ -80,7 +90,10 @@ impl Physics {
                 front.push(h);
             }
         }
-        self.cars.push(CarBody { body: handle, front_wheels: [front[0], front[1]] });
+        self.cars.push(CarBody {
+            body: handle,
+            front_wheels: [front[0], front[1]],
+        });
         self.cars.len() - 1
     }
 
@@ -91,7 +104,13 @@ impl Physics {
     }
 
     /// Hands this step's velocities to rapier and re-poses the steered wheel colliders.
-    pub fn set_motion(&mut self, car: usize, velocity: [f64; 2], angvel: f64, joint_angles: [f64; 2]) {
+    pub fn set_motion(
+        &mut self,
+        car: usize,
+        velocity: [f64; 2],
+        angvel: f64,
+        joint_angles: [f64; 2],
+    ) {
         let cb = &self.cars[car];
         let b = &mut self.world.bodies[cb.body];
         b.set_linvel(v2(velocity), true);
@@ -115,7 +134,8 @@ impl Physics {
         let pos = b.translation();
         let wrapped = b.rotation().angle();
         // §3.7 item 6: accumulate the rotation so spins do not wrap.
-        let d = (wrapped - prev.angle + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+        let d = (wrapped - prev.angle + std::f64::consts::PI)
+            .rem_euclid(2.0 * std::f64::consts::PI)
             - std::f64::consts::PI;
         let mut v = [b.linvel().x, b.linvel().y];
         let mut w = b.angvel();
@@ -125,6 +145,12 @@ impl Physics {
             v = [v[0] * car::MAX_SPEED / speed, v[1] * car::MAX_SPEED / speed];
         }
         w = w.clamp(-car::MAX_ANGVEL, car::MAX_ANGVEL);
-        Kinematics { position: [pos.x, pos.y], angle: prev.angle + d, velocity: v, angvel: w, prev_angle: prev.prev_angle }
+        Kinematics {
+            position: [pos.x, pos.y],
+            angle: prev.angle + d,
+            velocity: v,
+            angvel: w,
+            prev_angle: prev.prev_angle,
+        }
     }
 }

@@ -42,7 +42,9 @@ impl GymRng {
     /// `seeding.np_random(seed)`; seeds are non-negative integers, reduced mod 2^64 by gym, which a
     /// `u64` already is.
     pub fn new(seed: u64) -> Self {
-        Self { mt: Mt::new_with_key(gym_keys(seed)) }
+        Self {
+            mt: Mt::new_with_key(gym_keys(seed)),
+        }
     }
 
     /// `genrand_res53`: two 32-bit outputs per draw.
@@ -74,7 +76,12 @@ mod tests {
     #[test]
     fn first_samples_match_numpy() {
         let mut r = GymRng::new(0);
-        let expect = [0.05436005625078322, 0.9653909372423204, 0.6326909455841033, 0.2900173438477083];
+        let expect = [
+            0.05436005625078322,
+            0.9653909372423204,
+            0.6326909455841033,
+            0.2900173438477083,
+        ];
         for e in expect {
             assert_eq!(r.random_sample(), e);
         }

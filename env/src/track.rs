@@ -122,18 +122,32 @@ impl Track {
             tiles.push([l1, r1, r2, l2]);
             if border[i] {
                 let side = np_sign(p2.beta - p1.beta);
-                let b1l = [p1.x + side * TRACK_WIDTH * c1, p1.y + side * TRACK_WIDTH * s1];
+                let b1l = [
+                    p1.x + side * TRACK_WIDTH * c1,
+                    p1.y + side * TRACK_WIDTH * s1,
+                ];
                 let b1r = [
                     p1.x + side * (TRACK_WIDTH + BORDER) * c1,
                     p1.y + side * (TRACK_WIDTH + BORDER) * s1,
                 ];
-                let b2l = [p2.x + side * TRACK_WIDTH * c2, p2.y + side * TRACK_WIDTH * s2];
+                let b2l = [
+                    p2.x + side * TRACK_WIDTH * c2,
+                    p2.y + side * TRACK_WIDTH * s2,
+                ];
                 let b2r = [
                     p2.x + side * (TRACK_WIDTH + BORDER) * c2,
                     p2.y + side * (TRACK_WIDTH + BORDER) * s2,
                 ];
-                let color = if i % 2 == 0 { [1.0, 1.0, 1.0] } else { [1.0, 0.0, 0.0] };
-                kerbs.push(Kerb { tile: i, quad: [b1l, b1r, b2r, b2l], color });
+                let color = if i % 2 == 0 {
+                    [1.0, 1.0, 1.0]
+                } else {
+                    [1.0, 0.0, 0.0]
+                };
+                kerbs.push(Kerb {
+                    tile: i,
+                    quad: [b1l, b1r, b2r, b2l],
+                    color,
+                });
             }
         }
         let tile_bbox = tiles
@@ -149,7 +163,14 @@ impl Track {
                 ]
             })
             .collect();
-        Track { points, tiles, tile_bbox, border, kerbs, attempts }
+        Track {
+            points,
+            tiles,
+            tile_bbox,
+            border,
+            kerbs,
+            attempts,
+        }
     }
 
     /// Index of the nearest centreline point (lowest index on ties), Euclidean.
@@ -286,7 +307,12 @@ fn trace_attempt(rng: &mut GymRng) -> Option<Vec<TrackPoint>> {
         }
         x += p1x * TRACK_DETAIL_STEP;
         y += p1y * TRACK_DETAIL_STEP;
-        track.push(TrackPoint { alpha, beta: prev_beta * 0.5 + beta * 0.5, x, y });
+        track.push(TrackPoint {
+            alpha,
+            beta: prev_beta * 0.5 + beta * 0.5,
+            x,
+            y,
+        });
         if laps > 4 {
             break;
         }

@@ -13,7 +13,11 @@ pub fn reference_dir() -> PathBuf {
 
 pub fn load_json(name: &str) -> serde_json::Value {
     let path = reference_dir().join(name);
-    let text = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("reading golden data {}: {e} (set MCR_REFERENCE)", path.display()));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        panic!(
+            "reading golden data {}: {e} (set MCR_REFERENCE)",
+            path.display()
+        )
+    });
     serde_json::from_str(&text).expect("golden JSON parses")
 }

@@ -33,9 +33,19 @@ fn zero_action_races_reproduce_the_golden_frames() {
             // Scores and tile counts as the original's.
             for (c, car) in frame["cars"].as_array().unwrap().iter().enumerate() {
                 let st = &env.state().cars[c];
-                assert_eq!(st.tiles_visited as u64, car["tile_visited_count"].as_u64().unwrap(), "{} f{target} car {c} tiles", case["name"]);
+                assert_eq!(
+                    st.tiles_visited as u64,
+                    car["tile_visited_count"].as_u64().unwrap(),
+                    "{} f{target} car {c} tiles",
+                    case["name"]
+                );
                 let want = car["reward_accumulator"].as_f64().unwrap();
-                assert!((st.total_reward - want).abs() < 1e-9, "{} f{target} car {c}: reward {} vs {want}", case["name"], st.total_reward);
+                assert!(
+                    (st.total_reward - want).abs() < 1e-9,
+                    "{} f{target} car {c}: reward {} vs {want}",
+                    case["name"],
+                    st.total_reward
+                );
             }
             for (c, file) in frame["files"].as_array().unwrap().iter().enumerate() {
                 let golden = read_png(&dir.join(file.as_str().unwrap())).unwrap();
@@ -48,10 +58,17 @@ fn zero_action_races_reproduce_the_golden_frames() {
                         }
                     }
                 }
-                println!("{}: {diff} pixels differ outside the score box", file.as_str().unwrap());
+                println!(
+                    "{}: {diff} pixels differ outside the score box",
+                    file.as_str().unwrap()
+                );
                 // The car pose comes from our physics (the §3.1 snap is a validated fit, not Box2D's
                 // solver), so a pixel or two along a car edge may differ; the rest must be identical.
-                assert!(diff <= 12, "{}: {diff} pixels differ", file.as_str().unwrap());
+                assert!(
+                    diff <= 12,
+                    "{}: {diff} pixels differ",
+                    file.as_str().unwrap()
+                );
             }
         }
     }

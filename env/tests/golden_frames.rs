@@ -36,7 +36,10 @@ fn every_public_frame_is_pixel_identical_outside_the_score_box() {
                         }
                     }
                 }
-                println!("{file}: {:.3} % identical outside the score box", 100.0 * (n - diff) as f64 / n as f64);
+                println!(
+                    "{file}: {:.3} % identical outside the score box",
+                    100.0 * (n - diff) as f64 / n as f64
+                );
                 if diff > 0 {
                     failures.push(format!("{file}: {diff} pixels differ"));
                 }
@@ -45,8 +48,18 @@ fn every_public_frame_is_pixel_identical_outside_the_score_box() {
         }
     }
     let score_agreement = score_same as f64 / score_total as f64;
-    println!("{frames} frames; score box agreement {:.2} %", 100.0 * score_agreement);
+    println!(
+        "{frames} frames; score box agreement {:.2} %",
+        100.0 * score_agreement
+    );
     assert_eq!(frames, 36, "all public frames were checked");
-    assert!(failures.is_empty(), "frames differ:\n{}", failures.join("\n"));
-    assert!(score_agreement > 0.95, "score box agreement {score_agreement}");
+    assert!(
+        failures.is_empty(),
+        "frames differ:\n{}",
+        failures.join("\n")
+    );
+    assert!(
+        score_agreement > 0.95,
+        "score box agreement {score_agreement}"
+    );
 }

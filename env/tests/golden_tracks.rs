@@ -2,7 +2,7 @@
 
 mod common;
 use env::seeding::GymRng;
-use env::track::{pairwise_sum, Track};
+use env::track::{Track, pairwise_sum};
 
 #[test]
 fn golden_tracks_seeds_0_to_9() {
@@ -12,12 +12,33 @@ fn golden_tracks_seeds_0_to_9() {
     for g in tracks {
         let seed = g["seed"].as_u64().unwrap();
         let t = Track::generate(&mut GymRng::new(seed));
-        assert_eq!(t.n_tiles() as u64, g["n_tiles"].as_u64().unwrap(), "seed {seed} n_tiles");
-        assert_eq!(t.attempts as u64, g["attempts"].as_u64().unwrap(), "seed {seed} attempts");
-        assert_eq!(t.kerbs.len() as u64, g["n_kerb_quads"].as_u64().unwrap(), "seed {seed} kerbs");
+        assert_eq!(
+            t.n_tiles() as u64,
+            g["n_tiles"].as_u64().unwrap(),
+            "seed {seed} n_tiles"
+        );
+        assert_eq!(
+            t.attempts as u64,
+            g["attempts"].as_u64().unwrap(),
+            "seed {seed} attempts"
+        );
+        assert_eq!(
+            t.kerbs.len() as u64,
+            g["n_kerb_quads"].as_u64().unwrap(),
+            "seed {seed} kerbs"
+        );
         let n = t.points.len();
-        for (key, p) in [("track0", t.points[0]), ("track1", t.points[1]), ("track_last", t.points[n - 1])] {
-            let e: Vec<f64> = g[key].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        for (key, p) in [
+            ("track0", t.points[0]),
+            ("track1", t.points[1]),
+            ("track_last", t.points[n - 1]),
+        ] {
+            let e: Vec<f64> = g[key]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect();
             for (a, b) in p.as_array().iter().zip(&e) {
                 assert!((a - b).abs() < 1e-9, "seed {seed} {key}: {a} vs {b}");
             }
@@ -25,7 +46,11 @@ fn golden_tracks_seeds_0_to_9() {
         let xs: Vec<f64> = t.points.iter().map(|p| p.x).collect();
         let ys: Vec<f64> = t.points.iter().map(|p| p.y).collect();
         let bs: Vec<f64> = t.points.iter().map(|p| p.beta).collect();
-        for (key, s) in [("sum_x", pairwise_sum(&xs)), ("sum_y", pairwise_sum(&ys)), ("sum_beta", pairwise_sum(&bs))] {
+        for (key, s) in [
+            ("sum_x", pairwise_sum(&xs)),
+            ("sum_y", pairwise_sum(&ys)),
+            ("sum_beta", pairwise_sum(&bs)),
+        ] {
             let e = g[key].as_f64().unwrap();
             assert!((s - e).abs() < 1e-9, "seed {seed} {key}: {s} vs {e}");
         }
@@ -52,7 +77,11 @@ fn track_invariants_over_many_seeds() {
         let seam = ((b.x - a.x).powi(2) + (b.y - a.y).powi(2)).sqrt();
         assert!((3.4..16.0).contains(&seam), "seed {seed}: seam {seam}");
         for k in &t.kerbs {
-            let expect = if k.tile % 2 == 0 { [1.0, 1.0, 1.0] } else { [1.0, 0.0, 0.0] };
+            let expect = if k.tile % 2 == 0 {
+                [1.0, 1.0, 1.0]
+            } else {
+                [1.0, 0.0, 0.0]
+            };
             assert_eq!(k.color, expect);
         }
         for q in &t.tiles {

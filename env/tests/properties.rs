@@ -4,7 +4,10 @@ use env::{Action, Direction, EnvConfig, EnvError, MultiCarRacing, StartOrder};
 use proptest::prelude::*;
 
 fn config(n: usize) -> EnvConfig {
-    EnvConfig { num_agents: n, ..Default::default() }
+    EnvConfig {
+        num_agents: n,
+        ..Default::default()
+    }
 }
 
 /// Pure pursuit on the privileged state (the issue 3 definition), to drive laps in tests.
@@ -14,10 +17,19 @@ fn pursuit(env: &MultiCarRacing, car: usize, speed: f64, gas: f64) -> Action {
     let k = env.track().nearest_point(s.position);
     let cw = env.state().direction == Direction::Cw;
     let n = pts.len();
-    let q = if cw { pts[(k + n - 6) % n] } else { pts[(k + 6) % n] };
+    let q = if cw {
+        pts[(k + n - 6) % n]
+    } else {
+        pts[(k + 6) % n]
+    };
     let desired = (-(q.x - s.position[0])).atan2(q.y - s.position[1]);
-    let e = (s.angle - desired + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
-    Action::new((2.0 * e).clamp(-1.0, 1.0), if s.speed < speed { gas } else { 0.0 }, 0.0)
+    let e = (s.angle - desired + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+        - std::f64::consts::PI;
+    Action::new(
+        (2.0 * e).clamp(-1.0, 1.0),
+        if s.speed < speed { gas } else { 0.0 },
+        0.0,
+    )
 }
 
 fn run(seed: u64, actions: &[Vec<Action>], n: usize) -> (Vec<Vec<u8>>, Vec<f64>, Vec<String>) {
@@ -90,14 +102,26 @@ fn start_credit_is_paid_in_step_one() {
     env.reset(Some(0)).unwrap();
     let r = env.step(&[Action::default(); 2]).unwrap();
     let t = 1000.0 / 298.0;
-    assert!((r.rewards[0] - (t - 0.1)).abs() < 1e-9 && (r.rewards[1] - (2.0 * t - 0.1)).abs() < 1e-9, "{:?}", r.rewards);
+    assert!(
+        (r.rewards[0] - (t - 0.1)).abs() < 1e-9 && (r.rewards[1] - (2.0 * t - 0.1)).abs() < 1e-9,
+        "{:?}",
+        r.rewards
+    );
     let r = env.step(&[Action::default(); 2]).unwrap();
-    assert!(r.rewards.iter().all(|&x| (x + 0.1).abs() < 1e-12), "later zero-action steps pay −0.1");
+    assert!(
+        r.rewards.iter().all(|&x| (x + 0.1).abs() < 1e-12),
+        "later zero-action steps pay −0.1"
+    );
 }
 
 #[test]
 fn reward_accounting_over_a_two_car_race() {
-    let mut env = MultiCarRacing::new(EnvConfig { render_observations: false, max_episode_steps: 1000, ..config(2) }).unwrap();
+    let mut env = MultiCarRacing::new(EnvConfig {
+        render_observations: false,
+        max_episode_steps: 1000,
+        ..config(2)
+    })
+    .unwrap();
     env.reset(Some(3)).unwrap();
     let t = env.track().n_tiles() as f64;
     let mut sum = [0.0; 2];
@@ -111,7 +135,10 @@ fn reward_accounting_over_a_two_car_race() {
             let d = total - prev_total[c] + 0.1;
             // Tile income per step is a multiple of 500/T (N = 2), never negative.
             let units = d / (500.0 / t);
-            assert!(d > -1e-9 && (units - units.round()).abs() < 1e-6, "step income {d}");
+            assert!(
+                d > -1e-9 && (units - units.round()).abs() < 1e-6,
+                "step income {d}"
+            );
             prev_total[c] = total;
             assert!(r.info.tiles_visited[c] <= t as usize);
         }
@@ -123,23 +150,36 @@ fn reward_accounting_over_a_two_car_race() {
     }
     for c in 0..2 {
         let income = env.state().cars[c].total_reward + 100.0;
-        assert!(income <= 1000.0 + 1e-9 && (sum[c] - env.state().cars[c].total_reward).abs() < 1e-6);
+        assert!(
+            income <= 1000.0 + 1e-9 && (sum[c] - env.state().cars[c].total_reward).abs() < 1e-6
+        );
     }
-    let all: f64 = (0..2).map(|c| env.state().cars[c].total_reward + 100.0).sum();
+    let all: f64 = (0..2)
+        .map(|c| env.state().cars[c].total_reward + 100.0)
+        .sum();
     assert!(all <= 1000.0 * 1.5 + 1e-9, "sum over cars ≤ 1000·(N+1)/2");
 }
 
 #[test]
 fn leaving_the_playfield_pays_minus_100_and_ends_the_race() {
-    let mut env = MultiCarRacing::new(EnvConfig { render_observations: false, ..config(2) }).unwrap();
+    let mut env = MultiCarRacing::new(EnvConfig {
+        render_observations: false,
+        ..config(2)
+    })
+    .unwrap();
     env.reset(Some(1)).unwrap();
     for _ in 0..3000 {
-        let r = env.step(&[Action::new(0.0, 1.0, 0.0), Action::default()]).unwrap();
+        let r = env
+            .step(&[Action::new(0.0, 1.0, 0.0), Action::default()])
+            .unwrap();
         if r.terminated[0] {
             assert_eq!(r.rewards[0], -100.0);
             assert!(r.info.left_playfield[0] && !r.info.left_playfield[1]);
             assert!(r.terminated[1], "ends for everybody");
-            assert!(matches!(env.step(&[Action::default(); 2]), Err(EnvError::EpisodeOver(_))));
+            assert!(matches!(
+                env.step(&[Action::default(); 2]),
+                Err(EnvError::EpisodeOver(_))
+            ));
             return;
         }
     }
@@ -148,7 +188,13 @@ fn leaving_the_playfield_pays_minus_100_and_ends_the_race() {
 
 #[test]
 fn finishing_every_tile_ends_the_race() {
-    let mut env = MultiCarRacing::new(EnvConfig { render_observations: false, max_episode_steps: 6000, num_agents: 1, ..Default::default() }).unwrap();
+    let mut env = MultiCarRacing::new(EnvConfig {
+        render_observations: false,
+        max_episode_steps: 6000,
+        num_agents: 1,
+        ..Default::default()
+    })
+    .unwrap();
     env.reset(Some(0)).unwrap();
     for _ in 0..6000 {
         let a = pursuit(&env, 0, 25.0, 0.3);
@@ -158,25 +204,64 @@ fn finishing_every_tile_ends_the_race() {
             return;
         }
     }
-    panic!("pure pursuit did not visit every tile: {} of {}", env.state().cars[0].tiles_visited, env.track().n_tiles());
+    panic!(
+        "pure pursuit did not visit every tile: {} of {}",
+        env.state().cars[0].tiles_visited,
+        env.track().n_tiles()
+    );
 }
 
 #[test]
 fn bad_input_is_a_typed_error_and_the_env_stays_usable() {
-    assert_eq!(MultiCarRacing::new(config(0)).err(), Some(EnvError::ZeroAgents));
-    assert!(matches!(MultiCarRacing::new(config(10_000)).err(), Some(EnvError::TooManyAgents(_))));
-    assert!(MultiCarRacing::new(EnvConfig { h_ratio: f64::NAN, ..config(2) }).is_err());
+    assert_eq!(
+        MultiCarRacing::new(config(0)).err(),
+        Some(EnvError::ZeroAgents)
+    );
+    assert!(matches!(
+        MultiCarRacing::new(config(10_000)).err(),
+        Some(EnvError::TooManyAgents(_))
+    ));
+    assert!(
+        MultiCarRacing::new(EnvConfig {
+            h_ratio: f64::NAN,
+            ..config(2)
+        })
+        .is_err()
+    );
     let mut env = MultiCarRacing::new(config(2)).unwrap();
-    assert_eq!(env.step(&[Action::default(); 2]).err(), Some(EnvError::NotReset));
+    assert_eq!(
+        env.step(&[Action::default(); 2]).err(),
+        Some(EnvError::NotReset)
+    );
     env.reset(Some(0)).unwrap();
     let e = env.step(&[Action::default()]).unwrap_err();
-    assert_eq!(e, EnvError::WrongActionCount { expected: 2, got: 1 });
+    assert_eq!(
+        e,
+        EnvError::WrongActionCount {
+            expected: 2,
+            got: 1
+        }
+    );
     assert!(e.to_string().contains("expected 2 actions"));
-    let e = env.step(&[Action::new(f64::NAN, 0.0, 0.0), Action::default()]).unwrap_err();
-    assert!(matches!(e, EnvError::NonFiniteAction { car: 0, field: "steer", .. }));
+    let e = env
+        .step(&[Action::new(f64::NAN, 0.0, 0.0), Action::default()])
+        .unwrap_err();
+    assert!(matches!(
+        e,
+        EnvError::NonFiniteAction {
+            car: 0,
+            field: "steer",
+            ..
+        }
+    ));
     let r = env.step(&[Action::default(); 2]).unwrap();
     assert_eq!(r.info.step, 1, "errors did not advance the env");
-    assert_eq!(Action::from_flat(&[0.0, 1.0, 0.0, 0.5, 0.5, 0.0]).unwrap().len(), 2);
+    assert_eq!(
+        Action::from_flat(&[0.0, 1.0, 0.0, 0.5, 0.5, 0.0])
+            .unwrap()
+            .len(),
+        2
+    );
     assert!(Action::from_flat(&[0.0, 1.0]).is_err());
 }
 
@@ -194,7 +279,12 @@ fn spaces_are_per_agent() {
 fn vec_env_matches_single_envs_for_any_thread_count() {
     let seeds = [Some(0u64), Some(1), Some(2), Some(3)];
     let steps = 40;
-    let act = |k: usize| vec![Action::new((k as f64 / 7.0).sin(), 0.7, 0.0), Action::new(0.2, 0.5, 0.0)];
+    let act = |k: usize| {
+        vec![
+            Action::new((k as f64 / 7.0).sin(), 0.7, 0.0),
+            Action::new(0.2, 0.5, 0.0),
+        ]
+    };
     let mut single = vec![];
     for s in seeds {
         let mut e = MultiCarRacing::new(config(2)).unwrap();
@@ -206,13 +296,20 @@ fn vec_env_matches_single_envs_for_any_thread_count() {
         single.push(last);
     }
     for threads in [1, 2] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         let got = pool.install(|| {
             let mut v = env::VecEnv::new(config(2), 4).unwrap();
             v.reset(&seeds);
             let mut last = vec![];
             for k in 0..steps {
-                last = v.step(&vec![act(k); 4]).into_iter().map(|r| r.unwrap().observations).collect::<Vec<_>>();
+                last = v
+                    .step(&vec![act(k); 4])
+                    .into_iter()
+                    .map(|r| r.unwrap().observations)
+                    .collect::<Vec<_>>();
             }
             last
         });
@@ -222,16 +319,30 @@ fn vec_env_matches_single_envs_for_any_thread_count() {
 
 #[test]
 fn random_options_come_from_the_seed() {
-    let cfg = EnvConfig { randomize_colors: true, num_agents: 4, ..Default::default() };
+    let cfg = EnvConfig {
+        randomize_colors: true,
+        num_agents: 4,
+        ..Default::default()
+    };
     let pick = |seed| {
         let mut e = MultiCarRacing::new(cfg.clone()).unwrap();
         e.reset(Some(seed)).unwrap();
         let s = e.state();
-        (s.direction, s.cars.iter().map(|c| (c.start_slot, c.color.map(|x| x.to_bits()))).collect::<Vec<_>>())
+        (
+            s.direction,
+            s.cars
+                .iter()
+                .map(|c| (c.start_slot, c.color.map(|x| x.to_bits())))
+                .collect::<Vec<_>>(),
+        )
     };
     assert_eq!(pick(7), pick(7));
-    let distinct: std::collections::BTreeSet<_> = (0..20).map(|s| format!("{:?}", pick(s))).collect();
-    assert!(distinct.len() > 10, "direction, start order and colours vary with the seed");
+    let distinct: std::collections::BTreeSet<_> =
+        (0..20).map(|s| format!("{:?}", pick(s))).collect();
+    assert!(
+        distinct.len() > 10,
+        "direction, start order and colours vary with the seed"
+    );
 }
 
 #[test]
@@ -248,15 +359,24 @@ fn cars_collide_through_rapier_contacts_and_never_interpenetrate() {
         env.reset(Some(0)).unwrap();
         let mut min_dist = f64::INFINITY;
         for _ in 0..40 {
-            env.step(&[Action::new(steer0, 0.5, 0.0), Action::new(-1.0, 0.5, 0.0)]).unwrap();
+            env.step(&[Action::new(steer0, 0.5, 0.0), Action::new(-1.0, 0.5, 0.0)])
+                .unwrap();
             let s = env.state();
-            let d = ((s.cars[0].position[0] - s.cars[1].position[0]).powi(2) + (s.cars[0].position[1] - s.cars[1].position[1]).powi(2)).sqrt();
+            let d = ((s.cars[0].position[0] - s.cars[1].position[0]).powi(2)
+                + (s.cars[0].position[1] - s.cars[1].position[1]).powi(2))
+            .sqrt();
             min_dist = min_dist.min(d);
         }
         (min_dist, env.state().cars[1].speed)
     };
     let (d_hit, v_hit) = run(1.0);
     let (_, v_free) = run(-1.0);
-    assert!(d_hit >= 2.3, "hull centres {d_hit} m apart: cars overlapped (2.4 m wide)");
-    assert!(v_hit < v_free - 1.0, "the contact slowed car 1 ({v_hit} vs {v_free} m/s)");
+    assert!(
+        d_hit >= 2.3,
+        "hull centres {d_hit} m apart: cars overlapped (2.4 m wide)"
+    );
+    assert!(
+        v_hit < v_free - 1.0,
+        "the contact slowed car 1 ({v_hit} vs {v_free} m/s)"
+    );
 }

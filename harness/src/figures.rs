@@ -208,7 +208,11 @@ fn draw_stage_panel<DB: DrawingBackend>(
         panel.tag
     );
     let xs: Vec<f64> = summary.iter().map(|s| s.stage as f64).collect();
-    let n_stages = xs.iter().map(|x| x.to_bits()).collect::<std::collections::BTreeSet<_>>().len();
+    let n_stages = xs
+        .iter()
+        .map(|x| x.to_bits())
+        .collect::<std::collections::BTreeSet<_>>()
+        .len();
     let (mut x0, mut x1) = min_max(&xs);
     if x1 - x0 < 1e-9 {
         x0 -= 1.0;
@@ -246,7 +250,13 @@ fn draw_stage_panel<DB: DrawingBackend>(
         .y_desc(&panel.y_label)
         // Stages are whole race counts: one tick per stage at most, never a repeated rounded label.
         .x_labels(n_stages.clamp(2, 12))
-        .x_label_formatter(&|v| if (v - v.round()).abs() < 1e-6 { format!("{v:.0}") } else { String::new() })
+        .x_label_formatter(&|v| {
+            if (v - v.round()).abs() < 1e-6 {
+                format!("{v:.0}")
+            } else {
+                String::new()
+            }
+        })
         .y_label_formatter(&|v| tick(*v))
         .label_style((FONT, 15))
         .axis_desc_style((FONT, 17))

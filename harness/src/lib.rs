@@ -8,6 +8,6 @@ pub mod eval;
 pub mod figures;
 pub mod race;
 pub mod report;
+pub mod reproduce;
 pub mod stats;
 pub mod tournament;
-pub mod reproduce;

@@ -4,7 +4,11 @@ use clap::{Parser, Subcommand};
 use harness::commands;
 
 #[derive(Parser)]
-#[command(name = "harness", version, about = "mcr-bench: MultiCarRacing-v0 in Rust, DLC, and the paper's experiments")]
+#[command(
+    name = "harness",
+    version,
+    about = "mcr-bench: MultiCarRacing-v0 in Rust, DLC, and the paper's experiments"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -8,9 +8,9 @@
 //! `tournament/s<k>/stage-<N>/` · `single/<method>/s<k>/stage-<N>/` · `report/` (figures, CSVs).
 
 use crate::tournament::{self, AgentEntry, RunConfig};
-use anyhow::{bail, ensure, Context, Result};
-use baselines::seed::mix;
+use anyhow::{Context, Result, bail, ensure};
 use baselines::Registry;
+use baselines::seed::mix;
 use dlc::config::{DlcConfig, Method};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -48,7 +48,15 @@ impl ReproduceConfig {
             other => bail!("unknown preset `{other}`; presets are: paper, quick, smoke"),
         };
         let train = DlcConfig::preset(name, Method::Dlc, 0).map_err(anyhow::Error::msg)?;
-        Ok(ReproduceConfig { preset: name.into(), master_seed, seeds, races_per_pairing, single_races, max_steps, train })
+        Ok(ReproduceConfig {
+            preset: name.into(),
+            master_seed,
+            seeds,
+            races_per_pairing,
+            single_races,
+            max_steps,
+            train,
+        })
     }
 
     /// Training stages at which checkpoints are evaluated (protocol: 0, 50, …, 500 in `paper`).
@@ -58,16 +66,30 @@ impl ReproduceConfig {
     }
 
     pub fn train_config(&self, method: Method, replicate: u64) -> DlcConfig {
-        DlcConfig { method, seed: mix(&[TAG_TRAIN, self.master_seed, replicate]), ..self.train.clone() }
+        DlcConfig {
+            method,
+            seed: mix(&[TAG_TRAIN, self.master_seed, replicate]),
+            ..self.train.clone()
+        }
     }
 }
 
 /// One unit of work.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Unit {
-    Train { method: Method, replicate: u64 },
-    Tournament { replicate: u64, stage: usize },
-    Single { method: Method, replicate: u64, stage: usize },
+    Train {
+        method: Method,
+        replicate: u64,
+    },
+    Tournament {
+        replicate: u64,
+        stage: usize,
+    },
+    Single {
+        method: Method,
+        replicate: u64,
+        stage: usize,
+    },
     Report,
 }
 
@@ -77,20 +99,42 @@ impl Unit {
         match self {
             Unit::Train { method, replicate } => format!("train:{}:s{replicate}", method.name()),
             Unit::Tournament { replicate, stage } => format!("tournament:s{replicate}:{stage}"),
-            Unit::Single { method, replicate, stage } => format!("single:{}:s{replicate}:{stage}", method.name()),
+            Unit::Single {
+                method,
+                replicate,
+                stage,
+            } => format!("single:{}:s{replicate}:{stage}", method.name()),
             Unit::Report => "report".into(),
         }
     }
 
     pub fn parse(id: &str) -> Result<Unit> {
-        let bad = || anyhow::anyhow!("unit `{id}` is not of the form train:METHOD:sK, tournament:sK:STAGE, single:METHOD:sK:STAGE or report");
-        let rep = |s: &str| s.strip_prefix('s').and_then(|k| k.parse::<u64>().ok()).ok_or_else(bad);
+        let bad = || {
+            anyhow::anyhow!(
+                "unit `{id}` is not of the form train:METHOD:sK, tournament:sK:STAGE, single:METHOD:sK:STAGE or report"
+            )
+        };
+        let rep = |s: &str| {
+            s.strip_prefix('s')
+                .and_then(|k| k.parse::<u64>().ok())
+                .ok_or_else(bad)
+        };
         let method = |s: &str| Method::parse(s).map_err(|e| anyhow::anyhow!("unit `{id}`: {e}"));
         let parts: Vec<&str> = id.split(':').collect();
         Ok(match parts.as_slice() {
-            ["train", m, k] => Unit::Train { method: method(m)?, replicate: rep(k)? },
-            ["tournament", k, st] => Unit::Tournament { replicate: rep(k)?, stage: st.parse().map_err(|_| bad())? },
-            ["single", m, k, st] => Unit::Single { method: method(m)?, replicate: rep(k)?, stage: st.parse().map_err(|_| bad())? },
+            ["train", m, k] => Unit::Train {
+                method: method(m)?,
+                replicate: rep(k)?,
+            },
+            ["tournament", k, st] => Unit::Tournament {
+                replicate: rep(k)?,
+                stage: st.parse().map_err(|_| bad())?,
+            },
+            ["single", m, k, st] => Unit::Single {
+                method: method(m)?,
+                replicate: rep(k)?,
+                stage: st.parse().map_err(|_| bad())?,
+            },
             ["report"] => Unit::Report,
             _ => return Err(bad()),
         })
@@ -118,7 +162,11 @@ pub fn plan(cfg: &ReproduceConfig) -> Vec<Unit> {
         for &stage in &cfg.stages() {
             units.push(Unit::Tournament { replicate, stage });
             for method in METHODS {
-                units.push(Unit::Single { method, replicate, stage });
+                units.push(Unit::Single {
+                    method,
+                    replicate,
+                    stage,
+                });
             }
         }
     }
@@ -127,7 +175,8 @@ pub fn plan(cfg: &ReproduceConfig) -> Vec<Unit> {
 }
 
 fn train_dir(root: &Path, method: Method, replicate: u64) -> PathBuf {
-    root.join("train").join(format!("{}-s{replicate}", method.name()))
+    root.join("train")
+        .join(format!("{}-s{replicate}", method.name()))
 }
 
 fn checkpoint_spec(root: &Path, method: Method, replicate: u64, stage: usize) -> String {
@@ -153,47 +202,106 @@ pub fn open(root: &Path, cfg: &ReproduceConfig) -> Result<()> {
     crate::io::write_atomic(&manifest, serde_json::to_string_pretty(cfg)?.as_bytes())
 }
 
-fn meta(cfg: &ReproduceConfig, replicate: u64, stage: usize) -> std::collections::BTreeMap<String, String> {
-    [("preset", cfg.preset.clone()), ("replicate", format!("s{replicate}")), ("stage", stage.to_string()), ("baseline", "individual".into())]
-        .into_iter()
-        .map(|(k, v)| (k.to_string(), v))
-        .collect()
+fn meta(
+    cfg: &ReproduceConfig,
+    replicate: u64,
+    stage: usize,
+) -> std::collections::BTreeMap<String, String> {
+    [
+        ("preset", cfg.preset.clone()),
+        ("replicate", format!("s{replicate}")),
+        ("stage", stage.to_string()),
+        ("baseline", "individual".into()),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect()
 }
 
 /// Runs one unit (idempotent: a finished unit is skipped, an interrupted one resumes).
-pub fn run_unit(root: &Path, cfg: &ReproduceConfig, unit: &Unit, registry: &Registry, progress: bool) -> Result<()> {
+pub fn run_unit(
+    root: &Path,
+    cfg: &ReproduceConfig,
+    unit: &Unit,
+    registry: &Registry,
+    progress: bool,
+) -> Result<()> {
     match unit {
         Unit::Train { method, replicate } => {
             let tc = cfg.train_config(*method, *replicate);
             let out = train_dir(root, *method, *replicate);
             let mut opts = dlc::train_loop::TrainOptions::new(&out);
             opts.progress = progress;
-            let s = dlc::cli::train_command(&tc, &mut opts).with_context(|| format!("unit {}", unit.id()))?;
-            eprintln!("{}: {} races, {} env steps, {} train steps", unit.id(), s.races_done, s.env_steps, s.train_steps);
+            let s = dlc::cli::train_command(&tc, &mut opts)
+                .with_context(|| format!("unit {}", unit.id()))?;
+            eprintln!(
+                "{}: {} races, {} env steps, {} train steps",
+                unit.id(),
+                s.races_done,
+                s.env_steps,
+                s.train_steps
+            );
         }
         Unit::Tournament { replicate, stage } => {
             let agents = METHODS
                 .iter()
-                .map(|m| AgentEntry { label: m.name().into(), spec: format!("checkpoint:{}", checkpoint_spec(root, *m, *replicate, *stage)) })
+                .map(|m| AgentEntry {
+                    label: m.name().into(),
+                    spec: format!(
+                        "checkpoint:{}",
+                        checkpoint_spec(root, *m, *replicate, *stage)
+                    ),
+                })
                 .collect();
             // Paired design: the same tracks for every pairing and stage of a replicate.
-            let mut rc = RunConfig::tournament(agents, cfg.races_per_pairing, mix(&[TAG_TOURNAMENT, cfg.master_seed, *replicate]));
+            let mut rc = RunConfig::tournament(
+                agents,
+                cfg.races_per_pairing,
+                mix(&[TAG_TOURNAMENT, cfg.master_seed, *replicate]),
+            );
             rc.max_steps = cfg.max_steps;
             rc.meta = meta(cfg, *replicate, *stage);
-            let dir = root.join("tournament").join(format!("s{replicate}")).join(format!("stage-{stage:05}"));
-            tournament::run(&rc, &dir, registry, progress).with_context(|| format!("unit {}", unit.id()))?;
+            let dir = root
+                .join("tournament")
+                .join(format!("s{replicate}"))
+                .join(format!("stage-{stage:05}"));
+            tournament::run(&rc, &dir, registry, progress)
+                .with_context(|| format!("unit {}", unit.id()))?;
         }
-        Unit::Single { method, replicate, stage } => {
-            let agent = AgentEntry { label: method.name().into(), spec: format!("checkpoint:{}", checkpoint_spec(root, *method, *replicate, *stage)) };
-            let mut rc = RunConfig::eval(agent, cfg.single_races, mix(&[TAG_SINGLE, cfg.master_seed, *replicate]));
+        Unit::Single {
+            method,
+            replicate,
+            stage,
+        } => {
+            let agent = AgentEntry {
+                label: method.name().into(),
+                spec: format!(
+                    "checkpoint:{}",
+                    checkpoint_spec(root, *method, *replicate, *stage)
+                ),
+            };
+            let mut rc = RunConfig::eval(
+                agent,
+                cfg.single_races,
+                mix(&[TAG_SINGLE, cfg.master_seed, *replicate]),
+            );
             rc.max_steps = cfg.max_steps;
             rc.meta = meta(cfg, *replicate, *stage);
-            let dir = root.join("single").join(method.name()).join(format!("s{replicate}")).join(format!("stage-{stage:05}"));
-            crate::eval::run(&rc, &dir, registry, progress).with_context(|| format!("unit {}", unit.id()))?;
+            let dir = root
+                .join("single")
+                .join(method.name())
+                .join(format!("s{replicate}"))
+                .join(format!("stage-{stage:05}"));
+            crate::eval::run(&rc, &dir, registry, progress)
+                .with_context(|| format!("unit {}", unit.id()))?;
         }
         Unit::Report => {
             let outcome = crate::report::rebuild(root)?;
-            eprintln!("report: {} run(s) summarised, {} file(s) written", outcome.runs.len(), outcome.files.len());
+            eprintln!(
+                "report: {} run(s) summarised, {} file(s) written",
+                outcome.runs.len(),
+                outcome.files.len()
+            );
             for m in &outcome.missing {
                 eprintln!("report: missing unit {m}");
             }
@@ -209,7 +317,11 @@ mod tests {
     #[test]
     fn plan_covers_every_unit_once_and_ids_round_trip() {
         let cfg = ReproduceConfig::preset("paper", 0).unwrap();
-        assert_eq!(cfg.stages(), (0..=500).step_by(50).collect::<Vec<_>>(), "protocol: 11 stages");
+        assert_eq!(
+            cfg.stages(),
+            (0..=500).step_by(50).collect::<Vec<_>>(),
+            "protocol: 11 stages"
+        );
         let units = plan(&cfg);
         // 3 methods × 5 seeds training; 5 seeds × 11 stages × (1 tournament + 3 single); report.
         assert_eq!(units.len(), 15 + 5 * 11 * 4 + 1);
@@ -220,9 +332,19 @@ mod tests {
         }
         // Phases are in order, so running the plan top to bottom respects dependencies.
         assert!(units.windows(2).all(|w| w[0].phase() <= w[1].phase()));
-        assert!(Unit::parse("train:dreamer:s0").unwrap_err().to_string().contains("dreamer"));
+        assert!(
+            Unit::parse("train:dreamer:s0")
+                .unwrap_err()
+                .to_string()
+                .contains("dreamer")
+        );
         assert!(Unit::parse("tournament:0:5").is_err());
-        assert!(ReproduceConfig::preset("huge", 0).unwrap_err().to_string().contains("paper, quick, smoke"));
+        assert!(
+            ReproduceConfig::preset("huge", 0)
+                .unwrap_err()
+                .to_string()
+                .contains("paper, quick, smoke")
+        );
     }
 
     #[test]
@@ -232,7 +354,13 @@ mod tests {
         let b = cfg.train_config(Method::Dlc, 1);
         assert_ne!(a.seed, b.seed);
         let j = cfg.train_config(Method::Joint, 0);
-        assert_eq!(DlcConfig { method: Method::Dlc, ..j.clone() }, a);
+        assert_eq!(
+            DlcConfig {
+                method: Method::Dlc,
+                ..j.clone()
+            },
+            a
+        );
     }
 
     #[test]

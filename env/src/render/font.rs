@@ -38,7 +38,10 @@ fn plain(ch: char) -> [[u8; 3]; 5] {
 
 fn glyph(neg: bool, pos: usize, ch: char) -> [[u8; 3]; 5] {
     let find = |table: &[(usize, char, [[u8; 3]; 5])], any_pos: bool| {
-        table.iter().find(|(p, c, _)| *c == ch && (any_pos || *p == pos)).map(|g| g.2)
+        table
+            .iter()
+            .find(|(p, c, _)| *c == ch && (any_pos || *p == pos))
+            .map(|g| g.2)
     };
     let primary = if neg { NEG_GLYPHS } else { GLYPHS };
     find(primary, false)

@@ -50,7 +50,13 @@ impl PartialEq for Canvas {
 
 impl Canvas {
     pub fn new(width: usize, height: usize) -> Self {
-        Canvas { width, height, data: vec![0; width * height * 3], span_lo: Vec::new(), span_hi: Vec::new() }
+        Canvas {
+            width,
+            height,
+            data: vec![0; width * height * 3],
+            span_lo: Vec::new(),
+            span_hi: Vec::new(),
+        }
     }
 
     pub fn clear(&mut self, c: [u8; 3]) {
@@ -172,7 +178,12 @@ impl Canvas {
 }
 
 /// Writes RGB bytes as a PNG file.
-pub fn write_png(path: &std::path::Path, width: usize, height: usize, rgb: &[u8]) -> std::io::Result<()> {
+pub fn write_png(
+    path: &std::path::Path,
+    width: usize,
+    height: usize,
+    rgb: &[u8],
+) -> std::io::Result<()> {
     let file = std::fs::File::create(path)?;
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width as u32, height as u32);
     enc.set_color(png::ColorType::Rgb);
@@ -191,10 +202,23 @@ pub fn read_png(path: &std::path::Path) -> std::io::Result<Canvas> {
     let (w, h) = (info.width as usize, info.height as usize);
     let data = match info.color_type {
         png::ColorType::Rgb => buf[..w * h * 3].to_vec(),
-        png::ColorType::Rgba => buf[..w * h * 4].chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect(),
-        other => return Err(std::io::Error::other(format!("unsupported PNG colour type {other:?}"))),
+        png::ColorType::Rgba => buf[..w * h * 4]
+            .chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect(),
+        other => {
+            return Err(std::io::Error::other(format!(
+                "unsupported PNG colour type {other:?}"
+            )));
+        }
     };
-    Ok(Canvas { width: w, height: h, data, span_lo: Vec::new(), span_hi: Vec::new() })
+    Ok(Canvas {
+        width: w,
+        height: h,
+        data,
+        span_lo: Vec::new(),
+        span_hi: Vec::new(),
+    })
 }
 
 #[cfg(test)]
@@ -216,7 +240,10 @@ mod tests {
         let mut c = Canvas::new(4, 4);
         // Square from pixel centre (0.5, 0.5) to (2.5, 2.5): left/bottom centres in, right/top out.
         let s = |x: f64, y: f64| [snap(x), snap(y)];
-        c.fill_convex(&[s(0.5, 0.5), s(2.5, 0.5), s(2.5, 2.5), s(0.5, 2.5)], [9, 9, 9]);
+        c.fill_convex(
+            &[s(0.5, 0.5), s(2.5, 0.5), s(2.5, 2.5), s(0.5, 2.5)],
+            [9, 9, 9],
+        );
         let covered: Vec<(usize, usize)> = (0..4)
             .flat_map(|r| (0..4).map(move |col| (col, r)))
             .filter(|&(col, r)| c.data[(r * 4 + col) * 3] == 9)

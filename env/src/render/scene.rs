@@ -2,9 +2,9 @@
 //! `Scene` from its simulation, `harness render` from a recorded golden frame. One drawing code.
 
 use super::font;
-use super::raster::{rgb, snap, Canvas};
-use crate::car::{rotate, SIZE, WHEEL_HALF};
-use crate::track::{Track, PLAYFIELD};
+use super::raster::{Canvas, rgb, snap};
+use crate::car::{SIZE, WHEEL_HALF, rotate};
+use crate::track::{PLAYFIELD, Track};
 
 pub const WINDOW_W: f64 = 1000.0;
 pub const WINDOW_H: f64 = 800.0;
@@ -43,11 +43,22 @@ fn to_world(pos: [f64; 2], angle: f64, local: [f64; 2]) -> [f64; 2] {
 impl CarDrawing {
     /// Builds the polygons from poses (hull origin and angle, each wheel's pose and phase).
     pub fn from_poses(hull_pos: [f64; 2], hull_angle: f64, wheels: &[WheelPose; 4]) -> Self {
-        let hull = crate::car::HULL_POLYS.map(|poly| poly.iter().map(|v| to_world(hull_pos, hull_angle, *v)).collect());
+        let hull = crate::car::HULL_POLYS.map(|poly| {
+            poly.iter()
+                .map(|v| to_world(hull_pos, hull_angle, *v))
+                .collect()
+        });
         let [hx, hy] = WHEEL_HALF;
-        let boxes = wheels.map(|w| [[hx, -hy], [hx, hy], [-hx, hy], [-hx, -hy]].map(|v| to_world(w.position, w.angle, v)));
-        let stripes = wheels.map(|w| tread_stripe(w.phase).map(|q| q.map(|v| to_world(w.position, w.angle, v))));
-        CarDrawing { hull, wheels: boxes, stripes }
+        let boxes = wheels.map(|w| {
+            [[hx, -hy], [hx, hy], [-hx, hy], [-hx, -hy]].map(|v| to_world(w.position, w.angle, v))
+        });
+        let stripes = wheels
+            .map(|w| tread_stripe(w.phase).map(|q| q.map(|v| to_world(w.position, w.angle, v))));
+        CarDrawing {
+            hull,
+            wheels: boxes,
+            stripes,
+        }
     }
 }
 
@@ -80,8 +91,15 @@ pub struct Camera {
 impl Camera {
     /// The env's camera (§7.2): zoom animated over the first second, angle following the velocity
     /// above 0.5 m/s, ego origin at window (500, 800·h_ratio).
-    pub fn follow(t: f64, position: [f64; 2], hull_angle: f64, velocity: [f64; 2], h_ratio: f64) -> Self {
-        let zoom = 0.1 * crate::track::SCALE * (1.0 - t).max(0.0) + 2.7 * crate::track::SCALE * t.min(1.0);
+    pub fn follow(
+        t: f64,
+        position: [f64; 2],
+        hull_angle: f64,
+        velocity: [f64; 2],
+        h_ratio: f64,
+    ) -> Self {
+        let zoom =
+            0.1 * crate::track::SCALE * (1.0 - t).max(0.0) + 2.7 * crate::track::SCALE * t.min(1.0);
         let mut angle = -hull_angle;
         if (velocity[0] * velocity[0] + velocity[1] * velocity[1]).sqrt() > 0.5 {
             angle = velocity[0].atan2(velocity[1]);
@@ -91,7 +109,11 @@ impl Camera {
             WINDOW_W / 2.0 - (sx * zoom * angle.cos() - sy * zoom * angle.sin()),
             WINDOW_H * h_ratio - (sx * zoom * angle.sin() + sy * zoom * angle.cos()),
         ];
-        Camera { zoom, angle, translation }
+        Camera {
+            zoom,
+            angle,
+            translation,
+        }
     }
 
     pub fn apply(&self, w: [f64; 2]) -> [f64; 2] {
@@ -101,12 +123,27 @@ impl Camera {
 
     /// World-space bounding box of the window (for culling).
     fn visible_world_box(&self) -> [f64; 4] {
-        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
-        for c in [[0.0, 0.0], [WINDOW_W, 0.0], [WINDOW_W, WINDOW_H], [0.0, WINDOW_H]] {
+        let mut b = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for c in [
+            [0.0, 0.0],
+            [WINDOW_W, 0.0],
+            [WINDOW_W, WINDOW_H],
+            [0.0, WINDOW_H],
+        ] {
             let d = [c[0] - self.translation[0], c[1] - self.translation[1]];
             let r = rotate(-self.angle, d);
             let w = [r[0] / self.zoom, r[1] / self.zoom];
-            b = [b[0].min(w[0]), b[1].min(w[1]), b[2].max(w[0]), b[3].max(w[1])];
+            b = [
+                b[0].min(w[0]),
+                b[1].min(w[1]),
+                b[2].max(w[0]),
+                b[3].max(w[1]),
+            ];
         }
         b
     }
@@ -149,9 +186,19 @@ fn bbox_disjoint(a: &[f64; 4], b: &[f64; 4]) -> bool {
 }
 
 fn poly_bbox(v: &[[f64; 2]]) -> [f64; 4] {
-    let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    let mut b = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
     for p in v {
-        b = [b[0].min(p[0]), b[1].min(p[1]), b[2].max(p[0]), b[3].max(p[1])];
+        b = [
+            b[0].min(p[0]),
+            b[1].min(p[1]),
+            b[2].max(p[0]),
+            b[3].max(p[1]),
+        ];
     }
     b
 }
@@ -175,13 +222,20 @@ pub fn draw_world(
         canvas.fill_convex(&buf, color);
     };
     let pf = PLAYFIELD;
-    fill(canvas, &[[pf, pf], [pf, -pf], [-pf, -pf], [-pf, pf]], rgb(BACKGROUND));
+    fill(
+        canvas,
+        &[[pf, pf], [pf, -pf], [-pf, -pf], [-pf, pf]],
+        rgb(BACKGROUND),
+    );
     let k = PLAYFIELD / 20.0;
     let grass = rgb(GRASS);
     // Only the lattice cells the view can see (squares never overlap, so skipping keeps the order).
     let lo = |v: f64| (((v / k).floor() as i64 - 1).clamp(-20, 20) as i32) & !1;
     let (x0, y0) = (lo(visible[0]), lo(visible[1]));
-    let (x1, y1) = ((visible[2] / k).ceil().clamp(-20.0, 20.0) as i32, (visible[3] / k).ceil().clamp(-20.0, 20.0) as i32);
+    let (x1, y1) = (
+        (visible[2] / k).ceil().clamp(-20.0, 20.0) as i32,
+        (visible[3] / k).ceil().clamp(-20.0, 20.0) as i32,
+    );
     for x in (x0.max(-20)..x1.min(20)).step_by(2) {
         for y in (y0.max(-20)..y1.min(20)).step_by(2) {
             let (x, y) = (x as f64, y as f64);
@@ -189,14 +243,27 @@ pub fn draw_world(
             if bbox_disjoint(&b, &visible) {
                 continue;
             }
-            fill(canvas, &[[k * x + k, k * y], [k * x, k * y], [k * x, k * y + k], [k * x + k, k * y + k]], grass);
+            fill(
+                canvas,
+                &[
+                    [k * x + k, k * y],
+                    [k * x, k * y],
+                    [k * x, k * y + k],
+                    [k * x + k, k * y + k],
+                ],
+                grass,
+            );
         }
     }
     let mut kerbs = scene.track.kerbs.iter().peekable();
     for (i, tile) in scene.track.tiles.iter().enumerate() {
         let tile_visible = !bbox_disjoint(&scene.track.tile_bbox[i], &visible);
         if tile_visible {
-            let c = if scene.touched.get(i).copied().unwrap_or(false) { 0.4 } else { Track::tile_base_color(i) };
+            let c = if scene.touched.get(i).copied().unwrap_or(false) {
+                0.4
+            } else {
+                Track::tile_base_color(i)
+            };
             fill(canvas, tile, rgb([c, c, c]));
         }
         while let Some(kerb) = kerbs.peek() {
@@ -247,9 +314,18 @@ pub fn draw_observation(canvas: &mut Canvas, scene: &Scene, view: &View) {
     let (sin, cos) = cam.angle.sin_cos();
     let to_px = move |w: [f64; 2]| {
         let (x, y) = (w[0] * cam.zoom, w[1] * cam.zoom);
-        [(cam.translation[0] + (cos * x - sin * y)) * sx, (cam.translation[1] + (sin * x + cos * y)) * sy]
+        [
+            (cam.translation[0] + (cos * x - sin * y)) * sx,
+            (cam.translation[1] + (sin * x + cos * y)) * sy,
+        ]
     };
-    draw_world(canvas, scene, &view.hull_colors, cam.visible_world_box(), &to_px);
+    draw_world(
+        canvas,
+        scene,
+        &view.hull_colors,
+        cam.visible_world_box(),
+        &to_px,
+    );
     draw_hud(canvas, view, sx, sy);
 }
 
@@ -261,12 +337,26 @@ fn draw_hud(canvas: &mut Canvas, view: &View, sx: f64, sy: f64) {
         let v = q.map(|p| [snap(p[0] * sx), snap(p[1] * sy)]);
         canvas.fill_convex(&v, rgb(color));
     };
-    quad(canvas, [[w, 0.0], [w, 5.0 * hh], [0.0, 5.0 * hh], [0.0, 0.0]], [0.0, 0.0, 0.0]);
+    quad(
+        canvas,
+        [[w, 0.0], [w, 5.0 * hh], [0.0, 5.0 * hh], [0.0, 0.0]],
+        [0.0, 0.0, 0.0],
+    );
     let vertical = |place: f64, val: f64| {
-        [[place * s, hh + hh * val], [(place + 1.0) * s, hh + hh * val], [(place + 1.0) * s, hh], [place * s, hh]]
+        [
+            [place * s, hh + hh * val],
+            [(place + 1.0) * s, hh + hh * val],
+            [(place + 1.0) * s, hh],
+            [place * s, hh],
+        ]
     };
     let horizontal = |place: f64, val: f64| {
-        [[place * s, 4.0 * hh], [(place + val) * s, 4.0 * hh], [(place + val) * s, 2.0 * hh], [place * s, 2.0 * hh]]
+        [
+            [place * s, 4.0 * hh],
+            [(place + val) * s, 4.0 * hh],
+            [(place + val) * s, 2.0 * hh],
+            [place * s, 2.0 * hh],
+        ]
     };
     let hud = view.hud;
     quad(canvas, vertical(5.0, hud.speed), [1.0, 1.0, 1.0]);
@@ -278,7 +368,8 @@ fn draw_hud(canvas: &mut Canvas, view: &View, sx: f64, sy: f64) {
     quad(canvas, horizontal(30.0, hud.gyro), [1.0, 0.0, 0.0]);
     font::draw_score(canvas, &view.score_text);
     if view.backwards {
-        let tri = [[900.0, 30.0], [925.0, 70.0], [950.0, 30.0]].map(|p: [f64; 2]| [snap(p[0] * sx), snap(p[1] * sy)]);
+        let tri = [[900.0, 30.0], [925.0, 70.0], [950.0, 30.0]]
+            .map(|p: [f64; 2]| [snap(p[0] * sx), snap(p[1] * sy)]);
         canvas.fill_convex(&tri, [0, 0, 255]);
     }
 }

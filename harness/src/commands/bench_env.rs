@@ -1,7 +1,7 @@
 //! `harness bench-env --agents N --steps K --json`: single-thread env throughput (both views rendered)
 //! and reset time, plus peak memory.
 
-use anyhow::{bail, Result};
+use anyhow::{Result, bail};
 use env::{Action, EnvConfig, MultiCarRacing};
 use serde_json::json;
 use std::time::Instant;
@@ -31,7 +31,11 @@ pub fn run(a: Args) -> Result<()> {
     if a.steps == 0 {
         bail!("--steps must be at least 1");
     }
-    let config = EnvConfig { num_agents: a.agents, render_observations: !a.no_render, ..Default::default() };
+    let config = EnvConfig {
+        num_agents: a.agents,
+        render_observations: !a.no_render,
+        ..Default::default()
+    };
     let mut env = MultiCarRacing::new(config)?;
     let resets = 50;
     let t0 = Instant::now();
@@ -45,10 +49,15 @@ pub fn run(a: Args) -> Result<()> {
     for k in 0..a.steps {
         // A steering pattern that keeps cars moving, turning and touching new tiles.
         let steer = (k as f64 / 25.0).sin() * 0.6;
-        let actions: Vec<Action> =
-            (0..a.agents).map(|i| Action::new(if i % 2 == 0 { steer } else { -steer }, 0.6, 0.0)).collect();
+        let actions: Vec<Action> = (0..a.agents)
+            .map(|i| Action::new(if i % 2 == 0 { steer } else { -steer }, 0.6, 0.0))
+            .collect();
         let r = env.step(&actions)?;
-        checksum = checksum.wrapping_add(r.observations.first().map_or(0, |o| o.iter().map(|&b| b as u64).sum()));
+        checksum = checksum.wrapping_add(
+            r.observations
+                .first()
+                .map_or(0, |o| o.iter().map(|&b| b as u64).sum()),
+        );
         if r.terminated[0] || r.truncated[0] {
             env.reset(None)?;
         }

@@ -24,7 +24,15 @@ pub fn run(a: Args) -> Result<()> {
     } else {
         println!(
             "{} {}: {:.3} s per train step (median of {}, min {:.3}), {:.5} s per acting step (2 cars), {} params, peak {:.0} MiB, {} threads",
-            r.method, r.preset, r.train_step_s, r.train_steps_timed, r.train_step_min_s, r.act_step_s, r.params, r.peak_rss_mb, r.threads
+            r.method,
+            r.preset,
+            r.train_step_s,
+            r.train_steps_timed,
+            r.train_step_min_s,
+            r.act_step_s,
+            r.params,
+            r.peak_rss_mb,
+            r.threads
         );
     }
     Ok(())

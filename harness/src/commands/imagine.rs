@@ -22,8 +22,13 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let img = dlc::cli::imagine_command(&a.checkpoint, a.track_seed, a.context, a.horizon)?;
-    let f = std::fs::File::create(&a.png).with_context(|| format!("creating {}", a.png.display()))?;
-    let mut enc = png::Encoder::new(std::io::BufWriter::new(f), img.width as u32, img.height as u32);
+    let f =
+        std::fs::File::create(&a.png).with_context(|| format!("creating {}", a.png.display()))?;
+    let mut enc = png::Encoder::new(
+        std::io::BufWriter::new(f),
+        img.width as u32,
+        img.height as u32,
+    );
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
     enc.write_header()?.write_image_data(&img.rgb)?;

@@ -5,7 +5,7 @@
 //! interrupted run stopped and skips finished work, so rerunning the same command is always safe.
 
 use crate::reproduce::{self, ReproduceConfig, Unit};
-use anyhow::{bail, Result};
+use anyhow::{Result, bail};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -49,7 +49,10 @@ pub fn run(a: Args) -> Result<()> {
         (Some(id), _) => {
             let u = Unit::parse(id)?;
             if !units.contains(&u) {
-                bail!("unit {id} is not part of the {} preset's plan (see --plan)", cfg.preset);
+                bail!(
+                    "unit {id} is not part of the {} preset's plan (see --plan)",
+                    cfg.preset
+                );
             }
             vec![u]
         }
@@ -68,9 +71,19 @@ pub fn run(a: Args) -> Result<()> {
     );
     let t0 = std::time::Instant::now();
     for (i, u) in selected.iter().enumerate() {
-        eprintln!("[{}/{}] {} ({:.0} s)", i + 1, selected.len(), u.id(), t0.elapsed().as_secs_f64());
+        eprintln!(
+            "[{}/{}] {} ({:.0} s)",
+            i + 1,
+            selected.len(),
+            u.id(),
+            t0.elapsed().as_secs_f64()
+        );
         reproduce::run_unit(&out, &cfg, u, &registry, a.log)?;
     }
-    eprintln!("reproduce: done in {:.0} s; figures and CSVs under {}", t0.elapsed().as_secs_f64(), out.display());
+    eprintln!(
+        "reproduce: done in {:.0} s; figures and CSVs under {}",
+        t0.elapsed().as_secs_f64(),
+        out.display()
+    );
     Ok(())
 }

@@ -1,7 +1,7 @@
 //! `harness trace --seed S --agents N --actions FILE --csv [--observations-hash] [--flat road|grass]
 //! [--observations-dir DIR]`: a race driven by actions from a CSV, one state row per car per step.
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result, bail};
 use env::{Action, Direction, EnvConfig, Flat, MultiCarRacing, StartOrder};
 use sha2::{Digest, Sha256};
 use std::io::Write;
@@ -36,7 +36,8 @@ pub struct Args {
 
 /// Reads an actions CSV into per-step action vectors. A header row is allowed.
 pub fn read_actions(path: &Path, agents: usize) -> Result<Vec<Vec<Action>>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading actions file {}", path.display()))?;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading actions file {}", path.display()))?;
     let mut rows: Vec<Vec<f64>> = Vec::new();
     for (lineno, line) in text.lines().enumerate() {
         let line = line.trim();
@@ -48,7 +49,11 @@ pub fn read_actions(path: &Path, agents: usize) -> Result<Vec<Vec<Action>>> {
         match parsed {
             Ok(v) => rows.push(v),
             Err(_) if rows.is_empty() && lineno == 0 => continue, // header
-            Err(_) => bail!("{}:{}: expected numbers, got `{line}`", path.display(), lineno + 1),
+            Err(_) => bail!(
+                "{}:{}: expected numbers, got `{line}`",
+                path.display(),
+                lineno + 1
+            ),
         }
     }
     let width = rows.first().map_or(0, Vec::len);
@@ -56,14 +61,29 @@ pub fn read_actions(path: &Path, agents: usize) -> Result<Vec<Vec<Action>>> {
         bail!("{}: no actions", path.display());
     }
     if let Some((i, r)) = rows.iter().enumerate().find(|(_, r)| r.len() != width) {
-        bail!("{}: row {} has {} fields, the first row has {width}", path.display(), i + 1, r.len());
+        bail!(
+            "{}: row {} has {} fields, the first row has {width}",
+            path.display(),
+            i + 1,
+            r.len()
+        );
     }
     match width {
-        3 if agents == 1 => Ok(rows.iter().map(|r| vec![Action::new(r[0], r[1], r[2])]).collect()),
-        3 => bail!("{}: `steer,gas,brake` rows drive one car; with --agents {agents} use `car,steer,gas,brake`", path.display()),
+        3 if agents == 1 => Ok(rows
+            .iter()
+            .map(|r| vec![Action::new(r[0], r[1], r[2])])
+            .collect()),
+        3 => bail!(
+            "{}: `steer,gas,brake` rows drive one car; with --agents {agents} use `car,steer,gas,brake`",
+            path.display()
+        ),
         4 => {
             if rows.len() % agents != 0 {
-                bail!("{}: {} rows is not a whole number of steps for {agents} cars", path.display(), rows.len());
+                bail!(
+                    "{}: {} rows is not a whole number of steps for {agents} cars",
+                    path.display(),
+                    rows.len()
+                );
             }
             let mut steps = Vec::new();
             for (s, chunk) in rows.chunks(agents).enumerate() {
@@ -72,7 +92,11 @@ pub fn read_actions(path: &Path, agents: usize) -> Result<Vec<Vec<Action>>> {
                 for r in chunk {
                     let car = r[0];
                     if car < 0.0 || car.fract() != 0.0 || car as usize >= agents {
-                        bail!("{}: step {}: car index {car} is not in 0..{agents}", path.display(), s + 1);
+                        bail!(
+                            "{}: step {}: car index {car} is not in 0..{agents}",
+                            path.display(),
+                            s + 1
+                        );
                     }
                     let c = car as usize;
                     if seen[c] {
@@ -85,7 +109,10 @@ pub fn read_actions(path: &Path, agents: usize) -> Result<Vec<Vec<Action>>> {
             }
             Ok(steps)
         }
-        w => bail!("{}: rows need 3 (steer,gas,brake) or 4 (car,steer,gas,brake) fields, got {w}", path.display()),
+        w => bail!(
+            "{}: rows need 3 (steer,gas,brake) or 4 (car,steer,gas,brake) fields, got {w}",
+            path.display()
+        ),
     }
 }
 
@@ -97,7 +124,8 @@ pub fn hash_obs(obs: &[u8]) -> String {
 fn write_obs(dir: &Path, step: u32, obs: &[Vec<u8>]) -> Result<()> {
     for (c, o) in obs.iter().enumerate() {
         let p = dir.join(format!("step{step}_car{c}.png"));
-        env::render::raster::write_png(&p, env::OBS_W, env::OBS_H, o).with_context(|| format!("writing {}", p.display()))?;
+        env::render::raster::write_png(&p, env::OBS_W, env::OBS_H, o)
+            .with_context(|| format!("writing {}", p.display()))?;
     }
     Ok(())
 }
@@ -112,21 +140,34 @@ pub fn run(a: Args) -> Result<()> {
             if a.agents != 1 {
                 bail!("--flat runs one car; got --agents {}", a.agents);
             }
-            MultiCarRacing::new_flat(if surface == "road" { Flat::Road } else { Flat::Grass })
+            MultiCarRacing::new_flat(if surface == "road" {
+                Flat::Road
+            } else {
+                Flat::Grass
+            })
         }
         None => {
             let config = EnvConfig {
                 num_agents: a.agents,
                 use_random_direction: false,
-                direction: if a.direction == "cw" { Direction::Cw } else { Direction::Ccw },
-                start_order: if a.start_order == "random" { StartOrder::Random } else { StartOrder::Identity },
+                direction: if a.direction == "cw" {
+                    Direction::Cw
+                } else {
+                    Direction::Ccw
+                },
+                start_order: if a.start_order == "random" {
+                    StartOrder::Random
+                } else {
+                    StartOrder::Identity
+                },
                 render_observations: a.observations_hash || a.observations_dir.is_some(),
                 ..Default::default()
             };
             let mut env = MultiCarRacing::new(config)?;
             let obs = env.reset(Some(a.seed))?;
             if let Some(dir) = &a.observations_dir {
-                std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("creating {}", dir.display()))?;
                 write_obs(dir, 0, &obs)?;
             }
             env

@@ -1,10 +1,10 @@
 //! `harness track --seed S [--resets K] --json [--png FILE]`: the track a seed gives after K resets
 //! (gym semantics: seed once, every reset continues the stream).
 
-use anyhow::{bail, Result};
-use env::render::{topdown, Scene};
+use anyhow::{Result, bail};
+use env::render::{Scene, topdown};
 use env::seeding::GymRng;
-use env::track::{pairwise_sum, Track};
+use env::track::{Track, pairwise_sum};
 use serde_json::json;
 
 #[derive(clap::Args, Debug)]
@@ -27,7 +27,8 @@ pub struct Args {
 }
 
 pub fn summary(t: &Track) -> serde_json::Value {
-    let col = |f: fn(&env::TrackPoint) -> f64| pairwise_sum(&t.points.iter().map(f).collect::<Vec<_>>());
+    let col =
+        |f: fn(&env::TrackPoint) -> f64| pairwise_sum(&t.points.iter().map(f).collect::<Vec<_>>());
     json!({
         "n_tiles": t.n_tiles(),
         "attempts": t.attempts,
@@ -58,7 +59,11 @@ pub fn run(a: Args) -> Result<()> {
     }
     if let Some(path) = a.png {
         let touched = vec![false; track.n_tiles()];
-        let scene = Scene { track: &track, touched: &touched, cars: &[] };
+        let scene = Scene {
+            track: &track,
+            touched: &touched,
+            cars: &[],
+        };
         topdown::topdown(&scene, &[], a.size.clamp(64, 8192)).write_png(&path)?;
         eprintln!("wrote {}", path.display());
     }

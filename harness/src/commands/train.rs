@@ -29,14 +29,32 @@ pub fn run(a: Args) -> Result<()> {
     opts.progress = a.log;
     if !a.log {
         let bar = ProgressBar::new(cfg.races as u64);
-        bar.set_style(ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} races {elapsed} (eta {eta}) {msg}").unwrap().progress_chars("=> "));
-        bar.set_prefix(format!("train {} {} seed {}", cfg.method, cfg.preset, cfg.seed));
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{prefix} [{bar:30}] {pos}/{len} races {elapsed} (eta {eta}) {msg}",
+            )
+            .unwrap()
+            .progress_chars("=> "),
+        );
+        bar.set_prefix(format!(
+            "train {} {} seed {}",
+            cfg.method, cfg.preset, cfg.seed
+        ));
         opts.on_race = Some(Box::new(move |row, _| {
             bar.set_position(row.race as u64);
-            bar.set_message(format!("scores {:.0} {:.0} model {:.1}", row.score_car1, row.score_car2, row.model_loss));
+            bar.set_message(format!(
+                "scores {:.0} {:.0} model {:.1}",
+                row.score_car1, row.score_car2, row.model_loss
+            ));
         }));
     }
     let s = dlc::cli::train_command(&cfg, &mut opts)?;
-    eprintln!("{}: {} races, {} env steps, {} train steps; train.csv and checkpoints/ written", a.out.display(), s.races_done, s.env_steps, s.train_steps);
+    eprintln!(
+        "{}: {} races, {} env steps, {} train steps; train.csv and checkpoints/ written",
+        a.out.display(),
+        s.races_done,
+        s.env_steps,
+        s.train_steps
+    );
     Ok(())
 }
