@@ -49,14 +49,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     }
     std::fs::rename(&tmp, path)
         .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
-    if let Some(dir) = path.parent() {
-        if let Ok(d) = std::fs::File::open(if dir.as_os_str().is_empty() {
+    if let Some(dir) = path.parent()
+        && let Ok(d) = std::fs::File::open(if dir.as_os_str().is_empty() {
             Path::new(".")
         } else {
             dir
-        }) {
-            let _ = d.sync_all();
-        }
+        })
+    {
+        let _ = d.sync_all();
     }
     Ok(())
 }
@@ -373,19 +373,19 @@ pub fn load_trainer(
     device: &burn::tensor::Device,
 ) -> Result<(Trainer, CheckpointMeta)> {
     let l = read_checkpoint(path)?;
-    if let Some(c) = expect {
-        if *c != l.meta.config {
-            bail!(
-                "{}: checkpoint was written by a different config (method {}, preset {}, seed {}); this run is method {}, preset {}, seed {} — use another --out or delete the directory",
-                path.display(),
-                l.meta.config.method,
-                l.meta.config.preset,
-                l.meta.config.seed,
-                c.method,
-                c.preset,
-                c.seed
-            );
-        }
+    if let Some(c) = expect
+        && *c != l.meta.config
+    {
+        bail!(
+            "{}: checkpoint was written by a different config (method {}, preset {}, seed {}); this run is method {}, preset {}, seed {} — use another --out or delete the directory",
+            path.display(),
+            l.meta.config.method,
+            l.meta.config.preset,
+            l.meta.config.seed,
+            c.method,
+            c.preset,
+            c.seed
+        );
     }
     l.meta
         .config

@@ -13,6 +13,8 @@ use burn::tensor::{Tensor, TensorData};
 
 /// First and second moments of one parameter, flattened. Host copies after a checkpoint load; they
 /// move to the device at the first step.
+// The host variant exists only between loading a checkpoint and the first step.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 enum Moments {
     Host(Vec<f32>, Vec<f32>),

@@ -62,7 +62,10 @@ pub fn downsample(frame: &[u8], from: usize, to: usize) -> Vec<u8> {
     if from == to {
         return frame.to_vec();
     }
-    assert!(from % to == 0, "image size {to} must divide {from}");
+    assert!(
+        from.is_multiple_of(to),
+        "image size {to} must divide {from}"
+    );
     let f = from / to;
     let mut out = vec![0u8; to * to * 3];
     let area = (f * f) as u32;

@@ -80,6 +80,8 @@ pub struct Rssm {
 pub const ACT: usize = 3;
 
 impl Rssm {
+    /// Every size of the cell is a config field; a builder would only rename them.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         agents: usize,
         deter: usize,

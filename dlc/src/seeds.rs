@@ -55,7 +55,7 @@ impl Rng {
     /// Uniform integer in [0, n) (rejection-free multiply-shift; bias < 2⁻³² for our n).
     pub fn below(&mut self, n: usize) -> usize {
         assert!(n > 0);
-        ((self.0.next_u64() >> 32) * n as u64 >> 32) as usize
+        (((self.0.next_u64() >> 32) * n as u64) >> 32) as usize
     }
 
     /// Fills `out` with standard normals (Box–Muller, both outputs used).

@@ -173,6 +173,9 @@ fn mean_metrics(v: &[StepMetrics]) -> StepMetrics {
     m
 }
 
+/// Progress callback: a finished race's row and the total number of races.
+pub type OnRace = Box<dyn FnMut(&RaceRow, usize)>;
+
 /// Options of one `train` call that are not part of the config.
 pub struct TrainOptions {
     pub out: PathBuf,
@@ -181,7 +184,7 @@ pub struct TrainOptions {
     /// Stop (as if killed) after this many races of this call — for resume tests.
     pub stop_after: Option<usize>,
     /// Called after every race with its row and the total number of races (progress bars).
-    pub on_race: Option<Box<dyn FnMut(&RaceRow, usize)>>,
+    pub on_race: Option<OnRace>,
 }
 
 impl TrainOptions {

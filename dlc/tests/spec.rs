@@ -202,7 +202,7 @@ fn actor_gradient_flows_through_the_dynamics_and_never_reaches_the_model() {
             "{method}: actor loss reached the value model"
         );
         let ga = GradientsParams::from_module(&mut grads, &tr.nets.actor);
-        assert!(ga.len() > 0);
+        assert!(!ga.is_empty());
         // The actor loss depends on the actor only through the actions fed to the transition (rewards and
         // values read states), so a non-zero actor gradient *is* a gradient through the dynamics. Check
         // it against a central finite difference on the first-layer weight with the largest gradient.

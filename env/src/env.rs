@@ -57,7 +57,7 @@ impl Action {
 
     /// Splits a flat 3N vector (the original accepts one, §6) into actions.
     pub fn from_flat(v: &[f64]) -> Result<Vec<Action>, EnvError> {
-        if v.len() % 3 != 0 {
+        if !v.len().is_multiple_of(3) {
             return Err(EnvError::InvalidConfig(format!(
                 "a flat action vector needs 3 values per car (steer, gas, brake), got {}",
                 v.len()

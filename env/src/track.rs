@@ -99,7 +99,7 @@ impl Track {
                 good &= d.abs() > TRACK_TURN_RATE * 0.2;
                 oneside += np_sign(d);
             }
-            *b = good && (oneside as f64).abs() == BORDER_MIN_COUNT as f64;
+            *b = good && oneside.abs() == BORDER_MIN_COUNT as f64;
         }
         // Second pass, sequential and in place: wrap-around makes the order matter.
         for i in 0..n {
@@ -278,7 +278,7 @@ fn trace_attempt(rng: &mut GymRng) -> Option<Vec<TrackPoint>> {
                     break 'search;
                 }
                 dest_i += 1;
-                if dest_i % CHECKPOINTS == 0 {
+                if dest_i.is_multiple_of(CHECKPOINTS) {
                     break;
                 }
             }

@@ -347,7 +347,7 @@ impl FrameSink for GifRecorder {
     fn frame(&mut self, env: &MultiCarRacing) -> Result<()> {
         let k = self.count;
         self.count += 1;
-        if k % self.every != 0 && !env.is_over() {
+        if !k.is_multiple_of(self.every) && !env.is_over() {
             return Ok(());
         }
         let td = topdown_of_track(env, self.topdown);

@@ -121,7 +121,7 @@ impl RunConfig {
                     self.agents.len()
                 );
                 ensure!(
-                    self.races >= 2 && self.races % 2 == 0,
+                    self.races >= 2 && self.races.is_multiple_of(2),
                     "--races-per-pairing must be a positive even number (each track is raced twice with the start \
                      slots swapped), got {}",
                     self.races
@@ -330,7 +330,7 @@ fn csv_bytes(header: Option<&[&str]>, rows: &[Vec<String>]) -> Result<Vec<u8>> {
     for r in rows {
         w.write_record(r)?;
     }
-    Ok(w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))?)
+    w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))
 }
 
 /// Reads the complete races of a raw CSV: drops a torn last line and races with missing rows.
@@ -424,7 +424,7 @@ impl Progress {
             b.inc(1);
         } else if !self.what.is_empty() {
             let step = (self.total / 10).max(1);
-            if d % step == 0 || d == self.total {
+            if d.is_multiple_of(step) || d == self.total {
                 eprintln!(
                     "{}: {d}/{} races ({:.1} s)",
                     self.what,

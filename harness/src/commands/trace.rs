@@ -78,7 +78,7 @@ pub fn read_actions(path: &Path, agents: usize) -> Result<Vec<Vec<Action>>> {
             path.display()
         ),
         4 => {
-            if rows.len() % agents != 0 {
+            if !rows.len().is_multiple_of(agents) {
                 bail!(
                     "{}: {} rows is not a whole number of steps for {agents} cars",
                     path.display(),
