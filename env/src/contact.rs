@@ -2,7 +2,7 @@
 //! test against the tile quads near the car, found through a uniform grid. Box2D's sensor test
 //! includes each polygon's 0.01 m skin, so shapes closer than 0.02 m count as touching.
 
-use crate::track::{Quad, Track};
+use crate::track::{Quad, Track, bbox};
 
 /// Two 0.01 m polygon skins (b2_polygonRadius), §3.1.
 const SKIN: f64 = 0.02;
@@ -15,24 +15,6 @@ pub struct TileGrid {
     nx: usize,
     ny: usize,
     cells: Vec<Vec<u32>>,
-}
-
-fn bbox(v: &[[f64; 2]]) -> [f64; 4] {
-    let mut b = [
-        f64::INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::NEG_INFINITY,
-    ];
-    for p in v {
-        b = [
-            b[0].min(p[0]),
-            b[1].min(p[1]),
-            b[2].max(p[0]),
-            b[3].max(p[1]),
-        ];
-    }
-    b
 }
 
 impl TileGrid {

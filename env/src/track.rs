@@ -150,19 +150,7 @@ impl Track {
                 });
             }
         }
-        let tile_bbox = tiles
-            .iter()
-            .map(|q| {
-                let xs = q.map(|p| p[0]);
-                let ys = q.map(|p| p[1]);
-                [
-                    xs.iter().cloned().fold(f64::INFINITY, f64::min),
-                    ys.iter().cloned().fold(f64::INFINITY, f64::min),
-                    xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
-                    ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
-                ]
-            })
-            .collect();
+        let tile_bbox = tiles.iter().map(|q| bbox(q)).collect();
         Track {
             points,
             tiles,
@@ -186,6 +174,25 @@ impl Track {
         }
         best
     }
+}
+
+/// Axis-aligned bounding box [x0, y0, x1, y1] of a polygon (culling and the tile grid).
+pub fn bbox(v: &[[f64; 2]]) -> [f64; 4] {
+    let mut b = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for p in v {
+        b = [
+            b[0].min(p[0]),
+            b[1].min(p[1]),
+            b[2].max(p[0]),
+            b[3].max(p[1]),
+        ];
+    }
+    b
 }
 
 /// numpy's `sign`: 0 for 0 (`f64::signum` returns 1 for +0).

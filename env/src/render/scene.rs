@@ -4,7 +4,7 @@
 use super::font;
 use super::raster::{Canvas, rgb, snap};
 use crate::car::{SIZE, WHEEL_HALF, rotate};
-use crate::track::{PLAYFIELD, Track};
+use crate::track::{PLAYFIELD, Track, bbox};
 
 pub const WINDOW_W: f64 = 1000.0;
 pub const WINDOW_H: f64 = 800.0;
@@ -185,24 +185,6 @@ fn bbox_disjoint(a: &[f64; 4], b: &[f64; 4]) -> bool {
     a[2] < b[0] || b[2] < a[0] || a[3] < b[1] || b[3] < a[1]
 }
 
-fn poly_bbox(v: &[[f64; 2]]) -> [f64; 4] {
-    let mut b = [
-        f64::INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::NEG_INFINITY,
-    ];
-    for p in v {
-        b = [
-            b[0].min(p[0]),
-            b[1].min(p[1]),
-            b[2].max(p[0]),
-            b[3].max(p[1]),
-        ];
-    }
-    b
-}
-
 /// Draws the world (background, grass, road and kerbs, cars) through `to_px` (world → viewport
 /// pixels, y up), skipping polygons whose world bounding box misses `visible`.
 pub fn draw_world(
@@ -270,14 +252,14 @@ pub fn draw_world(
             if kerb.tile != i {
                 break;
             }
-            if tile_visible || !bbox_disjoint(&poly_bbox(&kerb.quad), &visible) {
+            if tile_visible || !bbox_disjoint(&bbox(&kerb.quad), &visible) {
                 fill(canvas, &kerb.quad, rgb(kerb.color));
             }
             kerbs.next();
         }
     }
     for (j, car) in scene.cars.iter().enumerate() {
-        if bbox_disjoint(&poly_bbox(&car.hull[2]).map2(3.0), &visible) {
+        if bbox_disjoint(&bbox(&car.hull[2]).map2(3.0), &visible) {
             continue;
         }
         for w in 0..4 {
