@@ -21,7 +21,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 [ -n "$out" ] || { echo "--out DIR is required" >&2; exit 2; }
-[ -x "$harness" ] || { echo "$harness not found: cargo build --release -p mcr-harness first (or --harness PATH)" >&2; exit 2; }
+[ -x "$harness" ] || { echo "$harness not found: cargo build --release -p harness first (or --harness PATH)" >&2; exit 2; }
 command -v sbatch >/dev/null || { echo "sbatch not found: run on a Slurm cluster (or scripts/slurm/local-cluster.sh)" >&2; exit 2; }
 harness=$(realpath "$harness")
 mkdir -p "$out/slurm"
