@@ -179,8 +179,21 @@ fn train_dir(root: &Path, method: Method, replicate: u64) -> PathBuf {
         .join(format!("{}-s{replicate}", method.name()))
 }
 
-fn checkpoint_spec(root: &Path, method: Method, replicate: u64, stage: usize) -> String {
-    format!("{}@{stage}", train_dir(root, method, replicate).display())
+/// A method's checkpoint after `stage` training races, as a harness agent labelled by the method.
+fn checkpoint_agent(root: &Path, method: Method, replicate: u64, stage: usize) -> AgentEntry {
+    AgentEntry {
+        label: method.name().into(),
+        spec: format!(
+            "checkpoint:{}@{stage}",
+            train_dir(root, method, replicate).display()
+        ),
+    }
+}
+
+/// `tournament/s<k>/stage-<N>` or `single/<method>/s<k>/stage-<N>`.
+fn stage_dir(base: PathBuf, replicate: u64, stage: usize) -> PathBuf {
+    base.join(format!("s{replicate}"))
+        .join(format!("stage-{stage:05}"))
 }
 
 /// Creates the directory or checks that it holds this same experiment.
@@ -245,26 +258,14 @@ pub fn run_unit(
         Unit::Tournament { replicate, stage } => {
             let agents = METHODS
                 .iter()
-                .map(|m| AgentEntry {
-                    label: m.name().into(),
-                    spec: format!(
-                        "checkpoint:{}",
-                        checkpoint_spec(root, *m, *replicate, *stage)
-                    ),
-                })
+                .map(|m| checkpoint_agent(root, *m, *replicate, *stage))
                 .collect();
             // Paired design: the same tracks for every pairing and stage of a replicate.
-            let mut rc = RunConfig::tournament(
-                agents,
-                cfg.races_per_pairing,
-                mix(&[TAG_TOURNAMENT, cfg.master_seed, *replicate]),
-            );
+            let seed = mix(&[TAG_TOURNAMENT, cfg.master_seed, *replicate]);
+            let mut rc = RunConfig::tournament(agents, cfg.races_per_pairing, seed);
             rc.max_steps = cfg.max_steps;
             rc.meta = meta(cfg, *replicate, *stage);
-            let dir = root
-                .join("tournament")
-                .join(format!("s{replicate}"))
-                .join(format!("stage-{stage:05}"));
+            let dir = stage_dir(root.join("tournament"), *replicate, *stage);
             tournament::run(&rc, &dir, registry, progress)
                 .with_context(|| format!("unit {}", unit.id()))?;
         }
@@ -273,25 +274,12 @@ pub fn run_unit(
             replicate,
             stage,
         } => {
-            let agent = AgentEntry {
-                label: method.name().into(),
-                spec: format!(
-                    "checkpoint:{}",
-                    checkpoint_spec(root, *method, *replicate, *stage)
-                ),
-            };
-            let mut rc = RunConfig::eval(
-                agent,
-                cfg.single_races,
-                mix(&[TAG_SINGLE, cfg.master_seed, *replicate]),
-            );
+            let agent = checkpoint_agent(root, *method, *replicate, *stage);
+            let seed = mix(&[TAG_SINGLE, cfg.master_seed, *replicate]);
+            let mut rc = RunConfig::eval(agent, cfg.single_races, seed);
             rc.max_steps = cfg.max_steps;
             rc.meta = meta(cfg, *replicate, *stage);
-            let dir = root
-                .join("single")
-                .join(method.name())
-                .join(format!("s{replicate}"))
-                .join(format!("stage-{stage:05}"));
+            let dir = stage_dir(root.join("single").join(method.name()), *replicate, *stage);
             crate::eval::run(&rc, &dir, registry, progress)
                 .with_context(|| format!("unit {}", unit.id()))?;
         }
