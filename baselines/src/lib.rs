@@ -5,6 +5,7 @@
 //! registers a factory for them in a [`Registry`], so this crate never depends on them.
 
 pub mod agent;
+pub mod external;
 pub mod geometry;
 pub mod pure_pursuit;
 pub mod racer;

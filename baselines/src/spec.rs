@@ -202,6 +202,7 @@ impl Registry {
         r.register(crate::random::kind());
         r.register(crate::pure_pursuit::kind());
         r.register(crate::racer::kind());
+        r.register(crate::external::kind());
         r
     }
 
