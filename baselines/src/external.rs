@@ -130,10 +130,8 @@ impl Agent for ExternalAgent {
         if self.uses_pixels {
             msg["pixels"] = Value::String(base64(obs.pixels));
         }
-        if self.uses_state {
-            if let Some(s) = obs.state {
-                msg["state"] = serde_json::to_value(s).unwrap_or(Value::Null);
-            }
+        if let (true, Some(s)) = (self.uses_state, obs.state) {
+            msg["state"] = serde_json::to_value(s).unwrap_or(Value::Null);
         }
         let reply = self
             .send(&msg)
