@@ -139,6 +139,25 @@ impl Rssm {
             .collect()
     }
 
+    /// Concatenates `a` (width `ka` per agent) and `b` (width `kb` per agent) keeping each agent's
+    /// parts together, [a¹ b¹ a² b²], so that swapping the agents' halves of the inputs swaps the
+    /// agents (order independence, dlc.md §2). One agent: [a b].
+    fn per_agent_concat(&self, a: Tensor<2>, ka: usize, b: Tensor<2>, kb: usize) -> Tensor<2> {
+        if self.agents == 2 {
+            Tensor::cat(
+                vec![
+                    a.clone().narrow(1, 0, ka),
+                    b.clone().narrow(1, 0, kb),
+                    a.narrow(1, ka, ka),
+                    b.narrow(1, kb, kb),
+                ],
+                1,
+            )
+        } else {
+            Tensor::cat(vec![a, b], 1)
+        }
+    }
+
     /// One prior step without sampling: (stoch, action, deter) → (deter', mean, std).
     pub fn prior_params(
         &self,
@@ -148,21 +167,7 @@ impl Rssm {
     ) -> (Tensor<2>, Tensor<2>, Tensor<2>) {
         let k = self.agents * self.stoch;
         let mut out = self.symmetric([stoch, act, deter], |[s, a, h]| {
-            // Keep each agent's (stoch, action) together so that swapping halves swaps agents.
-            let x = if self.agents == 2 {
-                let (ks, ka) = (self.stoch, ACT);
-                Tensor::cat(
-                    vec![
-                        s.clone().narrow(1, 0, ks),
-                        a.clone().narrow(1, 0, ka),
-                        s.narrow(1, ks, ks),
-                        a.narrow(1, ka, ka),
-                    ],
-                    1,
-                )
-            } else {
-                Tensor::cat(vec![s, a], 1)
-            };
+            let x = self.per_agent_concat(s, self.stoch, a, ACT);
             let x = elu(self.img_in.forward(x), 1.0);
             let h = self.gru.forward(x, h);
             let (m, sd) = mean_std(self.img_out.forward(h.clone()), k, self.min_std);
@@ -190,20 +195,8 @@ impl Rssm {
     pub fn post_params(&self, deter: Tensor<2>, emb: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
         let k = self.agents * self.stoch;
         let mut out = self.symmetric([deter, emb], |[h, e]| {
-            let x = if self.agents == 2 {
-                let (kd, ke) = (self.deter, e.dims()[1] / 2);
-                Tensor::cat(
-                    vec![
-                        h.clone().narrow(1, 0, kd),
-                        e.clone().narrow(1, 0, ke),
-                        h.narrow(1, kd, kd),
-                        e.narrow(1, ke, ke),
-                    ],
-                    1,
-                )
-            } else {
-                Tensor::cat(vec![h, e], 1)
-            };
+            let ke = e.dims()[1] / self.agents;
+            let x = self.per_agent_concat(h, self.deter, e, ke);
             let (m, sd) = mean_std(self.obs_out.forward(x), k, self.min_std);
             vec![m, sd]
         });

@@ -116,7 +116,6 @@ pub fn apply_controls(wheels: &mut [Wheel; 4], steer: f64, gas: f64, brake: f64)
 /// §3.4 for every wheel in index order, with the §3.7 item 2 lagged lever arm. Updates each wheel's
 /// spin and phase; returns the forces to integrate.
 pub fn wheel_forces(k: &Kinematics, wheels: &mut [Wheel; 4], dt: f64) -> [WheelForce; 4] {
-    let com_world = add(k.position, rotate(k.angle, CAR_COM));
     let mut out = [WheelForce {
         force: [0.0; 2],
         point: [0.0; 2],
@@ -125,10 +124,11 @@ pub fn wheel_forces(k: &Kinematics, wheels: &mut [Wheel; 4], dt: f64) -> [WheelF
     for (i, w) in wheels.iter_mut().enumerate() {
         let err = w.steer - w.joint_angle;
         let motor_speed = sign(err) * (50.0 * err.abs()).min(3.0);
+        // §3.4: grass 0.6·400; on any tile max(240, 400·road_friction) = 400 (road_friction is 1).
         let friction_limit = if w.tiles.is_empty() {
             FRICTION_LIMIT * 0.6
         } else {
-            FRICTION_LIMIT * 0.6_f64.max(1.0)
+            FRICTION_LIMIT
         };
         let wa = k.angle + w.joint_angle;
         let forw = rotate(wa, [0.0, 1.0]);
@@ -166,7 +166,6 @@ pub fn wheel_forces(k: &Kinematics, wheels: &mut [Wheel; 4], dt: f64) -> [WheelF
             p_force * side[1] + f_force * forw[1],
         ];
         let point = add(k.position, rotate(k.angle, WHEEL_POS[i]));
-        let _ = com_world;
         out[i] = WheelForce {
             force: f,
             point,

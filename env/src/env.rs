@@ -399,7 +399,11 @@ impl MultiCarRacing {
                     self.cars[c].reward += factor * 1000.0 / n_tiles as f64;
                 }
             }
-            self.cars[c].wheels[w].tiles = self.scratch.clone();
+            // Reuse the old set's allocation (this runs for every wheel of every car each step).
+            let mut tiles = old;
+            tiles.clear();
+            tiles.extend_from_slice(&self.scratch);
+            self.cars[c].wheels[w].tiles = tiles;
         }
         let k = self.cars[c].kin;
         for poly in car::HULL_POLYS {
