@@ -24,13 +24,10 @@ use burn::tensor::{Device, Tensor};
 /// The env's frame side.
 pub const ENV_SIZE: usize = 96;
 
-/// Policy space [−1, 1]³ → env action (steer, gas, brake): gas and brake (a + 1)/2 **[choice]**.
-pub fn to_env_action(a: [f32; ACT]) -> [f32; 3] {
-    [
-        a[0].clamp(-1.0, 1.0),
-        ((a[1] + 1.0) / 2.0).clamp(0.0, 1.0),
-        ((a[2] + 1.0) / 2.0).clamp(0.0, 1.0),
-    ]
+/// Policy space [−1, 1]³ → env action (steer, gas, brake), by the config's [`crate::config::ActionMap`]
+/// (paper: gas and brake (a + 1)/2, dlc.md §2 **[choice]**).
+pub fn to_env_action(cfg: &DlcConfig, a: [f32; ACT]) -> [f32; 3] {
+    cfg.action_map.to_env(a)
 }
 
 /// Networks needed to act (frozen copies: no autodiff graph is recorded while racing).

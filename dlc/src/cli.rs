@@ -7,10 +7,12 @@ use crate::imagine::Image;
 use crate::train_loop::{McrEnv, RaceEnv, TrainOptions, TrainSummary, train};
 use anyhow::{Result, anyhow};
 
-/// The config of `--method M --preset P --seed S`.
-pub fn config(method: &str, preset: &str, seed: u64) -> Result<DlcConfig> {
+/// The config of `--method M --preset P --seed S [--set KEY=VALUE ...]`.
+pub fn config(method: &str, preset: &str, seed: u64, sets: &[String]) -> Result<DlcConfig> {
     let m = Method::parse(method).map_err(|e| anyhow!(e))?;
-    DlcConfig::preset(preset, m, seed).map_err(|e| anyhow!(e))
+    DlcConfig::preset(preset, m, seed)
+        .and_then(|c| c.with_overrides(sets))
+        .map_err(|e| anyhow!(e))
 }
 
 /// `harness train --method M --preset P --seed S --out DIR`: runs or resumes Algorithm 1 in DIR.

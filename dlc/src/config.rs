@@ -59,6 +59,43 @@ impl std::fmt::Display for Method {
     }
 }
 
+/// How the policy's [−1, 1] gas and brake outputs become the env's [0, 1] pedals (steering is [−1, 1] in
+/// both). The paper is silent; Dreamer's `NormalizeActions` wrapper is affine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ActionMap {
+    /// (a + 1)/2 (dlc.md §2 **[choice]**, Dreamer's wrapper): a zero-mean policy presses both pedals
+    /// half-way, and a half-braked car barely moves.
+    #[default]
+    Affine,
+    /// max(a, 0): a zero-mean policy presses each pedal only half of the time (the pedal is 0 for
+    /// a ≤ 0), so early races (random prefill and the untrained learner) actually drive and the replay
+    /// holds the tile rewards the model must learn from. `quick`'s choice, see [`DlcConfig::quick`].
+    Clip,
+}
+
+impl ActionMap {
+    /// Policy space → env action (steer, gas, brake).
+    pub fn to_env(self, a: [f32; 3]) -> [f32; 3] {
+        let pedal = |x: f32| match self {
+            ActionMap::Affine => ((x + 1.0) / 2.0).clamp(0.0, 1.0),
+            ActionMap::Clip => x.clamp(0.0, 1.0),
+        };
+        [a[0].clamp(-1.0, 1.0), pedal(a[1]), pedal(a[2])]
+    }
+
+    /// Env action → policy space: the inverse of [`Self::to_env`] (for `Clip`, the preimage of pedal p
+    /// is taken to be p itself; a released pedal maps to 0). Used for the privileged opponent action of
+    /// `joint` when the opponent is not a DLC agent.
+    pub fn from_env(self, steer: f64, gas: f64, brake: f64) -> [f32; 3] {
+        let pedal = |x: f64| match self {
+            ActionMap::Affine => (2.0 * x - 1.0).clamp(-1.0, 1.0) as f32,
+            ActionMap::Clip => x.clamp(0.0, 1.0) as f32,
+        };
+        [steer.clamp(-1.0, 1.0) as f32, pedal(gas), pedal(brake)]
+    }
+}
+
 /// One conv / transposed-conv layer: kernel, stride, output padding (transposed only).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ConvLayer {
@@ -147,6 +184,9 @@ pub struct DlcConfig {
     /// Action model: initial std (Dreamer 5): std = softplus(s + softplus⁻¹(init)) + min.
     pub action_init_std: f64,
     pub action_min_std: f64,
+    /// Policy gas/brake → env pedals (paper preset: affine, dlc.md §2).
+    #[serde(default)]
+    pub action_map: ActionMap,
 
     // ---- data and loop (dlc.md §6, protocol.md) ----
     /// Sequences per batch (paper 50).
@@ -204,6 +244,7 @@ impl DlcConfig {
             action_mean_scale: 5.0,
             action_init_std: 5.0,
             action_min_std: 1e-4,
+            action_map: ActionMap::Affine,
             batch: 50,
             seq_len: 50,
             train_steps: 200,
@@ -286,6 +327,42 @@ impl DlcConfig {
     }
 
     pub const PRESETS: [&'static str; 3] = ["paper", "quick", "smoke"];
+
+    /// Applies `KEY=VALUE` overrides (`harness train --set actor_lr=4e-4 --set races=40`): VALUE is read
+    /// as JSON (numbers, booleans, `[2,1,1]`), else as a string. An unknown key or a value of the wrong
+    /// type is an error naming the valid keys; the result is validated. `method` and `seed` have their
+    /// own flags and cannot be set here. The overridden config is what `config.json` records.
+    pub fn with_overrides<S: AsRef<str>>(&self, sets: &[S]) -> Result<Self, String> {
+        if sets.is_empty() {
+            return Ok(self.clone());
+        }
+        let mut v = serde_json::to_value(self).expect("config serialises");
+        let obj = v.as_object_mut().expect("config is an object");
+        let keys: Vec<String> = obj
+            .keys()
+            .filter(|k| !matches!(k.as_str(), "method" | "seed"))
+            .cloned()
+            .collect();
+        for set in sets {
+            let set = set.as_ref();
+            let (key, val) = set
+                .split_once('=')
+                .ok_or_else(|| format!("--set {set:?}: expected KEY=VALUE"))?;
+            let key = key.trim();
+            if !keys.iter().any(|k| k == key) {
+                return Err(format!(
+                    "--set {set:?}: unknown key {key:?}; valid keys: {}",
+                    keys.join(", ")
+                ));
+            }
+            let val = serde_json::from_str(val.trim())
+                .unwrap_or_else(|_| serde_json::Value::String(val.trim().to_string()));
+            obj.insert(key.to_string(), val);
+        }
+        let out: Self = serde_json::from_value(v).map_err(|e| format!("--set: {e}"))?;
+        out.validate()?;
+        Ok(out)
+    }
 
     /// Embedding size of one encoder (8d·side², the last conv's output flattened).
     pub fn embed_size(&self) -> usize {
@@ -375,6 +452,41 @@ impl DlcConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn overrides_apply_and_bad_ones_say_why() {
+        let base = DlcConfig::quick(Method::Dlc, 3);
+        let c = base
+            .with_overrides(&[
+                "actor_lr=4e-4",
+                "races=7",
+                "combo_weights=[1,1,1]",
+                "preset=mine",
+            ])
+            .unwrap();
+        assert_eq!(
+            (c.actor_lr, c.races, c.combo_weights),
+            (4e-4, 7, [1.0, 1.0, 1.0])
+        );
+        assert_eq!(
+            (c.preset.as_str(), c.method, c.seed),
+            ("mine", Method::Dlc, 3)
+        );
+        assert_eq!(base.with_overrides::<&str>(&[]).unwrap(), base);
+        let e = base.with_overrides(&["actor_rate=1"]).unwrap_err();
+        assert!(e.contains("unknown key") && e.contains("actor_lr"), "{e}");
+        let e = base.with_overrides(&["seed=1"]).unwrap_err();
+        assert!(e.contains("unknown key"), "{e}");
+        let e = base.with_overrides(&["races=many"]).unwrap_err();
+        assert!(e.contains("races") || e.contains("invalid type"), "{e}");
+        let e = base.with_overrides(&["batch=0"]).unwrap_err();
+        assert!(e.contains("batch must be at least 1"), "{e}");
+        assert!(
+            base.with_overrides(&["batch"])
+                .unwrap_err()
+                .contains("KEY=VALUE")
+        );
+    }
 
     #[test]
     fn presets_validate_and_roundtrip() {

@@ -11,7 +11,7 @@
 
 use crate::agent::{Policy, Racer, View, to_env_action};
 use crate::checkpoint;
-use crate::config::Method;
+use crate::config::{DlcConfig, Method};
 use crate::rssm::ACT;
 use crate::seeds::Rng;
 use baselines::{Agent, AgentError, AgentKind, Observation, RaceInfo};
@@ -35,13 +35,9 @@ pub fn load_policy(spec: &str) -> anyhow::Result<Policy> {
     Ok(p)
 }
 
-/// Env action → policy space (inverse of [`to_env_action`]).
-pub fn from_env_action(a: &env::Action) -> [f32; ACT] {
-    [
-        a.steer.clamp(-1.0, 1.0) as f32,
-        (2.0 * a.gas - 1.0).clamp(-1.0, 1.0) as f32,
-        (2.0 * a.brake - 1.0).clamp(-1.0, 1.0) as f32,
-    ]
+/// Env action → policy space (inverse of [`to_env_action`] under the checkpoint's action map).
+pub fn from_env_action(cfg: &DlcConfig, a: &env::Action) -> [f32; ACT] {
+    cfg.action_map.from_env(a.steer, a.gas, a.brake)
 }
 
 pub struct CheckpointAgent {
@@ -74,7 +70,7 @@ impl Agent for CheckpointAgent {
             let prev = obs
                 .prev_actions
                 .get(j)
-                .map(from_env_action)
+                .map(|a| from_env_action(&self.racer.policy.cfg, a))
                 .unwrap_or([0.0; ACT]);
             Some((obs.all_pixels[j].as_slice(), prev))
         } else {
@@ -84,7 +80,8 @@ impl Agent for CheckpointAgent {
             own: obs.pixels,
             opponent,
         };
-        let a = to_env_action(self.racer.act(&[view], &mut self.rng)[0]);
+        let a = self.racer.act(&[view], &mut self.rng)[0];
+        let a = to_env_action(&self.racer.policy.cfg, a);
         env::Action::new(a[0] as f64, a[1] as f64, a[2] as f64)
     }
 }

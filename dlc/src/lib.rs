@@ -30,7 +30,7 @@ pub mod seeds;
 pub mod train;
 pub mod train_loop;
 
-pub use config::{DlcConfig, Method};
+pub use config::{ActionMap, DlcConfig, Method};
 
 use burn::tensor::Device;
 

@@ -129,7 +129,7 @@ pub fn run_race(
                 [a[0], a[1]]
             }
         };
-        let env_a = [to_env_action(acts[0]), to_env_action(acts[1])];
+        let env_a = [to_env_action(cfg, acts[0]), to_env_action(cfg, acts[1])];
         let mut rew = [0.0f64; 2];
         let mut done = false;
         for _ in 0..cfg.action_repeat {

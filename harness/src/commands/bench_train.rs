@@ -14,10 +14,13 @@ pub struct Args {
     pub steps: usize,
     #[arg(long)]
     pub json: bool,
+    /// Override one config field, e.g. `--set batch=8` (repeatable; the keys are `config.json`'s).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let cfg = dlc::cli::config(&a.method, &a.preset, 0)?;
+    let cfg = dlc::cli::config(&a.method, &a.preset, 0, &a.sets)?;
     let r = dlc::cli::bench_command(&cfg, a.steps)?;
     if a.json {
         println!("{}", serde_json::to_string(&r)?);

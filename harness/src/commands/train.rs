@@ -21,10 +21,14 @@ pub struct Args {
     /// One log line per race on stderr instead of the progress bar.
     #[arg(long)]
     pub log: bool,
+    /// Override one config field, e.g. `--set actor_lr=4e-4 --set races=40` (repeatable; the keys
+    /// are those of `config.json`, which records the result).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let cfg = dlc::cli::config(&a.method, &a.preset, a.seed)?;
+    let cfg = dlc::cli::config(&a.method, &a.preset, a.seed, &a.sets)?;
     let mut opts = dlc::train_loop::TrainOptions::new(&a.out);
     opts.progress = a.log;
     if !a.log {
