@@ -8,8 +8,18 @@ use crate::seeds::Rng;
 use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
 use burn::nn::conv::{Conv2d, Conv2dConfig, ConvTranspose2d, ConvTranspose2dConfig};
 use burn::nn::{Linear, LinearConfig};
-use burn::tensor::activation::{elu, relu, sigmoid, softplus, tanh};
+use burn::tensor::activation::{relu, sigmoid, softplus, tanh};
 use burn::tensor::{Device, Tensor, TensorData};
+
+/// ELU (α = 1) as relu(x) + exp(min(x, 0)) − 1, which never evaluates `exp` of a positive number.
+/// burn's `activation::elu` computes exp(x) everywhere and selects with `mask_where`: once a
+/// pre-activation passes ~88, exp overflows to inf and the backward pass multiplies the masked-out
+/// branch's zero gradient by it, 0·inf = NaN. That turned a `quick` run with a larger actor learning
+/// rate into NaN actions after 6 races (measured); this form has the same values and gradients and is
+/// finite for every finite input.
+pub fn elu<const D: usize>(x: Tensor<D>) -> Tensor<D> {
+    relu(x.clone()) + x.clamp_max(0.0).exp().sub_scalar(1.0)
+}
 
 /// Dense layers with ELU between them (Dreamer v1's `act=tf.nn.elu`); the last layer is linear
 /// unless `act_last`.
@@ -33,7 +43,7 @@ impl Mlp {
         for (i, l) in self.layers.iter().enumerate() {
             x = l.forward(x);
             if i + 1 < n || self.act_last {
-                x = elu(x, 1.0);
+                x = elu(x);
             }
         }
         x
@@ -314,4 +324,31 @@ pub fn write_params<M: Module>(m: M, tensors: Vec<(Vec<usize>, Vec<f32>)>) -> Re
         ));
     }
     Ok(m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Same values and gradients as ELU, and finite where burn's `elu` backward gives NaN.
+    #[test]
+    fn elu_is_finite_for_large_inputs() {
+        let d = crate::default_device();
+        let xs = [-100.0f32, -1.0, -0.25, 0.5, 3.0, 100.0, 1000.0];
+        let x = Tensor::<1>::from_data(TensorData::new(xs.to_vec(), [xs.len()]), &d)
+            .require_grad();
+        let y = elu(x.clone());
+        let grads = y.clone().sum().backward();
+        let g: Vec<f32> = x.grad(&grads).unwrap().into_data().to_vec().unwrap();
+        let y: Vec<f32> = y.into_data().to_vec().unwrap();
+        for (i, &v) in xs.iter().enumerate() {
+            let (want, dwant) = if v > 0.0 {
+                (v, 1.0)
+            } else {
+                (v.exp() - 1.0, v.exp())
+            };
+            assert!((y[i] - want).abs() < 1e-6, "elu({v}) = {} ≠ {want}", y[i]);
+            assert!((g[i] - dwant).abs() < 1e-6, "elu'({v}) = {} ≠ {dwant}", g[i]);
+        }
+    }
 }

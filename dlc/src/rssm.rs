@@ -12,7 +12,6 @@
 use crate::nets::{GruCell, Mlp, kl_diag, mean_std, swap_halves};
 use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
-use burn::tensor::activation::elu;
 use burn::tensor::{Device, Tensor};
 
 /// Filter state of M cells.
@@ -168,7 +167,7 @@ impl Rssm {
         let k = self.agents * self.stoch;
         let mut out = self.symmetric([stoch, act, deter], |[s, a, h]| {
             let x = self.per_agent_concat(s, self.stoch, a, ACT);
-            let x = elu(self.img_in.forward(x), 1.0);
+            let x = crate::nets::elu(self.img_in.forward(x));
             let h = self.gru.forward(x, h);
             let (m, sd) = mean_std(self.img_out.forward(h.clone()), k, self.min_std);
             vec![h, m, sd]

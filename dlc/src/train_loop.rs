@@ -332,7 +332,21 @@ pub fn train(
         let mut ms = Vec::with_capacity(cfg.train_steps);
         for _ in 0..cfg.train_steps {
             let batch = replay.sample(cfg.batch, cfg.seq_len, &mut sample_rng);
-            ms.push(tr.train_step(&batch, &mut noise_rng));
+            let m = tr.train_step(&batch, &mut noise_rng);
+            let losses = [
+                ("model", m.model_loss),
+                ("actor", m.actor_loss),
+                ("value", m.value_loss),
+            ];
+            if let Some((name, v)) = losses.iter().find(|(_, v)| !v.is_finite()) {
+                bail!(
+                    "training diverged: the {name} loss is {v} at train step {} (race {}); the checkpoints in {} are intact, but a rerun is deterministic and diverges again: train with lower learning rates (--set actor_lr=...) or another seed into a new --out",
+                    tr.steps,
+                    race + 1,
+                    ck_dir.display()
+                );
+            }
+            ms.push(m);
         }
         meta.train_steps = tr.steps;
         meta.races_done += 1;
