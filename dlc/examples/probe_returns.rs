@@ -23,7 +23,7 @@ fn main() -> anyhow::Result<()> {
     let mut rng = Rng::new(99);
     let batch = replay.sample(cfg.batch, cfg.seq_len, &mut rng);
     let rep = tr.representation(&tr.nets.world, &batch, &mut rng);
-    let world = &tr.nets.world;
+    let world = tr.nets.world.clone();
     let rssm = &world.rssm;
     let starts = rep.starts.detach();
     let rows = starts.rows() * rssm.agents;
@@ -75,6 +75,42 @@ fn main() -> anyhow::Result<()> {
             rsum / h as f64,
             ret
         );
+    }
+    // Actor-only steps on this fixed batch and model: does the actor's own objective improve, and
+    // where do its actions go?
+    let steps: usize = std::env::args()
+        .nth(2)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    let mut tr = tr;
+    for i in 0..=steps {
+        let beh = tr.behaviour(
+            &tr.nets.world,
+            &tr.nets.value,
+            &tr.nets.actor,
+            starts.clone(),
+            &mut Rng::new(5),
+        );
+        if i % 10 == 0 {
+            let f = rssm.agent_feats(&starts);
+            let m: Vec<f32> = tr
+                .nets
+                .actor
+                .mode(f)
+                .mean_dim(0)
+                .into_data()
+                .to_vec()
+                .unwrap();
+            println!(
+                "actor step {i:3}: actor loss {:+.4}  mean mode action {:+.3?}",
+                beh.actor_loss.clone().into_scalar::<f32>(),
+                m
+            );
+        }
+        let mut g = beh.actor_loss.backward();
+        let ga = burn::optim::GradientsParams::from_module(&mut g, &tr.nets.actor);
+        let (a, _) = tr.opt_actor.step(tr.nets.actor.clone(), ga);
+        tr.nets.actor = a;
     }
     Ok(())
 }

@@ -112,9 +112,7 @@ pub fn bench_train(cfg: &DlcConfig, steps: usize) -> BenchResult {
     BenchResult {
         method: cfg.method.name().into(),
         preset: cfg.preset.clone(),
-        threads: std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1),
+        threads: rayon::current_num_threads(),
         params: tr.nets.num_params(),
         batch: cfg.batch,
         seq_len: cfg.seq_len,

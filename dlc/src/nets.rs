@@ -335,8 +335,7 @@ mod tests {
     fn elu_is_finite_for_large_inputs() {
         let d = crate::default_device();
         let xs = [-100.0f32, -1.0, -0.25, 0.5, 3.0, 100.0, 1000.0];
-        let x = Tensor::<1>::from_data(TensorData::new(xs.to_vec(), [xs.len()]), &d)
-            .require_grad();
+        let x = Tensor::<1>::from_data(TensorData::new(xs.to_vec(), [xs.len()]), &d).require_grad();
         let y = elu(x.clone());
         let grads = y.clone().sum().backward();
         let g: Vec<f32> = x.grad(&grads).unwrap().into_data().to_vec().unwrap();
@@ -348,7 +347,11 @@ mod tests {
                 (v.exp() - 1.0, v.exp())
             };
             assert!((y[i] - want).abs() < 1e-6, "elu({v}) = {} ≠ {want}", y[i]);
-            assert!((g[i] - dwant).abs() < 1e-6, "elu'({v}) = {} ≠ {dwant}", g[i]);
+            assert!(
+                (g[i] - dwant).abs() < 1e-6,
+                "elu'({v}) = {} ≠ {dwant}",
+                g[i]
+            );
         }
     }
 }
