@@ -99,7 +99,7 @@ fn main() -> anyhow::Result<()> {
                 .mode(f)
                 .mean_dim(0)
                 .into_data()
-                .to_vec()
+                .try_to_vec()
                 .unwrap();
             println!(
                 "actor step {i:3}: actor loss {:+.4}  mean mode action {:+.3?}",

@@ -338,8 +338,8 @@ mod tests {
         let x = Tensor::<1>::from_data(TensorData::new(xs.to_vec(), [xs.len()]), &d).require_grad();
         let y = elu(x.clone());
         let grads = y.clone().sum().backward();
-        let g: Vec<f32> = x.grad(&grads).unwrap().into_data().to_vec().unwrap();
-        let y: Vec<f32> = y.into_data().to_vec().unwrap();
+        let g: Vec<f32> = x.grad(&grads).unwrap().into_data().try_to_vec().unwrap();
+        let y: Vec<f32> = y.into_data().try_to_vec().unwrap();
         for (i, &v) in xs.iter().enumerate() {
             let (want, dwant) = if v > 0.0 {
                 (v, 1.0)
