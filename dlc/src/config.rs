@@ -357,7 +357,12 @@ impl DlcConfig {
             }
             let val = serde_json::from_str(val.trim())
                 .unwrap_or_else(|_| serde_json::Value::String(val.trim().to_string()));
-            obj.insert(key.to_string(), val);
+            let old = obj.insert(key.to_string(), val);
+            // Check this key's value now, so the error names it.
+            if let Err(e) = serde_json::from_value::<Self>(serde_json::Value::Object(obj.clone())) {
+                let was = old.map(|o| o.to_string()).unwrap_or_default();
+                return Err(format!("--set {set:?}: {e} (the preset has {key}={was})"));
+            }
         }
         let out: Self = serde_json::from_value(v).map_err(|e| format!("--set: {e}"))?;
         out.validate()?;
@@ -478,7 +483,7 @@ mod tests {
         let e = base.with_overrides(&["seed=1"]).unwrap_err();
         assert!(e.contains("unknown key"), "{e}");
         let e = base.with_overrides(&["races=many"]).unwrap_err();
-        assert!(e.contains("races") || e.contains("invalid type"), "{e}");
+        assert!(e.contains("races=many") && e.contains("races=20"), "{e}");
         let e = base.with_overrides(&["batch=0"]).unwrap_err();
         assert!(e.contains("batch must be at least 1"), "{e}");
         assert!(
