@@ -69,8 +69,10 @@ pub enum ActionMap {
     #[default]
     Affine,
     /// max(a, 0): a zero-mean policy presses each pedal only half of the time (the pedal is 0 for
-    /// a ≤ 0), so early races (random prefill and the untrained learner) actually drive and the replay
-    /// holds the tile rewards the model must learn from. `quick`'s choice, see [`DlcConfig::quick`].
+    /// a ≤ 0), so the random prefill and the untrained learner brake less and the replay holds more of
+    /// the tile rewards the model must learn from. No preset uses it yet: at the `quick` budget it
+    /// did not make the trained agent drive either (measured, see the issue 4 note); `--set
+    /// action_map=clip` selects it.
     Clip,
 }
 
