@@ -345,6 +345,7 @@ impl DlcConfig {
             .filter(|k| !matches!(k.as_str(), "method" | "seed"))
             .cloned()
             .collect();
+        let mut out = self.clone();
         for set in sets {
             let set = set.as_ref();
             let (key, val) = set
@@ -360,13 +361,12 @@ impl DlcConfig {
             let val = serde_json::from_str(val.trim())
                 .unwrap_or_else(|_| serde_json::Value::String(val.trim().to_string()));
             let old = obj.insert(key.to_string(), val);
-            // Check this key's value now, so the error names it.
-            if let Err(e) = serde_json::from_value::<Self>(serde_json::Value::Object(obj.clone())) {
+            // Parse after every key, so a bad value's error names its key.
+            out = serde_json::from_value(serde_json::Value::Object(obj.clone())).map_err(|e| {
                 let was = old.map(|o| o.to_string()).unwrap_or_default();
-                return Err(format!("--set {set:?}: {e} (the preset has {key}={was})"));
-            }
+                format!("--set {set:?}: {e} (the preset has {key}={was})")
+            })?;
         }
-        let out: Self = serde_json::from_value(v).map_err(|e| format!("--set: {e}"))?;
         out.validate()?;
         Ok(out)
     }
