@@ -70,31 +70,34 @@ pub enum ActionMap {
     Affine,
     /// max(a, 0): a zero-mean policy presses each pedal only half of the time (the pedal is 0 for
     /// a ≤ 0), so the random prefill and the untrained learner brake less and the replay holds more of
-    /// the tile rewards the model must learn from. No preset uses it yet: at the `quick` budget it
-    /// did not make the trained agent drive either (measured, see the issue 4 note); `--set
-    /// action_map=clip` selects it.
+    /// the tile rewards the model must learn from. `quick` uses it: with the affine map and the same
+    /// actor warm-up the trained agent did not drive (measured, see the issue 4 note).
     Clip,
 }
 
 impl ActionMap {
     /// Policy space → env action (steer, gas, brake).
     pub fn to_env(self, a: [f32; 3]) -> [f32; 3] {
-        let pedal = |x: f32| match self {
-            ActionMap::Affine => ((x + 1.0) / 2.0).clamp(0.0, 1.0),
-            ActionMap::Clip => x.clamp(0.0, 1.0),
+        let affine = |x: f32| ((x + 1.0) / 2.0).clamp(0.0, 1.0);
+        let clip = |x: f32| x.clamp(0.0, 1.0);
+        let (gas, brake) = match self {
+            ActionMap::Affine => (affine(a[1]), affine(a[2])),
+            ActionMap::Clip => (clip(a[1]), clip(a[2])),
         };
-        [a[0].clamp(-1.0, 1.0), pedal(a[1]), pedal(a[2])]
+        [a[0].clamp(-1.0, 1.0), gas, brake]
     }
 
     /// Env action → policy space: the inverse of [`Self::to_env`] (for `Clip`, the preimage of pedal p
     /// is taken to be p itself; a released pedal maps to 0). Used for the privileged opponent action of
     /// `joint` when the opponent is not a DLC agent.
     pub fn from_env(self, steer: f64, gas: f64, brake: f64) -> [f32; 3] {
-        let pedal = |x: f64| match self {
-            ActionMap::Affine => (2.0 * x - 1.0).clamp(-1.0, 1.0) as f32,
-            ActionMap::Clip => x.clamp(0.0, 1.0) as f32,
+        let affine = |x: f64| (2.0 * x - 1.0).clamp(-1.0, 1.0) as f32;
+        let clip = |x: f64| x.clamp(0.0, 1.0) as f32;
+        let (g, b) = match self {
+            ActionMap::Affine => (affine(gas), affine(brake)),
+            ActionMap::Clip => (clip(gas), clip(brake)),
         };
-        [steer.clamp(-1.0, 1.0) as f32, pedal(gas), pedal(brake)]
+        [steer.clamp(-1.0, 1.0) as f32, g, b]
     }
 }
 
@@ -189,6 +192,32 @@ pub struct DlcConfig {
     /// Policy gas/brake → env pedals (paper preset: affine, dlc.md §2).
     #[serde(default)]
     pub action_map: ActionMap,
+    /// Train steps at the start of training during which the action model is not updated (the world
+    /// and value models are) **[choice]**, 0 in `paper` (dlc.md §4 updates all three from the first
+    /// step). Why it exists: at small budgets the actor, following the gradients of a world model that
+    /// has not yet learned what driving pays, saturated its tanh at a corner of the action box within a
+    /// few races, where its gradient vanishes and it stays (measured, issue 4 note).
+    #[serde(default)]
+    pub actor_warmup: usize,
+    /// Store the first reward of every training race without the spawn credit **[choice]** (scores
+    /// keep it). The env pays the tiles under the spawned wheels (≈ 7–10 reward, 2–3 tiles) in the first
+    /// step whatever the action (multicar-racing.md, "Initial credit"): kept, it is the largest reward
+    /// in a slow learner's replay, and the reward model may learn that a car standing on the start
+    /// grid earns it. An option for experiments, off in every preset: at the `quick` budget it did not
+    /// make seeds 0 or 1 drive (measured, issue 4 note).
+    #[serde(default)]
+    pub drop_start_credit: bool,
+    /// Weight of a penalty mean((m/s)²) on the action model's raw mean output m (s =
+    /// `action_mean_scale`) added to the actor loss **[choice]**, 0 in `paper`. Why: Adam moves a
+    /// parameter by about the learning rate per step whatever the gradient's size, so a consistent
+    /// early gradient drives m far past the point where s·tanh(m/s) saturates; there the world
+    /// model's gradient vanishes (measured: 100 actor steps moved a saturated mode by 0.003 while the
+    /// model predicted a better return for the opposite pedal) and only this penalty pulls m back.
+    /// Measured with 0.01: the mean stayed unsaturated and moved (30 actor steps took the steering
+    /// mode from −0.87 to −0.56), but the trained agents still did not drive at the `quick` budget, so
+    /// no preset uses it.
+    #[serde(default)]
+    pub action_mean_reg: f64,
 
     // ---- data and loop (dlc.md §6, protocol.md) ----
     /// Sequences per batch (paper 50).
@@ -247,6 +276,9 @@ impl DlcConfig {
             action_init_std: 5.0,
             action_min_std: 1e-4,
             action_map: ActionMap::Affine,
+            actor_warmup: 0,
+            drop_start_credit: false,
+            action_mean_reg: 0.0,
             batch: 50,
             seq_len: 50,
             train_steps: 200,
@@ -261,10 +293,22 @@ impl DlcConfig {
         }
     }
 
-    /// A few minutes per method on 2 cores (measured: individual ≈ 3 min, dlc ≈ 8 min): 32×32 images,
-    /// small networks, 400-step races with action repeat 2, 30 train steps per race, 20 races.
-    /// **[choice]** `action_init_std` 1 instead of 5: with 5, the first 20 races' training scores got
-    /// worse (mean −22 → −26 per race, seed 0) as the mode saturated; with 1 they improved (−13 → −9).
+    /// Minutes per method on 2 cores: 32×32 images, small networks, 400-step races with action repeat 2,
+    /// 30 train steps per race, 30 races (900 updates; `paper` has 100,000). At this budget Dreamer's
+    /// actor as `paper` configures it never learned to drive: within a few races it locked its
+    /// tanh-normal mean at a corner of the action box (a standing or circling car) and stayed there.
+    /// Three **[choice]**s, each measured (issue 4 note):
+    /// * `action_init_std` 1 instead of 5: with 5 the first 20 races' training scores got worse (mean
+    ///   −22 → −26 per race, seed 0) as the mode saturated; with 1 they improved (−13 → −9);
+    /// * `action_map` clip: a zero-mean policy releases each pedal half of the time, so the prefill and
+    ///   the untrained learner move and the replay holds the tile rewards the model must learn from;
+    /// * `actor_warmup` 240 (8 races) and `actor_lr` 4e-4: the actor waits until the world model has
+    ///   learned that driving pays, then moves fast enough to follow it within the budget. The one
+    ///   `quick` run that learned to drive used exactly this config (`individual`, seed 0: mean score
+    ///   +310 against `random`'s −70 on 6 held-out 1000-step tracks after 30 races).
+    ///
+    /// Learning at this budget still depends on the seed (seed 1 ended circling, then standing), and
+    /// `action_mean_reg` and `drop_start_credit` did not change that: see the README.
     pub fn quick(method: Method, seed: u64) -> Self {
         Self {
             preset: "quick".into(),
@@ -278,15 +322,18 @@ impl DlcConfig {
             batch: 12,
             seq_len: 16,
             train_steps: 30,
-            races: 20,
+            races: 30,
             race_steps: 400,
             action_repeat: 2,
             prefill_races: 2,
             model_lr: 1e-3,
             value_lr: 1e-3,
+            actor_lr: 4e-4,
             action_init_std: 1.0,
+            action_map: ActionMap::Clip,
+            actor_warmup: 240,
             replay_races: 1000,
-            checkpoint_every: 4,
+            checkpoint_every: 6,
             resume_every: 1,
             ..Self::paper(method, seed)
         }
@@ -485,7 +532,7 @@ mod tests {
         let e = base.with_overrides(&["seed=1"]).unwrap_err();
         assert!(e.contains("unknown key"), "{e}");
         let e = base.with_overrides(&["races=many"]).unwrap_err();
-        assert!(e.contains("races=many") && e.contains("races=20"), "{e}");
+        assert!(e.contains("races=many") && e.contains("races=30"), "{e}");
         let e = base.with_overrides(&["batch=0"]).unwrap_err();
         assert!(e.contains("batch must be at least 1"), "{e}");
         assert!(
@@ -493,6 +540,30 @@ mod tests {
                 .unwrap_err()
                 .contains("KEY=VALUE")
         );
+    }
+
+    #[test]
+    fn action_maps_send_policy_actions_to_pedals_and_back() {
+        let a = [0.3f32, -0.6, -0.2];
+        let cases = [
+            (ActionMap::Affine, [0.3, 0.2, 0.4]),
+            (ActionMap::Clip, [0.3, 0.0, 0.0]),
+        ];
+        for (map, want) in cases {
+            let env = map.to_env(a);
+            for (g, w) in env.iter().zip(want) {
+                assert!((g - w).abs() < 1e-6, "{map:?}: {env:?} != {want:?}");
+            }
+            // from_env inverts to_env wherever to_env is one-to-one (a pressed pedal).
+            let back = map.from_env(0.3, 0.8, 0.5);
+            let again = map.to_env(back);
+            for (g, w) in again.iter().zip([0.3, 0.8, 0.5]) {
+                assert!((g - w).abs() < 1e-6, "{map:?}: {again:?}");
+            }
+            // Out-of-range policy actions are clamped into the env's box.
+            assert_eq!(map.to_env([-3.0, 5.0, 5.0]), [-1.0, 1.0, 1.0]);
+        }
+        assert_eq!(serde_json::to_string(&ActionMap::Clip).unwrap(), "\"clip\"");
     }
 
     #[test]

@@ -100,8 +100,18 @@ impl ActorModel {
 
     /// Reparameterised sample tanh(mean + std·eps), in [−1, 1]³.
     pub fn sample(&self, f: Tensor<2>, eps: Tensor<2>) -> Tensor<2> {
-        let (m, s) = self.dist(f);
-        tanh(m + s * eps)
+        self.sample_raw(f, eps).0
+    }
+
+    /// [`Self::sample`] and the raw mean output over the scale, m/s: the mean saturates where |m/s|
+    /// passes about 2 (the input of the config's `action_mean_reg` penalty).
+    pub fn sample_raw(&self, f: Tensor<2>, eps: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+        let x = self.mlp.forward(f);
+        let raw = x.clone().narrow(1, 0, ACT).div_scalar(self.mean_scale);
+        let m = tanh(raw.clone()).mul_scalar(self.mean_scale);
+        let s = softplus(x.narrow(1, ACT, ACT).add_scalar(self.raw_init_std), 1.0)
+            .add_scalar(self.min_std);
+        (tanh(m + s * eps), raw)
     }
 
     /// The mode used in evaluation **[choice]**: tanh(mean). Dreamer v1 picks the most likely of 100

@@ -326,10 +326,12 @@ impl Trainer {
         let eps_a = tensor3(rng.normals(h * r_rows * ACT), [h, r_rows, ACT], d);
         let mut st = starts.detach();
         let mut feats = Vec::with_capacity(h);
+        let mut raws = Vec::with_capacity(h);
         for k in 0..h {
             let f = rssm.agent_feats(&st);
             let ea: Tensor<2> = eps_a.clone().narrow(0, k, 1).reshape([r_rows, ACT]);
-            let a = actor.sample(f, ea);
+            let (a, raw) = actor.sample_raw(f, ea);
+            raws.push(raw);
             let es: Tensor<2> = eps_s.clone().narrow(0, k, 1).reshape([cells, ks]);
             st = rssm.img_step(&st, rssm.to_cell(a), es);
             feats.push(rssm.agent_feats(&st));
@@ -358,7 +360,12 @@ impl Trainer {
             let err = row(&v_live, k) - ret.detach();
             value_terms.push(err.powi_scalar(2).mean().mul_scalar(0.5 * w));
         }
-        let actor_loss = Tensor::cat(actor_terms, 0).sum().mul_scalar(-1.0 / n_ret);
+        let mut actor_loss = Tensor::cat(actor_terms, 0).sum().mul_scalar(-1.0 / n_ret);
+        if c.action_mean_reg > 0.0 {
+            // Config `action_mean_reg`: pulls a saturated mean back to where its gradient lives.
+            let raw = Tensor::cat(raws, 0);
+            actor_loss = actor_loss + raw.powi_scalar(2).mean().mul_scalar(c.action_mean_reg);
+        }
         let value_loss = Tensor::cat(value_terms, 0).sum().mul_scalar(1.0 / n_ret);
         Behaviour {
             actor_loss,
@@ -384,7 +391,16 @@ impl Trainer {
         let g_actor = GradientsParams::from_module(&mut grads, &self.nets.actor);
         let (world, gw) = self.opt_model.step(self.nets.world.clone(), g_world);
         let (value, gv) = self.opt_value.step(self.nets.value.clone(), g_value);
-        let (actor, ga) = self.opt_actor.step(self.nets.actor.clone(), g_actor);
+        let (actor, ga) = if self.steps < self.cfg.actor_warmup as u64 {
+            // Warm-up (config `actor_warmup`): the actor's gradient is computed but not applied, and
+            // its optimizer state stays untouched.
+            (
+                self.nets.actor.clone(),
+                crate::optim::global_norm(&self.nets.actor, &g_actor),
+            )
+        } else {
+            self.opt_actor.step(self.nets.actor.clone(), g_actor)
+        };
         self.nets = Nets {
             world,
             value,

@@ -31,6 +31,11 @@ pub trait RaceEnv {
     fn reset(&mut self, seed: u64) -> Result<[Vec<u8>; 2]>;
     /// One env step with env-space actions (steer, gas, brake); frames, rewards, race over.
     fn step(&mut self, actions: [[f32; 3]; 2]) -> Result<([Vec<u8>; 2], [f64; 2], bool)>;
+    /// Reward each car earned inside `reset` that the first `step` pays out whatever the action: the
+    /// tiles under the spawned wheels (multicar-racing.md, "Initial credit"). Envs without one: 0.
+    fn start_credit(&self) -> [f64; 2] {
+        [0.0; 2]
+    }
 }
 
 /// The real env, configured as the paper's training races (dlc.md §6).
@@ -77,6 +82,12 @@ impl RaceEnv for McrEnv {
         let done = r.terminated.iter().chain(&r.truncated).any(|&d| d);
         Ok((two(r.observations)?, [r.rewards[0], r.rewards[1]], done))
     }
+
+    fn start_credit(&self) -> [f64; 2] {
+        // After reset no step has been paid yet, so the running total is exactly the spawn credit.
+        let st = self.0.state();
+        [st.cars[0].total_reward, st.cars[1].total_reward]
+    }
 }
 
 /// Who drives a race.
@@ -97,6 +108,12 @@ pub fn run_race(
 ) -> Result<(Episode, [f64; 2], u64)> {
     let s = cfg.image_size;
     let mut frames = envr.reset(track_seed)?;
+    // Config `drop_start_credit`: the learner's first reward without the spawn credit (scores keep it).
+    let mut credit = if cfg.drop_start_credit {
+        envr.start_credit()
+    } else {
+        [0.0; 2]
+    };
     let small = |f: &[Vec<u8>; 2]| [downsample(&f[0], 96, s), downsample(&f[1], 96, s)];
     let mut ep = Episode::new(s, small(&frames));
     let mut scores = [0.0f64; 2];
@@ -145,7 +162,9 @@ pub fn run_race(
         }
         scores[0] += rew[0];
         scores[1] += rew[1];
-        ep.push(small(&frames), acts, [rew[0] as f32, rew[1] as f32]);
+        let learn = [rew[0] - credit[0], rew[1] - credit[1]];
+        credit = [0.0; 2];
+        ep.push(small(&frames), acts, [learn[0] as f32, learn[1] as f32]);
         prev = acts;
         if done {
             break;

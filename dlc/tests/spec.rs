@@ -13,7 +13,7 @@ use dlc::replay::{Batch, Episode, Replay};
 use dlc::rssm::Rssm;
 use dlc::seeds::Rng;
 use dlc::train::Trainer;
-use dlc::train_loop::{RaceEnv, TrainOptions, train};
+use dlc::train_loop::{Driver, McrEnv, RaceEnv, TrainOptions, run_race, train};
 
 fn tiny(method: Method) -> DlcConfig {
     let mut c = DlcConfig::smoke(method, 11);
@@ -266,6 +266,46 @@ fn train_step_updates_groups_with_their_own_losses_only() {
     assert!(
         worst < 1e-5,
         "world-model gradient changed by the behaviour losses ({worst})"
+    );
+}
+
+#[test]
+fn actor_warmup_freezes_only_the_actor_and_only_for_its_steps() {
+    let mut c = tiny(Method::Individual);
+    c.actor_warmup = 2;
+    let d = dlc::default_device();
+    let mut tr = Trainer::new(c.clone(), d);
+    let replay = synthetic_replay(&c, &mut Rng::new(1));
+    let (mut rs, mut rn) = (Rng::new(2), Rng::new(3));
+    let actor0 = read_params(&tr.nets.actor);
+    let (world0, value0) = (read_params(&tr.nets.world), read_params(&tr.nets.value));
+    for step in 0..2 {
+        let m = tr.train_step(&replay.sample(c.batch, c.seq_len, &mut rs), &mut rn);
+        assert!(
+            m.actor_grad_norm > 0.0,
+            "step {step}: the actor's gradient is still reported"
+        );
+        assert_eq!(
+            read_params(&tr.nets.actor),
+            actor0,
+            "actor moved in warm-up step {step}"
+        );
+    }
+    assert_ne!(
+        read_params(&tr.nets.world),
+        world0,
+        "the world model trains in warm-up"
+    );
+    assert_ne!(
+        read_params(&tr.nets.value),
+        value0,
+        "the value model trains in warm-up"
+    );
+    tr.train_step(&replay.sample(c.batch, c.seq_len, &mut rs), &mut rn);
+    assert_ne!(
+        read_params(&tr.nets.actor),
+        actor0,
+        "the actor trains after its warm-up"
     );
 }
 
@@ -565,4 +605,34 @@ fn interrupted_training_resumes_to_the_same_result() {
     assert!(format!("{e:#}").contains("config.json"), "{e:#}");
     let _ = std::fs::remove_dir_all(a);
     let _ = std::fs::remove_dir_all(b);
+}
+
+#[test]
+fn drop_start_credit_removes_the_spawn_tiles_from_the_first_learned_reward_only() {
+    let mut c = tiny(Method::Individual);
+    c.race_steps = 8;
+    let race = |drop: bool| {
+        let cfg = DlcConfig {
+            drop_start_credit: drop,
+            ..c.clone()
+        };
+        let mut e = McrEnv::training(cfg.race_steps).unwrap();
+        let (ep, scores, _) = run_race(&cfg, &mut e, Driver::Random, 3, &mut Rng::new(5)).unwrap();
+        e.reset(3).unwrap();
+        (ep.rewards, scores, e.start_credit())
+    };
+    let (kept, s_kept, credit) = race(false);
+    let (dropped, s_dropped, _) = race(true);
+    assert!(credit.iter().all(|&x| x > 1.0), "spawn credit {credit:?}");
+    assert_eq!(s_kept, s_dropped, "race scores keep the credit");
+    for car in 0..2 {
+        let d = kept[1][car] - dropped[1][car];
+        assert!(
+            (d as f64 - credit[car]).abs() < 1e-4,
+            "car {car}: {d} vs {credit:?}"
+        );
+        for t in 2..kept.len() {
+            assert_eq!(kept[t][car], dropped[t][car], "step {t}");
+        }
+    }
 }
