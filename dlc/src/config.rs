@@ -304,8 +304,9 @@ impl DlcConfig {
     ///   the untrained learner move and the replay holds the tile rewards the model must learn from;
     /// * `actor_warmup` 240 (8 races) and `actor_lr` 4e-4: the actor waits until the world model has
     ///   learned that driving pays, then moves fast enough to follow it within the budget. The one
-    ///   `quick` run that learned to drive used exactly this config (`individual`, seed 0: mean score
-    ///   +310 against `random`'s −70 on 6 held-out 1000-step tracks after 30 races).
+    ///   `quick` run that learned to drive used exactly this config (`individual`, seed 0, on 20
+    ///   held-out 1000-step tracks against `random`: stage 0 scored −73 and won none, race 30 scored
+    ///   +182 and won 19).
     ///
     /// Learning at this budget still depends on the seed (seed 1 ended circling, then standing), and
     /// `action_mean_reg` and `drop_start_credit` did not change that: see the README.
