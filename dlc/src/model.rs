@@ -90,12 +90,19 @@ impl ActorModel {
 
     /// Pre-tanh Gaussian: mean = s·tanh(m/s), std = softplus(x + softplus⁻¹(init)) + min.
     pub fn dist(&self, f: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+        let (m, s, _) = self.dist_raw(f);
+        (m, s)
+    }
+
+    /// [`Self::dist`] and the raw mean output over the scale, m/s: the mean saturates where |m/s|
+    /// passes about 2 (the input of the config's `action_mean_reg` penalty).
+    pub fn dist_raw(&self, f: Tensor<2>) -> (Tensor<2>, Tensor<2>, Tensor<2>) {
         let x = self.mlp.forward(f);
-        let m = tanh(x.clone().narrow(1, 0, ACT).div_scalar(self.mean_scale))
-            .mul_scalar(self.mean_scale);
+        let raw = x.clone().narrow(1, 0, ACT).div_scalar(self.mean_scale);
+        let m = tanh(raw.clone()).mul_scalar(self.mean_scale);
         let s = softplus(x.narrow(1, ACT, ACT).add_scalar(self.raw_init_std), 1.0)
             .add_scalar(self.min_std);
-        (m, s)
+        (m, s, raw)
     }
 
     /// Reparameterised sample tanh(mean + std·eps), in [−1, 1]³.
@@ -103,14 +110,9 @@ impl ActorModel {
         self.sample_raw(f, eps).0
     }
 
-    /// [`Self::sample`] and the raw mean output over the scale, m/s: the mean saturates where |m/s|
-    /// passes about 2 (the input of the config's `action_mean_reg` penalty).
+    /// [`Self::sample`] and m/s (see [`Self::dist_raw`]).
     pub fn sample_raw(&self, f: Tensor<2>, eps: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
-        let x = self.mlp.forward(f);
-        let raw = x.clone().narrow(1, 0, ACT).div_scalar(self.mean_scale);
-        let m = tanh(raw.clone()).mul_scalar(self.mean_scale);
-        let s = softplus(x.narrow(1, ACT, ACT).add_scalar(self.raw_init_std), 1.0)
-            .add_scalar(self.min_std);
+        let (m, s, raw) = self.dist_raw(f);
         (tanh(m + s * eps), raw)
     }
 
