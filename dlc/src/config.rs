@@ -293,22 +293,24 @@ impl DlcConfig {
         }
     }
 
-    /// Minutes per method on 2 cores: 32×32 images, small networks, 400-step races with action repeat 2,
-    /// 30 train steps per race, 30 races (900 updates; `paper` has 100,000). At this budget Dreamer's
-    /// actor as `paper` configures it never learned to drive: within a few races it locked its
-    /// tanh-normal mean at a corner of the action box (a standing or circling car) and stayed there.
-    /// Three **[choice]**s, each measured (issue 4 note):
+    /// Minutes per method on a laptop (measured on one core: `individual` ≈ 9 min, `dlc` ≈ 22 min):
+    /// 32×32 images, small networks, 400-step races with action repeat 2, 30 train steps per race, 60
+    /// races (1,800 updates; `paper` has 100,000). At this budget Dreamer's actor as `paper` configures
+    /// it never learned to drive: within a few races it locked its tanh-normal mean at a corner of the
+    /// action box (a standing or circling car) and stayed there. Four **[choice]**s, each measured
+    /// (issue 4 note):
     /// * `action_init_std` 1 instead of 5: with 5 the first 20 races' training scores got worse (mean
     ///   −22 → −26 per race, seed 0) as the mode saturated; with 1 they improved (−13 → −9);
     /// * `action_map` clip: a zero-mean policy releases each pedal half of the time, so the prefill and
     ///   the untrained learner move and the replay holds the tile rewards the model must learn from;
     /// * `actor_warmup` 240 (8 races) and `actor_lr` 4e-4: the actor waits until the world model has
-    ///   learned that driving pays, then moves fast enough to follow it within the budget. The one
-    ///   `quick` run that learned to drive used exactly this config (`individual`, seed 0, on 20
-    ///   held-out 1000-step tracks against `random`: stage 0 scored −73 and won none, race 30 scored
-    ///   +182 and won 19).
+    ///   learned that driving pays, then moves fast enough to follow it within the budget;
+    /// * 60 races: `dlc` seed 2 stood or circled until race 30 (−54 against `random`'s −58) and
+    ///   learned to drive after it: on 20 held-out 1000-step tracks against `random` its stage 0
+    ///   scored −94 and won none, race 60 scored +262 and won all 20. `individual` seed 0 drove by
+    ///   race 30 already (+182, 19 of 20 won).
     ///
-    /// Learning at this budget still depends on the seed (seed 1 ended circling, then standing), and
+    /// Learning at this budget still depends on the seed (several seeds stand still at race 30), and
     /// `action_mean_reg` and `drop_start_credit` did not change that: see the README.
     pub fn quick(method: Method, seed: u64) -> Self {
         Self {
@@ -323,7 +325,7 @@ impl DlcConfig {
             batch: 12,
             seq_len: 16,
             train_steps: 30,
-            races: 30,
+            races: 60,
             race_steps: 400,
             action_repeat: 2,
             prefill_races: 2,
@@ -334,7 +336,7 @@ impl DlcConfig {
             action_map: ActionMap::Clip,
             actor_warmup: 240,
             replay_races: 1000,
-            checkpoint_every: 6,
+            checkpoint_every: 12,
             resume_every: 1,
             ..Self::paper(method, seed)
         }
@@ -533,7 +535,7 @@ mod tests {
         let e = base.with_overrides(&["seed=1"]).unwrap_err();
         assert!(e.contains("unknown key"), "{e}");
         let e = base.with_overrides(&["races=many"]).unwrap_err();
-        assert!(e.contains("races=many") && e.contains("races=30"), "{e}");
+        assert!(e.contains("races=many") && e.contains("races=60"), "{e}");
         let e = base.with_overrides(&["batch=0"]).unwrap_err();
         assert!(e.contains("batch must be at least 1"), "{e}");
         assert!(

@@ -10,7 +10,8 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// smoke (minutes), quick (an hour or so on 2 cores) or paper (the protocol's numbers).
+    /// smoke (minutes), quick (about 2 h of training on one core, 1 h with --jobs 2 on 2 cores) or paper
+    /// (the protocol's numbers).
     #[arg(long, default_value = "smoke")]
     pub preset: String,
     /// Master seed: every unit's seeds derive from it.
