@@ -365,16 +365,18 @@ pub fn read_checkpoint(path: &Path) -> Result<Loaded> {
     Ok(Loaded { meta, params, adam })
 }
 
-/// Loads a checkpoint into a fresh trainer built from its own config. `expect`, if given, must equal
-/// the checkpoint's config (a resume of a different run is an error naming the file).
+/// Loads a checkpoint into a fresh trainer. Without `expect` the trainer has the checkpoint's own
+/// config. With it, the checkpoint must be of the same run, or of a run that `expect` extends
+/// ([`DlcConfig::extended_by`]: more races), and trainer and meta take `expect`; any other config is
+/// an error naming the file.
 pub fn load_trainer(
     path: &Path,
     expect: Option<&DlcConfig>,
     device: &burn::tensor::Device,
 ) -> Result<(Trainer, CheckpointMeta)> {
-    let l = read_checkpoint(path)?;
+    let mut l = read_checkpoint(path)?;
     if let Some(c) = expect
-        && *c != l.meta.config
+        && !l.meta.config.extended_by(c)
     {
         bail!(
             "{}: checkpoint was written by a different config (method {}, preset {}, seed {}); this run is method {}, preset {}, seed {} — use another --out or delete the directory",
@@ -391,6 +393,9 @@ pub fn load_trainer(
         .config
         .validate()
         .map_err(|e| anyhow!("{}: invalid config in checkpoint: {e}", path.display()))?;
+    if let Some(c) = expect {
+        l.meta.config = c.clone();
+    }
     let mut tr = Trainer::new(l.meta.config.clone(), device.clone());
     let [pw, pv, pa] = l.params;
     let ctx = |g: &str, e: String| {

@@ -501,6 +501,18 @@ impl DlcConfig {
         Ok(())
     }
 
+    /// True when a run trained with `self` may be continued as `new`: every field equal except
+    /// `races`, which may grow (`harness train … --set races=60` on a 30-race directory trains 30
+    /// more). Every race and train step draws from streams derived from (seed, purpose, race), so the
+    /// continued run equals a 60-race run from scratch (tested).
+    pub fn extended_by(&self, new: &DlcConfig) -> bool {
+        new.races >= self.races
+            && DlcConfig {
+                races: new.races,
+                ..self.clone()
+            } == *new
+    }
+
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).expect("config serialises")
     }

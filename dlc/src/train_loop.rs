@@ -253,14 +253,18 @@ pub fn train(
     if cfg_path.exists() {
         let old: DlcConfig = serde_json::from_slice(&std::fs::read(&cfg_path)?)
             .with_context(|| format!("{}: not a DLC config", cfg_path.display()))?;
-        if old != *cfg {
+        if !old.extended_by(cfg) {
             bail!(
-                "{}: this directory was trained with a different config (method {}, preset {}, seed {}); use another --out",
+                "{}: this directory was trained with a different config (method {}, preset {}, seed {}); use another --out (only `races` may change, and only upwards: train longer)",
                 cfg_path.display(),
                 old.method,
                 old.preset,
                 old.seed
             );
+        }
+        if old != *cfg {
+            // Training longer: config.json records the new race count.
+            checkpoint::write_atomic(&cfg_path, cfg.to_json().as_bytes())?;
         }
     } else {
         checkpoint::write_atomic(&cfg_path, cfg.to_json().as_bytes())?;

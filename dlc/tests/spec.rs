@@ -636,3 +636,56 @@ fn drop_start_credit_removes_the_spawn_tiles_from_the_first_learned_reward_only(
         }
     }
 }
+
+#[test]
+fn a_finished_run_trains_longer_to_the_result_of_a_longer_run() {
+    let mut c = tiny(Method::Joint);
+    c.race_steps = 16;
+    c.checkpoint_every = 2;
+    let mut mk = || -> anyhow::Result<Box<dyn RaceEnv>> {
+        Ok(Box::new(LineEnv {
+            x: [0.0; 2],
+            t: 0,
+            len: 16,
+        }))
+    };
+    let long = DlcConfig {
+        races: 3,
+        ..c.clone()
+    };
+    let short = DlcConfig {
+        races: 2,
+        ..c.clone()
+    };
+    let a = tmpdir("longer-a");
+    let b = tmpdir("longer-b");
+    train(&long, &mut TrainOptions::new(a.clone()), &mut mk).unwrap();
+    train(&short, &mut TrainOptions::new(b.clone()), &mut mk).unwrap();
+    let done = train(&long, &mut TrainOptions::new(b.clone()), &mut mk).unwrap();
+    assert_eq!(done.races_done, 3);
+    assert_eq!(
+        csv_without_wall(&a.join("train.csv")),
+        csv_without_wall(&b.join("train.csv"))
+    );
+    let recorded: DlcConfig =
+        serde_json::from_slice(&std::fs::read(b.join("config.json")).unwrap()).unwrap();
+    assert_eq!(recorded, long, "config.json records the new race count");
+    let d = dlc::default_device();
+    let (ta, ma) =
+        checkpoint::load_trainer(&a.join("checkpoints/resume.ckpt"), Some(&long), &d).unwrap();
+    let (tb, mb) =
+        checkpoint::load_trainer(&b.join("checkpoints/resume.ckpt"), Some(&long), &d).unwrap();
+    assert_eq!(read_params(&ta.nets.world), read_params(&tb.nets.world));
+    assert_eq!(read_params(&ta.nets.actor), read_params(&tb.nets.actor));
+    assert_eq!((ma.config, mb.config), (long.clone(), long.clone()));
+    // Fewer races than were trained, or any other field changed, is still an error.
+    let e = train(&short, &mut TrainOptions::new(a.clone()), &mut mk).unwrap_err();
+    assert!(format!("{e:#}").contains("only upwards"), "{e:#}");
+    let other = DlcConfig {
+        actor_lr: 1e-3,
+        ..long.clone()
+    };
+    assert!(train(&other, &mut TrainOptions::new(a.clone()), &mut mk).is_err());
+    let _ = std::fs::remove_dir_all(a);
+    let _ = std::fs::remove_dir_all(b);
+}

@@ -1,6 +1,7 @@
 //! `harness train --method individual|joint|dlc --preset paper|quick|smoke --seed S --out DIR`:
 //! DLC's Algorithm 1 (the `dlc` crate does the work). Rerunning the same command on the same DIR
-//! resumes from its last checkpoint and ends as an uninterrupted run would.
+//! resumes from its last checkpoint and ends as an uninterrupted run would. Rerunning it with
+//! `--set races=N` for a larger N trains a finished run longer, to what an N-race run would give.
 
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
