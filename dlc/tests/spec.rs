@@ -506,6 +506,23 @@ impl RaceEnv for LineEnv {
     }
 }
 
+/// Loads the resume checkpoints of run directories `a` and `b` as config `c` and asserts equal
+/// world-model and actor weights; returns both metas.
+fn assert_same_resume_weights(
+    a: &std::path::Path,
+    b: &std::path::Path,
+    c: &DlcConfig,
+) -> (CheckpointMeta, CheckpointMeta) {
+    let d = dlc::default_device();
+    let load = |dir: &std::path::Path| {
+        checkpoint::load_trainer(&dir.join("checkpoints/resume.ckpt"), Some(c), &d).unwrap()
+    };
+    let ((ta, ma), (tb, mb)) = (load(a), load(b));
+    assert_eq!(read_params(&ta.nets.world), read_params(&tb.nets.world));
+    assert_eq!(read_params(&ta.nets.actor), read_params(&tb.nets.actor));
+    (ma, mb)
+}
+
 fn csv_without_wall(p: &std::path::Path) -> Vec<String> {
     std::fs::read_to_string(p)
         .unwrap()
@@ -551,12 +568,7 @@ fn interrupted_training_resumes_to_the_same_result() {
     );
     assert_eq!(csv_without_wall(&a.join("train.csv")).len(), 4);
     let d = dlc::default_device();
-    let (ta, _) =
-        checkpoint::load_trainer(&a.join("checkpoints/resume.ckpt"), Some(&c), &d).unwrap();
-    let (tb, _) =
-        checkpoint::load_trainer(&b.join("checkpoints/resume.ckpt"), Some(&c), &d).unwrap();
-    assert_eq!(read_params(&ta.nets.world), read_params(&tb.nets.world));
-    assert_eq!(read_params(&ta.nets.actor), read_params(&tb.nets.actor));
+    assert_same_resume_weights(&a, &b, &c);
     for n in [0, 2, 3] {
         assert!(
             a.join("checkpoints")
@@ -670,13 +682,7 @@ fn a_finished_run_trains_longer_to_the_result_of_a_longer_run() {
     let recorded: DlcConfig =
         serde_json::from_slice(&std::fs::read(b.join("config.json")).unwrap()).unwrap();
     assert_eq!(recorded, long, "config.json records the new race count");
-    let d = dlc::default_device();
-    let (ta, ma) =
-        checkpoint::load_trainer(&a.join("checkpoints/resume.ckpt"), Some(&long), &d).unwrap();
-    let (tb, mb) =
-        checkpoint::load_trainer(&b.join("checkpoints/resume.ckpt"), Some(&long), &d).unwrap();
-    assert_eq!(read_params(&ta.nets.world), read_params(&tb.nets.world));
-    assert_eq!(read_params(&ta.nets.actor), read_params(&tb.nets.actor));
+    let (ma, mb) = assert_same_resume_weights(&a, &b, &long);
     assert_eq!((ma.config, mb.config), (long.clone(), long.clone()));
     // Fewer races than were trained, or any other field changed, is still an error.
     let e = train(&short, &mut TrainOptions::new(a.clone()), &mut mk).unwrap_err();
