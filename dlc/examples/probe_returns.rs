@@ -28,14 +28,16 @@ fn main() -> anyhow::Result<()> {
     let starts = rep.starts.detach();
     let rows = starts.rows() * rssm.agents;
     let h = cfg.horizon;
-    let probes: [(&str, Option<[f32; ACT]>); 6] = [
+    // Constant env actions (steer, gas, brake), taken to policy space by the run's own action map.
+    let env_probes: [(&str, Option<[f64; 3]>); 6] = [
         ("actor sample", None),
-        ("steer 0, gas 1, brake 0", Some([0.0, 1.0, -1.0])),
-        ("steer 0, gas .5, brake .5", Some([0.0, 0.0, 0.0])),
-        ("steer 0, gas 0, brake 1", Some([0.0, -1.0, 1.0])),
-        ("steer -1, gas 1, brake 0", Some([-1.0, 1.0, -1.0])),
-        ("steer 1, gas 1, brake 0", Some([1.0, 1.0, -1.0])),
+        ("steer 0, gas 1, brake 0", Some([0.0, 1.0, 0.0])),
+        ("steer 0, gas .5, brake .5", Some([0.0, 0.5, 0.5])),
+        ("steer 0, gas 0, brake 1", Some([0.0, 0.0, 1.0])),
+        ("steer -1, gas 1, brake 0", Some([-1.0, 1.0, 0.0])),
+        ("steer 1, gas 1, brake 0", Some([1.0, 1.0, 0.0])),
     ];
+    let probes = env_probes.map(|(n, e)| (n, e.map(|[s, g, b]| cfg.action_map.from_env(s, g, b))));
     println!(
         "{} races trained; {} starts; horizon {h}; data reward mean {:.3}",
         meta.races_done,
