@@ -17,6 +17,7 @@ pub mod checkpoint;
 #[cfg(feature = "env")]
 pub mod cli;
 pub mod config;
+pub mod conv;
 #[cfg(feature = "env")]
 pub mod harness_agent;
 #[cfg(feature = "env")]

@@ -115,10 +115,15 @@ impl Encoder {
         Self { convs }
     }
 
-    /// [N, 3, S, S] (pixels/255 − 0.5) → [N, embed].
+    /// [N, 3, S, S] (pixels/255 − 0.5) → [N, embed]. The first layer runs as a space-to-depth conv
+    /// (same maths, faster on burn-flex: `crate::conv`).
     pub fn forward(&self, mut x: Tensor<4>) -> Tensor<2> {
-        for c in &self.convs {
-            x = relu(c.forward(x));
+        for (i, c) in self.convs.iter().enumerate() {
+            x = relu(if i == 0 {
+                crate::conv::space_to_depth_conv(c, x)
+            } else {
+                c.forward(x)
+            });
         }
         x.flatten(1, 3)
     }
@@ -152,15 +157,17 @@ impl Decoder {
         }
     }
 
-    /// [N, feat] → [N, 3, S, S].
+    /// [N, feat] → [N, 3, S, S]. The last layer runs as a sub-pixel conv (same maths, faster on
+    /// burn-flex: `crate::conv`).
     pub fn forward(&self, feat: Tensor<2>) -> Tensor<4> {
         let n = feat.dims()[0];
         let mut y: Tensor<4> = self.fc.forward(feat).reshape([n, self.width, 1, 1]);
         let last = self.deconvs.len() - 1;
         for (i, dc) in self.deconvs.iter().enumerate() {
-            y = dc.forward(y);
             if i < last {
-                y = relu(y);
+                y = relu(dc.forward(y));
+            } else {
+                y = crate::conv::subpixel_deconv(dc, y);
             }
         }
         y

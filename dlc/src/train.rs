@@ -203,16 +203,21 @@ impl Trainer {
         // Per-combination image and reward losses: sum over agents and pixels, mean over time and batch.
         let (mut recs, mut rews) = (vec![], vec![]);
         if n == 2 {
+            // The squared error of all combinations at once, reduced per combination before the
+            // combinations are split: narrowing the full decoder output per combination costs a
+            // full-size zero-filled gradient per combination in the backward pass.
             let dec5: Tensor<4> = dec.reshape([2, l, nc, b * x]);
+            let tgt5: Tensor<4> = tgt_img.reshape([2, l, 1, b * x]);
+            let per_combo: Tensor<1> = (dec5 - tgt5)
+                .powi_scalar(2)
+                .sum_dim(3)
+                .sum_dim(1)
+                .sum_dim(0)
+                .reshape([nc])
+                .mul_scalar(0.5 / lb);
             let rew4: Tensor<3> = rew.reshape([2, l, nc * b]);
             for ci in 0..nc {
-                let dc: Tensor<3> = dec5.clone().narrow(2, ci, 1).reshape([2, l * b, x]);
-                recs.push(
-                    (dc - tgt_img.clone())
-                        .powi_scalar(2)
-                        .sum()
-                        .mul_scalar(0.5 / lb),
-                );
+                recs.push(per_combo.clone().narrow(0, ci, 1));
                 let rc: Tensor<2> = rew4
                     .clone()
                     .reshape([2, l, nc, b])
@@ -230,7 +235,10 @@ impl Trainer {
                 .reshape([l, 2, b * x])
                 .swap_dims(0, 1)
                 .reshape([2, l * b, x]);
-            recs.push((dc - tgt_img).powi_scalar(2).sum().mul_scalar(0.5 / lb));
+            // Rows first, then their sum: a row is reduced in one fixed order, while burn-flex sums a
+            // whole tensor of ≥ 4M elements in parallel chunks whose grouping varies run to run.
+            let per_row: Tensor<3> = (dc - tgt_img).powi_scalar(2).sum_dim(2);
+            recs.push(per_row.sum().mul_scalar(0.5 / lb));
             let rc: Tensor<2> = rew.reshape([l, 2, b]).swap_dims(0, 1).reshape([2, l * b]);
             rews.push((rc - tgt_rew).powi_scalar(2).sum().mul_scalar(0.5 / lb));
         }

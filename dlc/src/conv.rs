@@ -1,0 +1,184 @@
+//! The two image-side layers (the encoder's first conv, the decoder's last transposed conv) in a form
+//! that burn-flex runs faster: the same maths, rearranged so the 3 image channels are not the conv's
+//! channel count.
+//!
+//! *Why:* burn-flex 0.22 sends a conv with ≤ 4 input channels down a direct "small-channel" loop
+//! (`conv_plane_accumulate`) and runs a strided transposed conv's backward as a dilated conv, and on
+//! the encoder's 3 → d stride-2 conv and the decoder's d → 3 stride-2 transposed conv these were the
+//! two largest items in the train step's profile (the transposed conv alone about 30 % of a `quick`
+//! `dlc` step). Folding the stride into channels makes both a stride-1 conv with s²·3 channels, which
+//! burn-flex runs as im2col + gemm. Measured on one core, forward + backward (`convbench` example):
+//! encoder layer 1 at B·L = 384 images of 32×32, 33 → 21 ms; decoder last layer at 1,152 images,
+//! 180 → 116 ms. Only these two layers are rearranged: on the inner layers (≥ 8 channels) the
+//! rearranged form measured slower than burn's own.
+//!
+//! Parameters keep burn's `Conv2d` / `ConvTranspose2d` layout, so checkpoints and initialisation are
+//! unchanged; the outputs and gradients equal burn's own ops up to float rounding (tests below).
+
+use burn::nn::conv::{Conv2d, ConvTranspose2d};
+use burn::tensor::Tensor;
+use burn::tensor::module::conv2d;
+use burn::tensor::ops::ConvOptions;
+
+/// `conv` applied to `x` [N, C, H, W] (valid padding, no dilation, one group) by space-to-depth:
+/// the input is cut into s×s phases stacked as channels, the kernel is padded with zeros to a
+/// multiple of s and cut the same way, and a stride-1 conv over the phases gives the same output.
+pub fn space_to_depth_conv(conv: &Conv2d, x: Tensor<4>) -> Tensor<4> {
+    let w = conv.weight.val();
+    let [co, c, kh, kw] = w.dims();
+    let [s, sw] = conv.stride;
+    assert_eq!(s, sw, "space_to_depth_conv: square strides only");
+    let [n, _, h, wd] = x.dims();
+    let m = kh.max(kw).div_ceil(s);
+    let k = m * s;
+    let (oh, ow) = ((h - kh) / s + 1, (wd - kw) / s + 1);
+    // Rows the output reads: (o − 1)·s + k with the kernel padded to k; crop or zero-pad to that.
+    let (nh, nw) = ((oh - 1) * s + k, (ow - 1) * s + k);
+    let x = fit(fit(x, 2, nh), 3, nw);
+    let w = fit(fit(w, 2, k), 3, k);
+    let x6: Tensor<6> = x.reshape([n, c, nh / s, s, nw / s, s]);
+    let xs = x6
+        .permute([0, 1, 3, 5, 2, 4])
+        .reshape([n, c * s * s, nh / s, nw / s]);
+    let w6: Tensor<6> = w.reshape([co, c, m, s, m, s]);
+    let ws = w6
+        .permute([0, 1, 3, 5, 2, 4])
+        .reshape([co, c * s * s, m, m]);
+    let bias = conv.bias.as_ref().map(|b| b.val());
+    conv2d(xs, ws, bias, ConvOptions::new([1, 1], [0, 0], [1, 1], 1))
+}
+
+/// `deconv` applied to `x` [N, C, H, W] (no padding, no dilation, one group) as a sub-pixel conv: each
+/// of the s×s output phases is a stride-1 "full" conv of `x` with a flipped sub-kernel; the phases are
+/// computed as one conv with s²·C_out channels and interleaved into the output.
+pub fn subpixel_deconv(deconv: &ConvTranspose2d, x: Tensor<4>) -> Tensor<4> {
+    let w = deconv.weight.val();
+    let [ci, co, kh, kw] = w.dims();
+    let [s, sw] = deconv.stride;
+    assert_eq!(s, sw, "subpixel_deconv: square strides only");
+    let [n, _, h, wd] = x.dims();
+    let m = kh.max(kw).div_ceil(s);
+    let k = m * s;
+    let w = fit(fit(w, 2, k), 3, k);
+    // Phase (py, px), tap (t, u) uses kernel element (t·s + py, u·s + px), flipped along t and u.
+    let w6: Tensor<6> = w.reshape([ci, co, m, s, m, s]).flip([2, 4]);
+    let wp = w6
+        .permute([3, 5, 1, 0, 2, 4])
+        .reshape([s * s * co, ci, m, m]);
+    let y = conv2d(
+        x,
+        wp,
+        None,
+        ConvOptions::new([1, 1], [m - 1, m - 1], [1, 1], 1),
+    );
+    let (ph, pw) = (h + m - 1, wd + m - 1);
+    let y6: Tensor<6> = y.reshape([n, s, s, co, ph, pw]);
+    let y = y6
+        .permute([0, 3, 4, 1, 5, 2])
+        .reshape([n, co, ph * s, pw * s]);
+    let [op, opw] = deconv.padding_out;
+    let (oh, ow) = ((h - 1) * s + kh + op, (wd - 1) * s + kw + opw);
+    let y = fit(fit(y, 2, oh), 3, ow);
+    match &deconv.bias {
+        Some(b) => y + b.val().reshape([1, co, 1, 1]),
+        None => y,
+    }
+}
+
+/// Crops dimension `dim` to `len`, or pads it with zeros at the end.
+fn fit(x: Tensor<4>, dim: usize, len: usize) -> Tensor<4> {
+    let have = x.dims()[dim];
+    if have >= len {
+        return x.narrow(dim, 0, len);
+    }
+    let mut shape = x.dims();
+    shape[dim] = len - have;
+    let z = Tensor::zeros(shape, &x.device());
+    Tensor::cat(vec![x, z], dim)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use burn::nn::conv::{Conv2dConfig, ConvTranspose2dConfig};
+    use burn::tensor::{Distribution, Tensor};
+
+    fn max_abs(a: Tensor<4>, b: Tensor<4>) -> f32 {
+        (a - b).abs().max().into_scalar::<f32>()
+    }
+
+    /// Relative gap of two gradients: max |a − b| / max |a|.
+    fn rel<const D: usize>(a: Tensor<D>, b: Tensor<D>) -> f32 {
+        let scale = a.clone().abs().max().into_scalar::<f32>().max(1e-6);
+        (a - b).abs().max().into_scalar::<f32>() / scale
+    }
+
+    /// Every (kernel, stride, side) the presets use for the encoder's first layer (quick 4/2 on 32,
+    /// paper 4/3 on 96, smoke), plus odd sides and a kernel that is not a multiple of the stride.
+    #[test]
+    fn space_to_depth_conv_equals_burns_conv_with_its_gradients() {
+        let d = crate::default_device();
+        for (k, s, side, co) in [(4, 2, 32, 8), (4, 3, 96, 4), (4, 2, 15, 6), (5, 2, 17, 3)] {
+            let conv = Conv2dConfig::new([3, co], [k, k])
+                .with_stride([s, s])
+                .init(&d);
+            let x: Tensor<4> =
+                Tensor::random([2, 3, side, side], Distribution::Normal(0.0, 1.0), &d)
+                    .require_grad();
+            let ours = space_to_depth_conv(&conv, x.clone());
+            let burns = conv.forward(x.clone());
+            assert_eq!(ours.dims(), burns.dims(), "k {k} s {s} side {side}");
+            assert!(max_abs(ours.clone(), burns.clone()) < 1e-5, "k {k} s {s}");
+            let g: Tensor<4> = Tensor::random(burns.dims(), Distribution::Normal(0.0, 1.0), &d);
+            let go = (ours * g.clone()).sum().backward();
+            let gb = (burns * g).sum().backward();
+            let w = |gr| conv.weight.grad(gr).unwrap();
+            assert!(rel(w(&go), w(&gb)) < 1e-5, "weight grad k {k} s {s}");
+            let b = |gr| conv.bias.as_ref().unwrap().grad(gr).unwrap();
+            assert!(rel(b(&go), b(&gb)) < 1e-5, "bias grad k {k} s {s}");
+            assert!(
+                rel(x.grad(&go).unwrap(), x.grad(&gb).unwrap()) < 1e-5,
+                "input grad"
+            );
+        }
+    }
+
+    /// The decoder's last layer in every preset (quick 6/2 from 14, paper 6/3 from 31, smoke), plus a
+    /// kernel that is not a multiple of the stride and an output padding.
+    #[test]
+    fn subpixel_deconv_equals_burns_transposed_conv_with_its_gradients() {
+        let d = crate::default_device();
+        for (k, s, op, side, ci) in [
+            (6, 2, 0, 14, 8),
+            (6, 3, 0, 31, 4),
+            (5, 2, 0, 6, 5),
+            (6, 2, 1, 5, 3),
+        ] {
+            let dc = ConvTranspose2dConfig::new([ci, 3], [k, k])
+                .with_stride([s, s])
+                .with_padding_out([op, op])
+                .init(&d);
+            let x: Tensor<4> =
+                Tensor::random([2, ci, side, side], Distribution::Normal(0.0, 1.0), &d)
+                    .require_grad();
+            let ours = subpixel_deconv(&dc, x.clone());
+            let burns = dc.forward(x.clone());
+            assert_eq!(ours.dims(), burns.dims(), "k {k} s {s} op {op}");
+            assert!(
+                max_abs(ours.clone(), burns.clone()) < 1e-5,
+                "k {k} s {s} op {op}"
+            );
+            let g: Tensor<4> = Tensor::random(burns.dims(), Distribution::Normal(0.0, 1.0), &d);
+            let go = (ours * g.clone()).sum().backward();
+            let gb = (burns * g).sum().backward();
+            let w = |gr| dc.weight.grad(gr).unwrap();
+            assert!(rel(w(&go), w(&gb)) < 1e-5, "weight grad k {k} s {s}");
+            let b = |gr| dc.bias.as_ref().unwrap().grad(gr).unwrap();
+            assert!(rel(b(&go), b(&gb)) < 1e-5, "bias grad k {k} s {s}");
+            assert!(
+                rel(x.grad(&go).unwrap(), x.grad(&gb).unwrap()) < 1e-5,
+                "input grad"
+            );
+        }
+    }
+}
