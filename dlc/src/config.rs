@@ -293,7 +293,7 @@ impl DlcConfig {
         }
     }
 
-    /// Minutes per method on a laptop (measured on one core: `individual` ≈ 9 min, `dlc` ≈ 22 min):
+    /// Minutes per method on a laptop (measured on one core: `individual` ≈ 7 min, `dlc` ≈ 15 min):
     /// 32×32 images, small networks, 400-step races with action repeat 2, 30 train steps per race, 60
     /// races (1,800 updates; `paper` has 100,000). At this budget Dreamer's actor as `paper` configures
     /// it never learned to drive: within a few races it locked its tanh-normal mean at a corner of the
@@ -305,12 +305,12 @@ impl DlcConfig {
     ///   the untrained learner move and the replay holds the tile rewards the model must learn from;
     /// * `actor_warmup` 240 (8 races) and `actor_lr` 4e-4: the actor waits until the world model has
     ///   learned that driving pays, then moves fast enough to follow it within the budget;
-    /// * 60 races: `dlc` seeds 2 and 3 stood or circled at race 30 (−54 and −92 against `random`)
-    ///   and learned to drive after it: on 20 held-out 1000-step tracks against `random` their
-    ///   stage 0 scored −94 and won none, race 60 scored +262 and +100 and won all 20. `individual`
-    ///   seed 0 drove by race 30 already (+182, 19 of 20 won).
+    /// * 60 races: `dlc` seeds 2 and 3 did not drive at race 24 and learned after it: on 20 held-out
+    ///   1000-step tracks against `random` their stage 0 scored −94 and won none, race 60 scored
+    ///   +233 and +590 and won all 20. `individual` seed 0 drove by race 24 already (+182, 20 of 20
+    ///   won; +424 at race 60).
     ///
-    /// Learning at this budget still depends on the seed (`individual` seeds 1–3 did not drive), and
+    /// Learning at this budget still depends on the seed (`individual` seed 1 did not drive), and
     /// `action_mean_reg` and `drop_start_credit` did not change that: see the README.
     pub fn quick(method: Method, seed: u64) -> Self {
         Self {

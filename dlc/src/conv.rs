@@ -85,10 +85,14 @@ pub fn subpixel_deconv(deconv: &ConvTranspose2d, x: Tensor<4>) -> Tensor<4> {
     }
 }
 
-/// Crops dimension `dim` to `len`, or pads it with zeros at the end.
+/// Crops dimension `dim` to `len`, or pads it with zeros at the end; the tensor itself when it fits
+/// (a full-length `narrow` would still cost a zero-filled full-size gradient in the backward pass).
 fn fit(x: Tensor<4>, dim: usize, len: usize) -> Tensor<4> {
     let have = x.dims()[dim];
-    if have >= len {
+    if have == len {
+        return x;
+    }
+    if have > len {
         return x.narrow(dim, 0, len);
     }
     let mut shape = x.dims();

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// smoke (minutes), quick (about 2 h of training on one core, 1 h with --jobs 2 on 2 cores) or paper
+    /// smoke (minutes), quick (about 1.5 h of training on one core, under 1 h with --jobs 2 on 2 cores) or paper
     /// (the protocol's numbers).
     #[arg(long, default_value = "smoke")]
     pub preset: String,
@@ -32,8 +32,9 @@ pub struct Args {
     /// One log line per step of progress instead of progress bars.
     #[arg(long)]
     pub log: bool,
-    /// Training units run this many at a time, each on its own pool of cores/N threads. burn's CPU
-    /// backend keeps about one core busy per training, so 2 jobs on 2 cores nearly halve phase 0.
+    /// Training units run this many at a time, each on its own pool of cores/N threads. A training
+    /// keeps little more than one core busy even with two threads, so 2 jobs on 2 cores nearly halve
+    /// phase 0.
     /// A unit's results depend on its thread count, not on N otherwise (same as `RAYON_NUM_THREADS`).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=64))]
     pub jobs: u16,
