@@ -7,9 +7,10 @@
 //! the encoder's 3 → d stride-2 conv and the decoder's d → 3 stride-2 transposed conv these were the
 //! two largest items in the train step's profile (the transposed conv alone about 30 % of a `quick`
 //! `dlc` step). Folding the stride into channels makes both a stride-1 conv with s²·3 channels, which
-//! burn-flex runs as im2col + gemm. Measured on one core, forward + backward (`convbench` example):
-//! encoder layer 1 at B·L = 384 images of 32×32, 33 → 21 ms; decoder last layer at 1,152 images,
-//! 180 → 116 ms. Only these two layers are rearranged: on the inner layers (≥ 8 channels) the
+//! burn-flex runs as im2col + gemm. Measured on one core, forward + backward (`convbench` example,
+//! `quick` shapes): encoder layer 1 at B·L = 384 images of 32×32, 33 → 21 ms; decoder last layer at
+//! 1,152 images (`dlc`: 2 agents × 3 combinations × B·L), 180–200 → 115–135 ms. A `quick` train step
+//! got 10–15 % faster. Only these two layers are rearranged: on the inner layers (≥ 8 channels) the
 //! rearranged form measured slower than burn's own.
 //!
 //! Parameters keep burn's `Conv2d` / `ConvTranspose2d` layout, so checkpoints and initialisation are
