@@ -196,6 +196,36 @@ fn stage_dir(base: PathBuf, replicate: u64, stage: usize) -> PathBuf {
         .join(format!("stage-{stage:05}"))
 }
 
+/// The run directory a unit writes (none for the report).
+fn unit_dir(root: &Path, unit: &Unit) -> Option<PathBuf> {
+    match unit {
+        Unit::Train { method, replicate } => Some(train_dir(root, *method, *replicate)),
+        Unit::Tournament { replicate, stage } => {
+            Some(stage_dir(root.join("tournament"), *replicate, *stage))
+        }
+        Unit::Single {
+            method,
+            replicate,
+            stage,
+        } => Some(stage_dir(
+            root.join("single").join(method.name()),
+            *replicate,
+            *stage,
+        )),
+        Unit::Report => None,
+    }
+}
+
+/// The ids of the plan's units that have not started (no run directory): the report of a partly run
+/// experiment names them, since a seed that never ran leaves no trace for the report to miss.
+pub fn not_started(root: &Path, cfg: &ReproduceConfig) -> Vec<String> {
+    plan(cfg)
+        .iter()
+        .filter(|u| unit_dir(root, u).is_some_and(|d| !d.exists()))
+        .map(Unit::id)
+        .collect()
+}
+
 /// Creates the directory or checks that it holds this same experiment.
 pub fn open(root: &Path, cfg: &ReproduceConfig) -> Result<()> {
     let manifest = root.join("reproduce.json");
@@ -242,7 +272,7 @@ pub fn run_unit(
     match unit {
         Unit::Train { method, replicate } => {
             let tc = cfg.train_config(*method, *replicate);
-            let out = train_dir(root, *method, *replicate);
+            let out = unit_dir(root, unit).expect("a train unit has a directory");
             let mut opts = dlc::train_loop::TrainOptions::new(&out);
             opts.progress = progress;
             let s = dlc::cli::train_command(&tc, &mut opts)
@@ -265,7 +295,7 @@ pub fn run_unit(
             let mut rc = RunConfig::tournament(agents, cfg.races_per_pairing, seed);
             rc.max_steps = cfg.max_steps;
             rc.meta = meta(cfg, *replicate, *stage);
-            let dir = stage_dir(root.join("tournament"), *replicate, *stage);
+            let dir = unit_dir(root, unit).expect("a tournament unit has a directory");
             tournament::run(&rc, &dir, registry, progress)
                 .with_context(|| format!("unit {}", unit.id()))?;
         }
@@ -279,7 +309,7 @@ pub fn run_unit(
             let mut rc = RunConfig::eval(agent, cfg.single_races, seed);
             rc.max_steps = cfg.max_steps;
             rc.meta = meta(cfg, *replicate, *stage);
-            let dir = stage_dir(root.join("single").join(method.name()), *replicate, *stage);
+            let dir = unit_dir(root, unit).expect("a single-agent unit has a directory");
             crate::eval::run(&rc, &dir, registry, progress)
                 .with_context(|| format!("unit {}", unit.id()))?;
         }
@@ -292,6 +322,20 @@ pub fn run_unit(
             );
             for m in &outcome.missing {
                 eprintln!("report: missing unit {m}");
+            }
+            let pending = not_started(root, cfg);
+            if !pending.is_empty() {
+                eprintln!(
+                    "report: {} of the plan's units have not run yet, so the figures cover part of the experiment (listed in missing.txt): {}",
+                    pending.len(),
+                    pending.join(" ")
+                );
+                let mut lines = outcome.missing.clone();
+                lines.extend(pending.iter().map(|u| format!("{u}: not run yet")));
+                crate::io::write_atomic(
+                    &root.join("missing.txt"),
+                    (lines.join("\n") + "\n").as_bytes(),
+                )?;
             }
         }
     }
@@ -359,6 +403,33 @@ mod tests {
         open(&dir, &ReproduceConfig::preset("smoke", 0).unwrap()).unwrap();
         let e = open(&dir, &ReproduceConfig::preset("smoke", 1).unwrap()).unwrap_err();
         assert!(e.to_string().contains("different experiment"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn units_that_never_ran_are_named_and_started_ones_are_not() {
+        let dir =
+            std::env::temp_dir().join(format!("mcr-reproduce-pending-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let cfg = ReproduceConfig::preset("smoke", 0).unwrap();
+        let all: Vec<String> = plan(&cfg)
+            .iter()
+            .filter(|u| **u != Unit::Report)
+            .map(Unit::id)
+            .collect();
+        assert_eq!(not_started(&dir, &cfg), all);
+        let started = [
+            Unit::parse("train:dlc:s0").unwrap(),
+            Unit::parse("tournament:s1:0").unwrap(),
+        ];
+        for u in &started {
+            std::fs::create_dir_all(unit_dir(&dir, u).unwrap()).unwrap();
+        }
+        let pending = not_started(&dir, &cfg);
+        assert_eq!(pending.len(), all.len() - 2);
+        for u in &started {
+            assert!(!pending.contains(&u.id()), "{} started", u.id());
+        }
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
