@@ -105,17 +105,42 @@ fn fit(x: Tensor<4>, dim: usize, len: usize) -> Tensor<4> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use burn::module::Param;
     use burn::nn::conv::{Conv2dConfig, ConvTranspose2dConfig};
     use burn::tensor::{Distribution, Tensor};
-
-    fn max_abs(a: Tensor<4>, b: Tensor<4>) -> f32 {
-        (a - b).abs().max().into_scalar::<f32>()
-    }
 
     /// Relative gap of two gradients: max |a − b| / max |a|.
     fn rel<const D: usize>(a: Tensor<D>, b: Tensor<D>) -> f32 {
         let scale = a.clone().abs().max().into_scalar::<f32>().max(1e-6);
         (a - b).abs().max().into_scalar::<f32>() / scale
+    }
+
+    /// `ours` and `burns` (the same layer applied to `x` both ways) agree in shape, value, and the
+    /// gradients of the weight, the bias and the input under a random output gradient.
+    fn assert_same_layer(
+        ours: Tensor<4>,
+        burns: Tensor<4>,
+        x: &Tensor<4>,
+        weight: &Param<Tensor<4>>,
+        bias: &Param<Tensor<1>>,
+        case: &str,
+    ) {
+        assert_eq!(ours.dims(), burns.dims(), "{case}");
+        let out_gap = (ours.clone() - burns.clone())
+            .abs()
+            .max()
+            .into_scalar::<f32>();
+        assert!(out_gap < 1e-5, "output {case}");
+        let g: Tensor<4> =
+            Tensor::random(burns.dims(), Distribution::Normal(0.0, 1.0), &x.device());
+        let go = (ours * g.clone()).sum().backward();
+        let gb = (burns * g).sum().backward();
+        let w = |gr| weight.grad(gr).unwrap();
+        assert!(rel(w(&gb), w(&go)) < 1e-5, "weight grad {case}");
+        let b = |gr| bias.grad(gr).unwrap();
+        assert!(rel(b(&gb), b(&go)) < 1e-5, "bias grad {case}");
+        let xg = |gr| x.grad(gr).unwrap();
+        assert!(rel(xg(&gb), xg(&go)) < 1e-5, "input grad {case}");
     }
 
     /// Every (kernel, stride, side) the presets use for the encoder's first layer (quick 4/2 on 32,
@@ -132,18 +157,14 @@ mod tests {
                     .require_grad();
             let ours = space_to_depth_conv(&conv, x.clone());
             let burns = conv.forward(x.clone());
-            assert_eq!(ours.dims(), burns.dims(), "k {k} s {s} side {side}");
-            assert!(max_abs(ours.clone(), burns.clone()) < 1e-5, "k {k} s {s}");
-            let g: Tensor<4> = Tensor::random(burns.dims(), Distribution::Normal(0.0, 1.0), &d);
-            let go = (ours * g.clone()).sum().backward();
-            let gb = (burns * g).sum().backward();
-            let w = |gr| conv.weight.grad(gr).unwrap();
-            assert!(rel(w(&go), w(&gb)) < 1e-5, "weight grad k {k} s {s}");
-            let b = |gr| conv.bias.as_ref().unwrap().grad(gr).unwrap();
-            assert!(rel(b(&go), b(&gb)) < 1e-5, "bias grad k {k} s {s}");
-            assert!(
-                rel(x.grad(&go).unwrap(), x.grad(&gb).unwrap()) < 1e-5,
-                "input grad"
+            let bias = conv.bias.as_ref().unwrap();
+            assert_same_layer(
+                ours,
+                burns,
+                &x,
+                &conv.weight,
+                bias,
+                &format!("k {k} s {s} side {side}"),
             );
         }
     }
@@ -168,21 +189,14 @@ mod tests {
                     .require_grad();
             let ours = subpixel_deconv(&dc, x.clone());
             let burns = dc.forward(x.clone());
-            assert_eq!(ours.dims(), burns.dims(), "k {k} s {s} op {op}");
-            assert!(
-                max_abs(ours.clone(), burns.clone()) < 1e-5,
-                "k {k} s {s} op {op}"
-            );
-            let g: Tensor<4> = Tensor::random(burns.dims(), Distribution::Normal(0.0, 1.0), &d);
-            let go = (ours * g.clone()).sum().backward();
-            let gb = (burns * g).sum().backward();
-            let w = |gr| dc.weight.grad(gr).unwrap();
-            assert!(rel(w(&go), w(&gb)) < 1e-5, "weight grad k {k} s {s}");
-            let b = |gr| dc.bias.as_ref().unwrap().grad(gr).unwrap();
-            assert!(rel(b(&go), b(&gb)) < 1e-5, "bias grad k {k} s {s}");
-            assert!(
-                rel(x.grad(&go).unwrap(), x.grad(&gb).unwrap()) < 1e-5,
-                "input grad"
+            let bias = dc.bias.as_ref().unwrap();
+            assert_same_layer(
+                ours,
+                burns,
+                &x,
+                &dc.weight,
+                bias,
+                &format!("k {k} s {s} op {op}"),
             );
         }
     }
