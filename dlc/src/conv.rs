@@ -25,23 +25,17 @@ use burn::tensor::ops::ConvOptions;
 /// the input is cut into s×s phases stacked as channels, the kernel is padded with zeros to a
 /// multiple of s and cut the same way, and a stride-1 conv over the phases gives the same output.
 pub fn space_to_depth_conv(conv: &Conv2d, x: Tensor<4>) -> Tensor<4> {
-    let w = conv.weight.val();
-    let [co, c, kh, kw] = w.dims();
-    let [s, sw] = conv.stride;
-    assert_eq!(s, sw, "space_to_depth_conv: square strides only");
+    let [co, c, kh, kw] = conv.weight.dims();
+    let (w6, s, m) = kernel_phases(conv.weight.val(), conv.stride, "space_to_depth_conv");
     let [n, _, h, wd] = x.dims();
-    let m = kh.max(kw).div_ceil(s);
-    let k = m * s;
     let (oh, ow) = ((h - kh) / s + 1, (wd - kw) / s + 1);
-    // Rows the output reads: (o − 1)·s + k with the kernel padded to k; crop or zero-pad to that.
-    let (nh, nw) = ((oh - 1) * s + k, (ow - 1) * s + k);
-    let x = fit(fit(x, 2, nh), 3, nw);
-    let w = fit(fit(w, 2, k), 3, k);
+    // Rows the output reads: (o − 1)·s + m·s with the padded kernel; crop or zero-pad to that.
+    let (nh, nw) = ((oh - 1) * s + m * s, (ow - 1) * s + m * s);
+    let x = fit(x, [nh, nw]);
     let x6: Tensor<6> = x.reshape([n, c, nh / s, s, nw / s, s]);
     let xs = x6
         .permute([0, 1, 3, 5, 2, 4])
         .reshape([n, c * s * s, nh / s, nw / s]);
-    let w6: Tensor<6> = w.reshape([co, c, m, s, m, s]);
     let ws = w6
         .permute([0, 1, 3, 5, 2, 4])
         .reshape([co, c * s * s, m, m]);
@@ -53,17 +47,12 @@ pub fn space_to_depth_conv(conv: &Conv2d, x: Tensor<4>) -> Tensor<4> {
 /// of the s×s output phases is a stride-1 "full" conv of `x` with a flipped sub-kernel; the phases are
 /// computed as one conv with s²·C_out channels and interleaved into the output.
 pub fn subpixel_deconv(deconv: &ConvTranspose2d, x: Tensor<4>) -> Tensor<4> {
-    let w = deconv.weight.val();
-    let [ci, co, kh, kw] = w.dims();
-    let [s, sw] = deconv.stride;
-    assert_eq!(s, sw, "subpixel_deconv: square strides only");
+    let [ci, co, kh, kw] = deconv.weight.dims();
+    let (w6, s, m) = kernel_phases(deconv.weight.val(), deconv.stride, "subpixel_deconv");
     let [n, _, h, wd] = x.dims();
-    let m = kh.max(kw).div_ceil(s);
-    let k = m * s;
-    let w = fit(fit(w, 2, k), 3, k);
     // Phase (py, px), tap (t, u) uses kernel element (t·s + py, u·s + px), flipped along t and u.
-    let w6: Tensor<6> = w.reshape([ci, co, m, s, m, s]).flip([2, 4]);
     let wp = w6
+        .flip([2, 4])
         .permute([3, 5, 1, 0, 2, 4])
         .reshape([s * s * co, ci, m, m]);
     let y = conv2d(
@@ -79,16 +68,31 @@ pub fn subpixel_deconv(deconv: &ConvTranspose2d, x: Tensor<4>) -> Tensor<4> {
         .reshape([n, co, ph * s, pw * s]);
     let [op, opw] = deconv.padding_out;
     let (oh, ow) = ((h - 1) * s + kh + op, (wd - 1) * s + kw + opw);
-    let y = fit(fit(y, 2, oh), 3, ow);
+    let y = fit(y, [oh, ow]);
     match &deconv.bias {
         Some(b) => y + b.val().reshape([1, co, 1, 1]),
         None => y,
     }
 }
 
-/// Crops dimension `dim` to `len`, or pads it with zeros at the end; the tensor itself when it fits
-/// (a full-length `narrow` would still cost a zero-filled full-size gradient in the backward pass).
-fn fit(x: Tensor<4>, dim: usize, len: usize) -> Tensor<4> {
+/// A kernel [A, B, kh, kw] zero-padded to a multiple m·s of the (square) stride s on both sides and
+/// cut into its s×s phases: [A, B, m, s, m, s], where element (t·s + p, u·s + q) is [.., t, p, u, q].
+fn kernel_phases(w: Tensor<4>, stride: [usize; 2], op: &str) -> (Tensor<6>, usize, usize) {
+    let [a, b, kh, kw] = w.dims();
+    let [s, sw] = stride;
+    assert_eq!(s, sw, "{op}: square strides only");
+    let m = kh.max(kw).div_ceil(s);
+    (fit(w, [m * s, m * s]).reshape([a, b, m, s, m, s]), s, m)
+}
+
+/// Crops or zero-pads (at the end) the two spatial dimensions to `[h, w]`; a dimension that already
+/// fits is left alone (a full-length `narrow` would still cost a zero-filled full-size gradient in the
+/// backward pass).
+fn fit(x: Tensor<4>, [h, w]: [usize; 2]) -> Tensor<4> {
+    fit_dim(fit_dim(x, 2, h), 3, w)
+}
+
+fn fit_dim(x: Tensor<4>, dim: usize, len: usize) -> Tensor<4> {
     let have = x.dims()[dim];
     if have == len {
         return x;
