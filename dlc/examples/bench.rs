@@ -1,6 +1,7 @@
 //! `cargo run --release -p mcr-dlc --example bench -- METHOD PRESET [STEPS]`: the same numbers as
 //! `harness bench-train --json`, without the harness.
 fn main() {
+    dlc::alloc::keep_freed_memory();
     let a: Vec<String> = std::env::args().collect();
     let method = dlc::Method::parse(a.get(1).map(|s| s.as_str()).unwrap_or("dlc")).unwrap();
     let cfg =

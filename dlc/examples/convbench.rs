@@ -24,6 +24,7 @@ fn time(name: &str, x: &Tensor<4>, f: &dyn Fn(Tensor<4>) -> Tensor<4>) -> Tensor
 }
 
 fn main() {
+    dlc::alloc::keep_freed_memory();
     let a: Vec<String> = std::env::args().skip(1).collect();
     let is_conv = a.first().map(String::as_str) == Some("conv");
     let n: Vec<usize> = a[usize::from(is_conv)..]

@@ -7,6 +7,7 @@ use dlc::seeds::Rng;
 use std::path::Path;
 
 fn main() -> anyhow::Result<()> {
+    dlc::alloc::keep_freed_memory();
     let spec = std::env::args().nth(1).expect("DIR[@N]");
     let path = dlc::checkpoint::resolve(&spec)?;
     let device = dlc::default_device();

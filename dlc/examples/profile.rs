@@ -5,6 +5,7 @@ use dlc::seeds::Rng;
 use dlc::train::Trainer;
 use std::time::Instant;
 fn main() {
+    dlc::alloc::keep_freed_memory();
     let a: Vec<String> = std::env::args().collect();
     let method = dlc::Method::parse(a.get(1).map(|s| s.as_str()).unwrap_or("dlc")).unwrap();
     let cfg =

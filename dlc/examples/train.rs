@@ -1,6 +1,7 @@
 //! `cargo run --release -p mcr-dlc --example train -- METHOD PRESET SEED OUT`: `harness train` without
 //! the harness (same function).
 fn main() -> anyhow::Result<()> {
+    dlc::alloc::keep_freed_memory();
     let a: Vec<String> = std::env::args().collect();
     let get = |i: usize, d: &str| a.get(i).cloned().unwrap_or_else(|| d.to_string());
     let cfg = dlc::cli::config(&get(1, "dlc"), &get(2, "quick"), get(3, "0").parse()?, &[])?;

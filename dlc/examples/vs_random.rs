@@ -5,6 +5,7 @@
 use baselines::{Agent, Observation, RaceInfo, RandomAgent};
 use dlc::harness_agent::{CheckpointAgent, load_policy};
 fn main() -> anyhow::Result<()> {
+    dlc::alloc::keep_freed_memory();
     let a: Vec<String> = std::env::args().collect();
     let spec = a.get(1).expect("checkpoint spec");
     let races: u64 = a.get(2).and_then(|s| s.parse().ok()).unwrap_or(10);

@@ -12,6 +12,7 @@
 //! [`bench`] (timings).
 
 pub mod agent;
+pub mod alloc;
 pub mod bench;
 pub mod checkpoint;
 #[cfg(feature = "env")]

@@ -45,6 +45,8 @@ enum Command {
 }
 
 fn main() {
+    // Training and evaluation allocate the same tensor sizes over and over (dlc::alloc).
+    dlc::alloc::keep_freed_memory();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Track(a) => commands::track::run(a),
