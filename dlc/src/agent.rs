@@ -15,7 +15,7 @@
 
 use crate::config::{DlcConfig, Method};
 use crate::model::{ActorModel, WorldModel};
-use crate::nets::{frozen, tensor2, tensor4, to_vec};
+use crate::nets::{inference, tensor2, tensor4, to_vec};
 use crate::replay::{downsample, push_chw};
 use crate::rssm::{ACT, State};
 use crate::seeds::Rng;
@@ -30,10 +30,12 @@ pub fn to_env_action(cfg: &DlcConfig, a: [f32; ACT]) -> [f32; 3] {
     cfg.action_map.to_env(a)
 }
 
-/// Networks needed to act (frozen copies: no autodiff graph is recorded while racing).
+/// Networks needed to act: copies on the inner backend of `device`, without autodiff (see
+/// [`inference`]: no graph record is made, or leaked, while racing).
 #[derive(Clone, Debug)]
 pub struct Policy {
     pub cfg: DlcConfig,
+    /// `device` without autodiff: every tensor an agent makes while acting lives here.
     pub device: Device,
     pub world: WorldModel,
     pub actor: ActorModel,
@@ -43,9 +45,9 @@ impl Policy {
     pub fn new(cfg: &DlcConfig, device: &Device, world: &WorldModel, actor: &ActorModel) -> Self {
         Self {
             cfg: cfg.clone(),
-            device: device.clone(),
-            world: frozen(world),
-            actor: frozen(actor),
+            device: device.clone().without_autodiff(),
+            world: inference(world),
+            actor: inference(actor),
         }
     }
 }

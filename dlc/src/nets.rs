@@ -261,6 +261,25 @@ pub fn frozen<M: Module>(m: &M) -> M {
     m.clone().map(&mut Freeze)
 }
 
+/// Moves every parameter off the autodiff backend, onto the inner one (the same kernels).
+pub struct WithoutAutodiff;
+
+impl ModuleMapper for WithoutAutodiff {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let (id, t, mapper) = param.consume();
+        Param::from_mapped_value(id, t.without_autodiff(), mapper)
+    }
+}
+
+/// A copy for inference only (acting). Why not [`frozen`]: the autodiff backend registers every op
+/// of an autodiff tensor with its graph server, tracked or not, and frees those records only when a
+/// backward pass runs. A process that only races (tournaments, evaluations) never runs one: acting
+/// with frozen autodiff copies grew a `quick` tournament by about 300 MB/s until the OOM killer
+/// stopped `reproduce` at 24 GB (measured).
+pub fn inference<M: Module>(m: &M) -> M {
+    m.clone().map(&mut WithoutAutodiff)
+}
+
 /// Every float parameter's values, in visit order (used by checkpoints and tests).
 #[derive(Default)]
 pub struct ReadParams {

@@ -8,7 +8,7 @@ use dlc::agent::{Policy, Racer, View};
 use dlc::bench::synthetic_replay;
 use dlc::checkpoint::{self, CheckpointMeta};
 use dlc::config::{DlcConfig, Method, conv_geometry};
-use dlc::nets::{read_params, swap_halves, write_params};
+use dlc::nets::{frozen, read_params, swap_halves, write_params};
 use dlc::replay::{Batch, Episode, Replay};
 use dlc::rssm::Rssm;
 use dlc::seeds::Rng;
@@ -394,6 +394,56 @@ fn frames(k: u8) -> [Vec<u8>; 2] {
     ]
 }
 
+/// Five evaluation steps of two cars (mode actions) on fixed frames, as bit patterns.
+fn racer_actions(policy: Policy) -> Vec<Vec<u32>> {
+    let mut r = Racer::new(policy, 2, false);
+    let mut out = vec![];
+    for k in 0..5 {
+        let f = frames(k);
+        let views = [
+            View {
+                own: &f[0],
+                opponent: Some((&f[1], [0.1, 0.2, 0.3])),
+            },
+            View {
+                own: &f[1],
+                opponent: Some((&f[0], [0.0; 3])),
+            },
+        ];
+        out.push(
+            r.act(&views, &mut Rng::new(0))
+                .iter()
+                .flatten()
+                .map(|x| x.to_bits())
+                .collect::<Vec<u32>>(),
+        );
+    }
+    out
+}
+
+/// Acting runs off the autodiff backend (a process that only races never runs a backward pass, so
+/// autodiff records of its ops were never freed: a leak of ~300 MB/s in tournaments), with the
+/// same actions as frozen autodiff copies.
+#[test]
+fn acting_runs_without_autodiff_and_acts_as_the_autodiff_copies() {
+    for method in Method::ALL {
+        let c = tiny(method);
+        let d = dlc::default_device();
+        let tr = Trainer::new(c.clone(), d.clone());
+        let p = Policy::new(&c, &d, &tr.nets.world, &tr.nets.actor);
+        assert!(d.is_autodiff() && !p.device.is_autodiff());
+        assert!(!p.actor.mlp.layers[0].weight.val().is_autodiff());
+        assert!(!p.world.encoder.convs[0].weight.val().is_autodiff());
+        let on_autodiff = Policy {
+            cfg: c.clone(),
+            device: d.clone(),
+            world: frozen(&tr.nets.world),
+            actor: frozen(&tr.nets.actor),
+        };
+        assert_eq!(racer_actions(p), racer_actions(on_autodiff), "{method}");
+    }
+}
+
 #[test]
 fn save_load_gives_bit_identical_actions_and_continuation() {
     for method in Method::ALL {
@@ -422,31 +472,7 @@ fn save_load_gives_bit_identical_actions_and_continuation() {
         };
         checkpoint::save_checkpoint(&path, &meta, &tr).unwrap();
         let (mut tr2, _) = checkpoint::load_trainer(&path, Some(&c), &d).unwrap();
-        let act = |t: &Trainer| {
-            let mut r = Racer::new(Policy::new(&c, &d, &t.nets.world, &t.nets.actor), 2, false);
-            let mut out = vec![];
-            for k in 0..5 {
-                let f = frames(k);
-                let views = [
-                    View {
-                        own: &f[0],
-                        opponent: Some((&f[1], [0.1, 0.2, 0.3])),
-                    },
-                    View {
-                        own: &f[1],
-                        opponent: Some((&f[0], [0.0; 3])),
-                    },
-                ];
-                out.push(
-                    r.act(&views, &mut Rng::new(0))
-                        .iter()
-                        .flatten()
-                        .map(|x| x.to_bits())
-                        .collect::<Vec<u32>>(),
-                );
-            }
-            out
-        };
+        let act = |t: &Trainer| racer_actions(Policy::new(&c, &d, &t.nets.world, &t.nets.actor));
         assert_eq!(
             act(&tr),
             act(&tr2),
