@@ -218,6 +218,12 @@ pub struct DlcConfig {
     /// no preset uses it.
     #[serde(default)]
     pub action_mean_reg: f64,
+    /// Weight η of an entropy bonus −η·H(π) on the actor loss **[choice]**, 0 in every preset (Dreamer
+    /// v1 has none; Dreamer v2 uses 1e-4 for continuous actions). H is the one-sample estimate
+    /// `ActorModel::sample_entropy`, whose tanh term keeps a gradient where the mean saturates: an
+    /// option for experiments on the saturation described at `actor_warmup`.
+    #[serde(default)]
+    pub actor_entropy: f64,
 
     // ---- data and loop (dlc.md §6, protocol.md) ----
     /// Sequences per batch (paper 50).
@@ -279,6 +285,7 @@ impl DlcConfig {
             actor_warmup: 0,
             drop_start_credit: false,
             action_mean_reg: 0.0,
+            actor_entropy: 0.0,
             batch: 50,
             seq_len: 50,
             train_steps: 200,
@@ -496,6 +503,16 @@ impl DlcConfig {
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("{name} must be a positive number (got {v})"));
+            }
+        }
+        for (name, v) in [
+            ("action_mean_reg", self.action_mean_reg),
+            ("actor_entropy", self.actor_entropy),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!(
+                    "{name} must be 0 (off) or a positive number (got {v})"
+                ));
             }
         }
         Ok(())

@@ -116,6 +116,29 @@ impl ActorModel {
         (tanh(m + s * eps), raw)
     }
 
+    /// [`Self::sample_raw`] and a one-sample estimate of the policy's entropy per row, −log π(a|s)
+    /// of the tanh-squashed Gaussian (Dreamer v2's estimator): Σ log σ + ½ε² + ½ log 2π +
+    /// log(1 − tanh²u) over the action's dimensions, with u = μ + σε. The last term is about −2|u|
+    /// where the tanh saturates, so an entropy bonus keeps pulling a saturated mean back where the
+    /// world model's gradient reaches it, with a gradient that does not vanish there (the input of
+    /// the config's `actor_entropy`). [rows, 1].
+    pub fn sample_entropy(
+        &self,
+        f: Tensor<2>,
+        eps: Tensor<2>,
+    ) -> (Tensor<2>, Tensor<2>, Tensor<2>) {
+        let (m, s, raw) = self.dist_raw(f);
+        let u = m + s.clone() * eps.clone();
+        // log(1 − tanh²u) = 2·(log 2 − u − softplus(−2u)), finite for every u.
+        let log_det = (u.clone().neg().add_scalar(std::f64::consts::LN_2)
+            - softplus(u.clone().mul_scalar(-2.0), 1.0))
+        .mul_scalar(2.0);
+        let half_log_2pi = 0.5 * (2.0 * std::f64::consts::PI).ln();
+        let ent = (s.log() + eps.powi_scalar(2).mul_scalar(0.5).add_scalar(half_log_2pi) + log_det)
+            .sum_dim(1);
+        (tanh(u), raw, ent)
+    }
+
     /// The mode used in evaluation **[choice]**: tanh(mean). Dreamer v1 picks the most likely of 100
     /// samples; tanh of the pre-tanh mean is the common deterministic stand-in and costs one pass.
     pub fn mode(&self, f: Tensor<2>) -> Tensor<2> {
@@ -147,5 +170,49 @@ impl Nets {
 
     pub fn num_params(&self) -> usize {
         self.world.num_params() + self.value.num_params() + self.actor.num_params()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use burn::tensor::Distribution;
+
+    /// The entropy estimate equals −log π(a|s) of the tanh-squashed Gaussian, computed here in f64
+    /// from the distribution's own mean and std, and stays finite where the tanh saturates.
+    #[test]
+    fn entropy_estimate_is_the_squashed_gaussians_negative_log_density() {
+        let c = DlcConfig::smoke(Method::Individual, 3);
+        let d = crate::default_device();
+        let actor = Nets::new(&c, &d).actor;
+        for scale in [1.0, 300.0] {
+            let f: Tensor<2> =
+                Tensor::random([5, c.feat_size()], Distribution::Normal(0.0, scale), &d);
+            let eps: Tensor<2> = Tensor::random([5, ACT], Distribution::Normal(0.0, 1.0), &d);
+            let (m, s) = actor.dist(f.clone());
+            let (a, _, ent) = actor.sample_entropy(f, eps.clone());
+            let vals = |t: Tensor<2>| t.into_data().to_vec::<f32>().unwrap();
+            let (m, s, e, a, ent) = (vals(m), vals(s), vals(eps), vals(a), vals(ent));
+            assert_eq!(ent.len(), 5);
+            for r in 0..5 {
+                let mut want = 0.0f64;
+                for j in 0..ACT {
+                    let k = r * ACT + j;
+                    let (m, s, e) = (m[k] as f64, s[k] as f64, e[k] as f64);
+                    let u = m + s * e;
+                    assert!((a[k] as f64 - u.tanh()).abs() < 1e-5);
+                    // log(1 − tanh²u) = log 4 − 2|u| − 2·log(1 + e^{−2|u|}).
+                    let log_det = 4f64.ln() - 2.0 * u.abs() - 2.0 * (-2.0 * u.abs()).exp().ln_1p();
+                    want +=
+                        s.ln() + 0.5 * e * e + 0.5 * (2.0 * std::f64::consts::PI).ln() + log_det;
+                }
+                let got = ent[r] as f64;
+                assert!(got.is_finite(), "scale {scale}: entropy {got}");
+                assert!(
+                    (got - want).abs() < 1e-3 * want.abs().max(1.0),
+                    "scale {scale}: {got} vs {want}"
+                );
+            }
+        }
     }
 }

@@ -335,10 +335,17 @@ impl Trainer {
         let mut st = starts.detach();
         let mut feats = Vec::with_capacity(h);
         let mut raws = Vec::with_capacity(h);
+        let mut ents = Vec::new();
         for k in 0..h {
             let f = rssm.agent_feats(&st);
             let ea: Tensor<2> = eps_a.clone().narrow(0, k, 1).reshape([r_rows, ACT]);
-            let (a, raw) = actor.sample_raw(f, ea);
+            let (a, raw) = if c.actor_entropy > 0.0 {
+                let (a, raw, ent) = actor.sample_entropy(f, ea);
+                ents.push(ent);
+                (a, raw)
+            } else {
+                actor.sample_raw(f, ea)
+            };
             raws.push(raw);
             let es: Tensor<2> = eps_s.clone().narrow(0, k, 1).reshape([cells, ks]);
             st = rssm.img_step(&st, rssm.to_cell(a), es);
@@ -373,6 +380,11 @@ impl Trainer {
             // Config `action_mean_reg`: pulls a saturated mean back to where its gradient lives.
             let raw = Tensor::cat(raws, 0);
             actor_loss = actor_loss + raw.powi_scalar(2).mean().mul_scalar(c.action_mean_reg);
+        }
+        if c.actor_entropy > 0.0 {
+            // Config `actor_entropy`: Dreamer v2's entropy bonus, mean over imagined steps and rows.
+            let ent = Tensor::cat(ents, 0).mean();
+            actor_loss = actor_loss - ent.mul_scalar(c.actor_entropy);
         }
         let value_loss = Tensor::cat(value_terms, 0).sum().mul_scalar(1.0 / n_ret);
         Behaviour {
