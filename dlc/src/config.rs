@@ -221,7 +221,11 @@ pub struct DlcConfig {
     /// Weight η of an entropy bonus −η·H(π) on the actor loss **[choice]**, 0 in every preset (Dreamer
     /// v1 has none; Dreamer v2 uses 1e-4 for continuous actions). H is the one-sample estimate
     /// `ActorModel::sample_entropy`, whose tanh term keeps a gradient where the mean saturates: an
-    /// option for experiments on the saturation described at `actor_warmup`.
+    /// option for experiments on the saturation described at `actor_warmup`. Measured on `quick`
+    /// `individual` (`vs_random`, 20 races of 1000 steps, race 60): η = 0.01 made seed 1 drive a
+    /// little (−24, 16/20 against `random`; it stood without), left seed 2 weak (−66, 8/20) and
+    /// spoiled seed 0 (−53, 9/20; +424, 20/20 without); η = 0.001 left seed 1 circling. No preset
+    /// uses it.
     #[serde(default)]
     pub actor_entropy: f64,
 

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// smoke (minutes), quick (about 1.5 h of training on one core, under 1 h with --jobs 2 on 2 cores) or paper
+    /// smoke (minutes), quick (about 1.8 h of training one unit at a time, 62 min with --jobs 2 on 2 cores) or paper
     /// (the protocol's numbers).
     #[arg(long, default_value = "smoke")]
     pub preset: String,
