@@ -191,7 +191,7 @@ mod tests {
             let eps: Tensor<2> = Tensor::random([5, ACT], Distribution::Normal(0.0, 1.0), &d);
             let (m, s) = actor.dist(f.clone());
             let (a, _, ent) = actor.sample_entropy(f, eps.clone());
-            let vals = |t: Tensor<2>| t.into_data().to_vec::<f32>().unwrap();
+            let vals = crate::nets::to_vec::<2>;
             let (m, s, e, a, ent) = (vals(m), vals(s), vals(eps), vals(a), vals(ent));
             assert_eq!(ent.len(), 5);
             for r in 0..5 {
