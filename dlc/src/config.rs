@@ -321,8 +321,9 @@ impl DlcConfig {
     ///   +233 and +590 and won all 20. `individual` seed 0 drove by race 24 already (+182, 20 of 20
     ///   won; +424 at race 60).
     ///
-    /// Learning at this budget still depends on the seed (`individual` seeds 1 and 2 did not drive), and
-    /// `action_mean_reg` and `drop_start_credit` did not change that: see the README.
+    /// Learning at this budget still depends on the seed (`individual` seeds 1 and 2 did not drive;
+    /// none of the nine runs of `reproduce --preset quick` drove a lap by race 60), and
+    /// `action_mean_reg`, `actor_entropy` and `drop_start_credit` did not change that: see the README.
     pub fn quick(method: Method, seed: u64) -> Self {
         Self {
             preset: "quick".into(),
