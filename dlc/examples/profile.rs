@@ -14,7 +14,8 @@ fn main() {
     let mut rng = Rng::new(0);
     let replay = synthetic_replay(&cfg, &mut rng);
     let mut tr = Trainer::new(cfg.clone(), device);
-    for _ in 0..4 {
+    let iters: usize = a.get(3).and_then(|s| s.parse().ok()).unwrap_or(4);
+    for _ in 0..iters {
         let batch = replay.sample(cfg.batch, cfg.seq_len, &mut rng);
         let t0 = Instant::now();
         let rep = tr.representation(&tr.nets.world, &batch, &mut rng);

@@ -16,6 +16,8 @@ pub struct BenchResult {
     pub threads: usize,
     pub params: usize,
     pub batch: usize,
+    /// Config `grad_shards`: the data-parallel shards of each batch.
+    pub grad_shards: usize,
     pub seq_len: usize,
     pub horizon: usize,
     pub image_size: usize,
@@ -26,6 +28,9 @@ pub struct BenchResult {
     /// Median seconds per acting step of two cars (one batched forward).
     pub act_step_s: f64,
     pub peak_rss_mb: f64,
+    /// The last step's model loss, every digit: equal on any thread count (the step's result does not
+    /// depend on it), so two runs of the benchmark check that as well.
+    pub final_model_loss: f64,
 }
 
 fn peak_rss_mb() -> f64 {
@@ -76,12 +81,14 @@ pub fn bench_train(cfg: &DlcConfig, steps: usize) -> BenchResult {
     let replay = synthetic_replay(cfg, &mut rng);
     let mut tr = Trainer::new(cfg.clone(), device.clone());
     let mut times = vec![];
+    let mut final_model_loss = f64::NAN;
     for i in 0..steps + 1 {
         let batch = replay.sample(cfg.batch, cfg.seq_len, &mut rng);
         let t0 = Instant::now();
         let m = tr.train_step(&batch, &mut rng);
         let dt = t0.elapsed().as_secs_f64();
         eprintln!("bench step {i}: {dt:.3}s model_loss {:.2}", m.model_loss);
+        final_model_loss = m.model_loss;
         if i > 0 {
             times.push(dt);
         }
@@ -115,6 +122,7 @@ pub fn bench_train(cfg: &DlcConfig, steps: usize) -> BenchResult {
         threads: rayon::current_num_threads(),
         params: tr.nets.num_params(),
         batch: cfg.batch,
+        grad_shards: cfg.grad_shards,
         seq_len: cfg.seq_len,
         horizon: cfg.horizon,
         image_size: cfg.image_size,
@@ -123,5 +131,6 @@ pub fn bench_train(cfg: &DlcConfig, steps: usize) -> BenchResult {
         train_step_s: median(times),
         act_step_s: median(at),
         peak_rss_mb: peak_rss_mb(),
+        final_model_loss,
     }
 }

@@ -101,6 +101,10 @@ impl ActionMap {
     }
 }
 
+fn one() -> usize {
+    1
+}
+
 /// One conv / transposed-conv layer: kernel, stride, output padding (transposed only).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ConvLayer {
@@ -232,6 +236,18 @@ pub struct DlcConfig {
     // ---- data and loop (dlc.md §6, protocol.md) ----
     /// Sequences per batch (paper 50).
     pub batch: usize,
+    /// Data-parallel shards of every train batch **[choice]** (computation, not algorithm): the B
+    /// sequences are split into this many shards (`Batch::shards`) whose forward and backward passes
+    /// run on rayon's threads (one after another on one thread), and their gradients are summed. The
+    /// maths is the whole batch's: every loss is a mean over sequences, weighted by shard size, and
+    /// the free-nats clamp is decided on the whole batch's KL (`Trainer::train_step`). What the shard
+    /// count changes is which noise a sequence draws and the float rounding; the thread count changes
+    /// nothing, so a run is the same on 1 or 16 threads. Why: burn-flex splits a single op across
+    /// threads only above a size the small networks never reach, so a second core did not speed up
+    /// a train step at all (measured, dlc/README.md); shards give each core a whole half-batch.
+    /// Absent from configs written before it existed, which is what they ran: 1.
+    #[serde(default = "one")]
+    pub grad_shards: usize,
     /// Sequence length (paper 50).
     pub seq_len: usize,
     /// Train steps after every race (paper S = 200).
@@ -291,6 +307,7 @@ impl DlcConfig {
             action_mean_reg: 0.0,
             actor_entropy: 0.0,
             batch: 50,
+            grad_shards: 2,
             seq_len: 50,
             train_steps: 200,
             races: 500,
@@ -480,6 +497,12 @@ impl DlcConfig {
             if v == 0 {
                 return Err(format!("{name} must be at least 1"));
             }
+        }
+        if !(1..=self.batch).contains(&self.grad_shards) {
+            return Err(format!(
+                "grad_shards must be between 1 and batch ({}) (got {})",
+                self.batch, self.grad_shards
+            ));
         }
         if self.horizon < 2 {
             return Err("horizon must be at least 2 (λ-returns need a bootstrap step)".into());

@@ -261,6 +261,27 @@ pub fn frozen<M: Module>(m: &M) -> M {
     m.clone().map(&mut Freeze)
 }
 
+/// Copies every parameter as a new autodiff leaf with the same values, id and `require_grad`: a
+/// data-parallel shard's own parameters (`Trainer::train_step`), whose graph shares no node with
+/// another shard's, and whose gradients land under the same `ParamId`s.
+pub struct FreshLeaves;
+
+impl ModuleMapper for FreshLeaves {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let (id, t, mapper) = param.consume();
+        let req = t.is_require_grad();
+        let mut nt = t.detach();
+        if req {
+            nt = nt.require_grad();
+        }
+        Param::from_mapped_value(id, nt, mapper)
+    }
+}
+
+pub fn fresh_leaves<M: Module>(m: &M) -> M {
+    m.clone().map(&mut FreshLeaves)
+}
+
 /// Moves every parameter off the autodiff backend, onto the inner one (the same kernels).
 pub struct WithoutAutodiff;
 

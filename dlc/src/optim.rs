@@ -63,6 +63,28 @@ pub fn global_norm<M: Module>(m: &M, g: &GradientsParams) -> f64 {
     (Tensor::cat(v.acc, 0).sum().into_scalar::<f32>() as f64).sqrt()
 }
 
+struct AddGrads<'a> {
+    into: &'a mut GradientsParams,
+    from: GradientsParams,
+}
+
+impl ModuleVisitor for AddGrads<'_> {
+    fn visit_float<const D: usize>(&mut self, p: &Param<Tensor<D>>) {
+        if let Some(g) = self.from.remove::<D>(p.id) {
+            let sum = match self.into.remove::<D>(p.id) {
+                Some(acc) => acc + g,
+                None => g,
+            };
+            self.into.register::<D>(p.id, sum);
+        }
+    }
+}
+
+/// Adds `from`'s gradient of every parameter of `m` to `into`'s (a data-parallel step's shards).
+pub fn add_grads<M: Module>(m: &M, into: &mut GradientsParams, from: GradientsParams) {
+    m.visit(&mut AddGrads { into, from });
+}
+
 struct Step<'a> {
     opt: &'a mut Adam,
     grads: &'a mut GradientsParams,

@@ -108,6 +108,46 @@ pub struct Batch {
     pub rewards: Vec<f32>,
 }
 
+impl Batch {
+    /// Splits the B sequences into `k` shards of consecutive sequences (sizes differ by at most one,
+    /// the larger first), each a batch of the same layout: the data-parallel train step
+    /// (`DlcConfig::grad_shards`).
+    pub fn shards(&self, k: usize) -> Vec<Batch> {
+        assert!(
+            (1..=self.b).contains(&k),
+            "{k} shards of {} sequences",
+            self.b
+        );
+        let (l, b) = (self.l, self.b);
+        let px = 3 * self.size * self.size;
+        let mut lo = 0;
+        (0..k)
+            .map(|i| {
+                let n = b / k + usize::from(i < b % k);
+                let hi = lo + n;
+                let rows = |per_row: usize, outer: usize, data: &[f32]| -> Vec<f32> {
+                    let mut out = Vec::with_capacity(outer * n * per_row);
+                    for o in 0..outer {
+                        let base = o * b * per_row;
+                        out.extend_from_slice(&data[base + lo * per_row..base + hi * per_row]);
+                    }
+                    out
+                };
+                let shard = Batch {
+                    b: n,
+                    l,
+                    size: self.size,
+                    images: rows(px, 2 * l, &self.images),
+                    actions: rows(2 * ACT, l, &self.actions),
+                    rewards: rows(1, 2 * l, &self.rewards),
+                };
+                lo = hi;
+                shard
+            })
+            .collect()
+    }
+}
+
 /// The newest `capacity` episodes.
 #[derive(Clone, Debug, Default)]
 pub struct Replay {
@@ -206,6 +246,45 @@ mod tests {
         }
         assert_eq!(d[0] as u32, (s + 4) / 9);
         assert_eq!(downsample(&f, 6, 6), f);
+    }
+
+    #[test]
+    fn shards_hold_the_batch_sequences_in_order() {
+        let (l, b, size) = (3, 5, 2);
+        let px = 3 * size * size;
+        let batch = Batch {
+            b,
+            l,
+            size,
+            images: (0..2 * l * b * px).map(|i| i as f32).collect(),
+            actions: (0..l * b * 2 * ACT).map(|i| i as f32).collect(),
+            rewards: (0..2 * l * b).map(|i| i as f32).collect(),
+        };
+        let sh = batch.shards(2);
+        assert_eq!((sh[0].b, sh[1].b), (3, 2));
+        // Sequence j of shard i is sequence (offset_i + j) of the batch, in every array.
+        for (i, s) in sh.iter().enumerate() {
+            let off = [0, 3][i];
+            for o in 0..2 * l {
+                for j in 0..s.b {
+                    assert_eq!(
+                        s.images[(o * s.b + j) * px..(o * s.b + j + 1) * px],
+                        batch.images[(o * b + off + j) * px..(o * b + off + j + 1) * px]
+                    );
+                    assert_eq!(s.rewards[o * s.b + j], batch.rewards[o * b + off + j]);
+                }
+            }
+            for t in 0..l {
+                for j in 0..s.b {
+                    let w = 2 * ACT;
+                    assert_eq!(
+                        s.actions[(t * s.b + j) * w..(t * s.b + j + 1) * w],
+                        batch.actions[(t * b + off + j) * w..(t * b + off + j + 1) * w]
+                    );
+                }
+            }
+        }
+        assert_eq!(batch.shards(1)[0].images, batch.images);
     }
 
     #[test]

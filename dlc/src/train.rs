@@ -69,6 +69,12 @@ pub struct Representation {
     pub image_loss_pred: Option<Tensor<1>>,
     /// Posterior states that start imagination (combination (z¹, z²) only), not yet detached.
     pub starts: State,
+    /// The parts of `model_loss`, for a sharded step whose free-nats clamp is decided on the whole
+    /// batch: image and reward loss per combination, KL per group before free nats (combinations for
+    /// the joint cell, the two agents for `individual`).
+    pub recs: Vec<Tensor<1>>,
+    pub rews: Vec<Tensor<1>>,
+    pub kl_groups: Tensor<1>,
 }
 
 fn mean_all<const D: usize>(x: Tensor<D>) -> Tensor<1> {
@@ -307,6 +313,43 @@ impl Trainer {
             kl,
             image_loss_pred,
             starts,
+            recs,
+            rews,
+            kl_groups: kl_g,
+        }
+    }
+
+    /// `rep.model_loss` with the free-nats clamp given from outside: group g's KL term is its KL where
+    /// `active[g]` (the batch's KL of that group is above `free_nats`) and absent otherwise, where
+    /// the clamp holds it at the constant `free_nats`. The same gradient as `model_loss` when
+    /// `active` is this batch's own; the value differs by the clamped constants, which is why the
+    /// step reports [`model_loss_value`] instead.
+    pub fn masked_model_loss(&self, rep: &Representation, active: &[bool]) -> Tensor<1> {
+        let c = &self.cfg;
+        let mask = Tensor::<1>::from_data(
+            burn::tensor::TensorData::new(
+                active
+                    .iter()
+                    .map(|&a| f32::from(u8::from(a)))
+                    .collect::<Vec<_>>(),
+                [active.len()],
+            ),
+            &self.device,
+        );
+        let kl = rep.kl_groups.clone() * mask;
+        if self.nets.world.rssm.agents == 2 {
+            let mut total: Option<Tensor<1>> = None;
+            for (ci, &w) in self.combos().iter().enumerate() {
+                let klc = kl.clone().narrow(0, ci, 1).mul_scalar(c.kl_scale);
+                let term = (rep.recs[ci].clone() + rep.rews[ci].clone() + klc).mul_scalar(w);
+                total = Some(match total {
+                    None => term,
+                    Some(t) => t + term,
+                });
+            }
+            total.expect("at least one combination")
+        } else {
+            rep.recs[0].clone() + rep.rews[0].clone() + kl.sum().mul_scalar(c.kl_scale)
         }
     }
 
@@ -394,21 +437,16 @@ impl Trainer {
         }
     }
 
-    /// One train step on `batch`: model update, then behaviour update (dlc.md §6 step 3).
+    /// One train step on `batch`: model update, then behaviour update (dlc.md §6 step 3), on the
+    /// gradients of [`Trainer::gradients`].
     pub fn train_step(&mut self, batch: &Batch, rng: &mut Rng) -> StepMetrics {
-        let rep = self.representation(&self.nets.world, batch, rng);
-        let beh = self.behaviour(
-            &self.nets.world,
-            &self.nets.value,
-            &self.nets.actor,
-            rep.starts.clone(),
-            rng,
-        );
-        let total = rep.model_loss.clone() + beh.actor_loss.clone() + beh.value_loss.clone();
-        let mut grads = total.backward();
-        let g_world = GradientsParams::from_module(&mut grads, &self.nets.world);
-        let g_value = GradientsParams::from_module(&mut grads, &self.nets.value);
-        let g_actor = GradientsParams::from_module(&mut grads, &self.nets.actor);
+        let StepGrads {
+            world: g_world,
+            value: g_value,
+            actor: g_actor,
+            parts,
+            kl_groups,
+        } = self.gradients(batch, rng);
         let (world, gw) = self.opt_model.step(self.nets.world.clone(), g_world);
         let (value, gv) = self.opt_value.step(self.nets.value.clone(), g_value);
         let (actor, ga) = if self.steps < self.cfg.actor_warmup as u64 {
@@ -427,8 +465,185 @@ impl Trainer {
             actor,
         };
         self.steps += 1;
+        let mean = |f: fn(&ShardScalars) -> f64| parts.iter().map(|p| p.frac * f(p)).sum::<f64>();
         StepMetrics {
-            model_loss: scalar(rep.model_loss),
+            model_loss: self.model_loss_value(&parts, &kl_groups),
+            image_loss: mean(|p| p.image_loss),
+            reward_loss: mean(|p| p.reward_loss),
+            kl: mean(|p| p.kl),
+            image_loss_pred: mean(|p| p.image_loss_pred),
+            actor_loss: mean(|p| p.actor_loss),
+            value_loss: mean(|p| p.value_loss),
+            imag_reward: mean(|p| p.imag_reward),
+            model_grad_norm: gw,
+            actor_grad_norm: ga,
+            value_grad_norm: gv,
+        }
+    }
+
+    /// The gradients of one train step's objective on `batch` (what [`Trainer::train_step`]
+    /// applies), the batch split into `grad_shards` data-parallel shards.
+    ///
+    /// Each shard runs the forward pass of its sequences on its own parameter leaves (shard 0 the live
+    /// ones, the others fresh copies with the same values: burn merges autodiff graphs that share a
+    /// node and holds a graph's lock through its whole backward pass, so shared leaves would
+    /// serialise the shards). The free-nats clamp is then decided on the whole batch's KL per group,
+    /// each shard's loss is weighted by its share of the sequences, the backward passes run, and the
+    /// gradients are summed in shard order (deterministic whatever the threads). With one shard this
+    /// is the plain step, drawing its noise from `rng` itself; with k shards, shard i draws from a
+    /// stream seeded by the i-th draw of `rng`.
+    pub fn gradients(&self, batch: &Batch, rng: &mut Rng) -> StepGrads {
+        use rayon::prelude::*;
+        let k = self.cfg.grad_shards.clamp(1, batch.b);
+        let mut rngs: Vec<Rng> = if k == 1 {
+            vec![rng.clone()]
+        } else {
+            (0..k).map(|_| Rng::new(rng.next_u64())).collect()
+        };
+        let jobs: Vec<(usize, Batch, Rng)> = batch
+            .shards(k)
+            .into_iter()
+            .zip(rngs.drain(..))
+            .enumerate()
+            .map(|(i, (b, r))| (i, b, r))
+            .collect();
+        let total_b = batch.b as f64;
+        let passes: Vec<(ShardPass, Rng)> = jobs
+            .into_par_iter()
+            .map(|(i, shard, mut r)| {
+                let nets = if i == 0 {
+                    self.nets.clone()
+                } else {
+                    Nets {
+                        world: crate::nets::fresh_leaves(&self.nets.world),
+                        value: crate::nets::fresh_leaves(&self.nets.value),
+                        actor: crate::nets::fresh_leaves(&self.nets.actor),
+                    }
+                };
+                let rep = self.representation(&nets.world, &shard, &mut r);
+                let beh = self.behaviour(
+                    &nets.world,
+                    &nets.value,
+                    &nets.actor,
+                    rep.starts.clone(),
+                    &mut r,
+                );
+                let frac = shard.b as f64 / total_b;
+                (
+                    ShardPass {
+                        nets,
+                        rep,
+                        beh,
+                        frac,
+                    },
+                    r,
+                )
+            })
+            .collect();
+        if k == 1 {
+            *rng = passes[0].1.clone();
+        }
+        // Free nats on the whole batch (dlc.md §3): a group's KL is the shard-weighted mean.
+        let mut kl_groups = vec![];
+        for (p, _) in &passes {
+            let v = crate::nets::to_vec(p.rep.kl_groups.clone());
+            kl_groups.resize(v.len(), 0.0);
+            for (acc, x) in kl_groups.iter_mut().zip(v) {
+                *acc += p.frac * x as f64;
+            }
+        }
+        let active: Vec<bool> = kl_groups.iter().map(|&v| v > self.cfg.free_nats).collect();
+        let outs: Vec<([GradientsParams; 3], ShardScalars)> = passes
+            .into_par_iter()
+            .map(|(p, _)| {
+                let mut total = self.masked_model_loss(&p.rep, &active)
+                    + p.beh.actor_loss.clone()
+                    + p.beh.value_loss.clone();
+                if k > 1 {
+                    total = total.mul_scalar(p.frac);
+                }
+                let mut g = total.backward();
+                let grads = [
+                    GradientsParams::from_module(&mut g, &p.nets.world),
+                    GradientsParams::from_module(&mut g, &p.nets.value),
+                    GradientsParams::from_module(&mut g, &p.nets.actor),
+                ];
+                (grads, ShardScalars::read(p))
+            })
+            .collect();
+        let mut outs = outs.into_iter();
+        let ([mut world, mut value, mut actor], first) = outs.next().expect("one shard");
+        let mut parts = vec![first];
+        for ([gw, gv, ga], sc) in outs {
+            crate::optim::add_grads(&self.nets.world, &mut world, gw);
+            crate::optim::add_grads(&self.nets.value, &mut value, gv);
+            crate::optim::add_grads(&self.nets.actor, &mut actor, ga);
+            parts.push(sc);
+        }
+        StepGrads {
+            world,
+            value,
+            actor,
+            parts,
+            kl_groups,
+        }
+    }
+    /// The whole batch's model loss from the shards' parts: Σ_c w_c·(image_c + reward_c +
+    /// kl_scale·max(KL_c, free_nats)), each part the shard-weighted mean.
+    fn model_loss_value(&self, parts: &[ShardScalars], kl_groups: &[f64]) -> f64 {
+        let c = &self.cfg;
+        let part =
+            |f: &dyn Fn(&ShardScalars) -> f64| parts.iter().map(|p| p.frac * f(p)).sum::<f64>();
+        let kl_term = |g: usize| c.kl_scale * kl_groups[g].max(c.free_nats);
+        if self.nets.world.rssm.agents == 2 {
+            self.combos()
+                .iter()
+                .enumerate()
+                .map(|(ci, &w)| w * (part(&|p| p.recs[ci] + p.rews[ci]) + kl_term(ci)))
+                .sum()
+        } else {
+            part(&|p| p.recs[0] + p.rews[0]) + (0..kl_groups.len()).map(kl_term).sum::<f64>()
+        }
+    }
+}
+
+/// A train step's summed gradients per optimizer group, and the shards' scalars for its metrics.
+pub struct StepGrads {
+    pub world: GradientsParams,
+    pub value: GradientsParams,
+    pub actor: GradientsParams,
+    parts: Vec<ShardScalars>,
+    kl_groups: Vec<f64>,
+}
+
+/// One shard's forward pass, kept for its backward pass.
+struct ShardPass {
+    nets: Nets,
+    rep: Representation,
+    beh: Behaviour,
+    /// Share of the batch's sequences.
+    frac: f64,
+}
+
+/// One shard's reported scalars (each a mean over the shard's sequences).
+struct ShardScalars {
+    frac: f64,
+    image_loss: f64,
+    reward_loss: f64,
+    kl: f64,
+    image_loss_pred: f64,
+    actor_loss: f64,
+    value_loss: f64,
+    imag_reward: f64,
+    recs: Vec<f64>,
+    rews: Vec<f64>,
+}
+
+impl ShardScalars {
+    fn read(p: ShardPass) -> Self {
+        let (rep, beh) = (p.rep, p.beh);
+        Self {
+            frac: p.frac,
             image_loss: scalar(rep.image_loss),
             reward_loss: scalar(rep.reward_loss),
             kl: scalar(rep.kl),
@@ -436,9 +651,8 @@ impl Trainer {
             actor_loss: scalar(beh.actor_loss),
             value_loss: scalar(beh.value_loss),
             imag_reward: scalar(beh.imag_reward),
-            model_grad_norm: gw,
-            actor_grad_norm: ga,
-            value_grad_norm: gv,
+            recs: rep.recs.into_iter().map(scalar).collect(),
+            rews: rep.rews.into_iter().map(scalar).collect(),
         }
     }
 }

@@ -721,3 +721,210 @@ fn a_finished_run_trains_longer_to_the_result_of_a_longer_run() {
     let _ = std::fs::remove_dir_all(a);
     let _ = std::fs::remove_dir_all(b);
 }
+
+/// Compares two gradient sets parameter by parameter: the largest difference relative to the largest
+/// reference gradient of that parameter.
+struct CompareGrads<'a> {
+    got: &'a GradientsParams,
+    want: &'a GradientsParams,
+    worst: f32,
+    compared: usize,
+}
+
+impl burn::module::ModuleVisitor for CompareGrads<'_> {
+    fn visit_float<const D: usize>(&mut self, p: &burn::module::Param<Tensor<D>>) {
+        match (self.got.get::<D>(p.id), self.want.get::<D>(p.id)) {
+            (Some(g), Some(w)) => {
+                let (g, w) = (dlc::nets::to_vec(g), dlc::nets::to_vec(w));
+                let scale = w.iter().fold(1e-12f32, |m, x| m.max(x.abs()));
+                let diff = g
+                    .iter()
+                    .zip(&w)
+                    .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+                self.worst = self.worst.max(diff / scale);
+                self.compared += 1;
+            }
+            (None, None) => {}
+            (g, w) => panic!(
+                "parameter {:?}: a gradient on one side only (got {}, want {})",
+                p.id,
+                g.is_some(),
+                w.is_some()
+            ),
+        }
+    }
+}
+
+fn worst_grad_diff<M: Module>(
+    m: &M,
+    got: &GradientsParams,
+    want: &GradientsParams,
+) -> (f32, usize) {
+    let mut v = CompareGrads {
+        got,
+        want,
+        worst: 0.0,
+        compared: 0,
+    };
+    m.visit(&mut v);
+    (v.worst, v.compared)
+}
+
+#[test]
+fn one_shard_is_the_plain_step_objective() {
+    for method in [Method::Individual, Method::Dlc] {
+        let mut c = tiny(method);
+        c.grad_shards = 1;
+        let tr = Trainer::new(c.clone(), dlc::default_device());
+        let batch =
+            synthetic_replay(&c, &mut Rng::new(1)).sample(c.batch, c.seq_len, &mut Rng::new(2));
+        let mut rng = Rng::new(4);
+        let got = tr.gradients(&batch, &mut rng);
+        let after = rng.next_u64();
+        let mut rng = Rng::new(4);
+        let rep = tr.representation(&tr.nets.world, &batch, &mut rng);
+        let beh = tr.behaviour(
+            &tr.nets.world,
+            &tr.nets.value,
+            &tr.nets.actor,
+            rep.starts.clone(),
+            &mut rng,
+        );
+        assert_eq!(
+            after,
+            rng.next_u64(),
+            "{method:?}: one shard draws what the plain step draws"
+        );
+        let mut g = (rep.model_loss + beh.actor_loss + beh.value_loss).backward();
+        for (name, (worst, n)) in [
+            (
+                "world",
+                worst_grad_diff(
+                    &tr.nets.world,
+                    &got.world,
+                    &GradientsParams::from_module(&mut g, &tr.nets.world),
+                ),
+            ),
+            (
+                "value",
+                worst_grad_diff(
+                    &tr.nets.value,
+                    &got.value,
+                    &GradientsParams::from_module(&mut g, &tr.nets.value),
+                ),
+            ),
+            (
+                "actor",
+                worst_grad_diff(
+                    &tr.nets.actor,
+                    &got.actor,
+                    &GradientsParams::from_module(&mut g, &tr.nets.actor),
+                ),
+            ),
+        ] {
+            assert!(n > 0, "{method:?} {name}: no gradient compared");
+            assert_eq!(
+                worst, 0.0,
+                "{method:?} {name}: one shard differs from the plain step"
+            );
+        }
+    }
+}
+
+#[test]
+fn sharded_gradients_equal_one_backward_of_the_weighted_shard_losses() {
+    for method in [Method::Individual, Method::Joint, Method::Dlc] {
+        let mut c = tiny(method);
+        c.batch = 5;
+        c.grad_shards = 2;
+        let tr = Trainer::new(c.clone(), dlc::default_device());
+        let batch =
+            synthetic_replay(&c, &mut Rng::new(1)).sample(c.batch, c.seq_len, &mut Rng::new(2));
+        let got = tr.gradients(&batch, &mut Rng::new(4));
+        // The reference: every shard on the live parameters, with the noise streams the step gives
+        // its shards, the free-nats mask from the whole batch's KL, one graph and one backward pass.
+        let mut r = Rng::new(4);
+        let shards = batch.shards(2);
+        assert_eq!(shards.iter().map(|s| s.b).collect::<Vec<_>>(), [3, 2]);
+        let passes: Vec<_> = shards
+            .iter()
+            .map(|s| {
+                let mut rs = Rng::new(r.next_u64());
+                let rep = tr.representation(&tr.nets.world, s, &mut rs);
+                let beh = tr.behaviour(
+                    &tr.nets.world,
+                    &tr.nets.value,
+                    &tr.nets.actor,
+                    rep.starts.clone(),
+                    &mut rs,
+                );
+                (s.b as f64 / batch.b as f64, rep, beh)
+            })
+            .collect();
+        let mut kl = vec![];
+        for (frac, rep, _) in &passes {
+            let v = dlc::nets::to_vec(rep.kl_groups.clone());
+            kl.resize(v.len(), 0.0);
+            for (a, x) in kl.iter_mut().zip(v) {
+                *a += frac * x as f64;
+            }
+        }
+        let active: Vec<bool> = kl.iter().map(|&v| v > c.free_nats).collect();
+        let total = passes
+            .iter()
+            .map(|(frac, rep, beh)| {
+                (tr.masked_model_loss(rep, &active)
+                    + beh.actor_loss.clone()
+                    + beh.value_loss.clone())
+                .mul_scalar(*frac)
+            })
+            .reduce(|a, b| a + b)
+            .unwrap();
+        let mut g = total.backward();
+        let want_world = GradientsParams::from_module(&mut g, &tr.nets.world);
+        let want_value = GradientsParams::from_module(&mut g, &tr.nets.value);
+        let want_actor = GradientsParams::from_module(&mut g, &tr.nets.actor);
+        for (name, (worst, n)) in [
+            (
+                "world",
+                worst_grad_diff(&tr.nets.world, &got.world, &want_world),
+            ),
+            (
+                "value",
+                worst_grad_diff(&tr.nets.value, &got.value, &want_value),
+            ),
+            (
+                "actor",
+                worst_grad_diff(&tr.nets.actor, &got.actor, &want_actor),
+            ),
+        ] {
+            assert!(n > 0, "{method:?} {name}: no gradient compared");
+            assert!(
+                worst < 1e-4,
+                "{method:?} {name}: sharded gradient off by {worst} of its scale"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_sharded_step_gives_the_same_result_on_one_and_two_threads() {
+    let mut c = tiny(Method::Dlc);
+    c.grad_shards = 2;
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let mut tr = Trainer::new(c.clone(), dlc::default_device());
+                let replay = synthetic_replay(&c, &mut Rng::new(1));
+                let (mut rs, mut rn) = (Rng::new(2), Rng::new(3));
+                let m: Vec<_> = (0..3)
+                    .map(|_| tr.train_step(&replay.sample(c.batch, c.seq_len, &mut rs), &mut rn))
+                    .collect();
+                (m, read_params(&tr.nets.world), read_params(&tr.nets.actor))
+            })
+    };
+    assert_eq!(run(1), run(2));
+}

@@ -26,7 +26,7 @@ pub fn run(a: Args) -> Result<()> {
         println!("{}", serde_json::to_string(&r)?);
     } else {
         println!(
-            "{} {}: {:.3} s per train step (median of {}, min {:.3}), {:.5} s per acting step (2 cars), {} params, peak {:.0} MiB, {} threads",
+            "{} {}: {:.3} s per train step (median of {}, min {:.3}), {:.5} s per acting step (2 cars), {} params, peak {:.0} MiB, {} threads, {} grad shards, final model loss {}",
             r.method,
             r.preset,
             r.train_step_s,
@@ -35,7 +35,9 @@ pub fn run(a: Args) -> Result<()> {
             r.act_step_s,
             r.params,
             r.peak_rss_mb,
-            r.threads
+            r.threads,
+            r.grad_shards,
+            r.final_model_loss
         );
     }
     Ok(())
