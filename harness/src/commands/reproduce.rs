@@ -32,10 +32,9 @@ pub struct Args {
     /// One log line per step of progress instead of progress bars.
     #[arg(long)]
     pub log: bool,
-    /// Training units run this many at a time, each on its own pool of cores/N threads. A training
-    /// keeps little more than one core busy even with two threads, so 2 jobs on 2 cores nearly halve
-    /// phase 0.
-    /// A unit's results depend on its thread count, not on N otherwise (same as `RAYON_NUM_THREADS`).
+    /// Training units run this many at a time, each on its own pool of cores/N threads. A train step
+    /// splits its batch into two shards that run on two threads (config `grad_shards`), so one job
+    /// on 2 cores already keeps both busy during training. Results do not depend on N.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=64))]
     pub jobs: u16,
 }
