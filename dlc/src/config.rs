@@ -341,6 +341,8 @@ impl DlcConfig {
     /// Learning at this budget still depends on the seed (`individual` seeds 1 and 2 did not drive;
     /// none of the nine runs of `reproduce --preset quick` drove a lap by race 60), and
     /// `action_mean_reg`, `actor_entropy` and `drop_start_credit` did not change that: see the README.
+    /// These runs had one shard (before `grad_shards`); the second end-to-end reproduce, with two,
+    /// drew other noise and had two of nine runs beat `random` clearly, no `dlc` among them.
     pub fn quick(method: Method, seed: u64) -> Self {
         Self {
             preset: "quick".into(),

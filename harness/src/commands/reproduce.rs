@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// smoke (minutes), quick (about 1.8 h of training one unit at a time, 62 min with --jobs 2 on 2 cores) or paper
+    /// smoke (seconds), quick (56 min of training on 2 cores, measured) or paper
     /// (the protocol's numbers).
     #[arg(long, default_value = "smoke")]
     pub preset: String,
