@@ -560,6 +560,24 @@ impl DlcConfig {
             } == *new
     }
 
+    /// The fields whose values differ from `other`'s, as `key: self → other` (config.json's keys, in
+    /// its order), for an error that says what changed.
+    pub fn differences(&self, other: &DlcConfig) -> Vec<String> {
+        let (a, b) = (
+            serde_json::to_value(self).expect("config serialises"),
+            serde_json::to_value(other).expect("config serialises"),
+        );
+        let (Some(a), Some(b)) = (a.as_object(), b.as_object()) else {
+            return vec![];
+        };
+        a.iter()
+            .filter_map(|(k, v)| {
+                let w = b.get(k).unwrap_or(&serde_json::Value::Null);
+                (v != w).then(|| format!("{k}: {v} → {w}"))
+            })
+            .collect()
+    }
+
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).expect("config serialises")
     }

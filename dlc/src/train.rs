@@ -467,7 +467,11 @@ impl Trainer {
         self.steps += 1;
         let mean = |f: fn(&ShardScalars) -> f64| parts.iter().map(|p| p.frac * f(p)).sum::<f64>();
         StepMetrics {
-            model_loss: self.model_loss_value(&parts, &kl_groups),
+            // One shard: the plain step's own f32 loss, so train.csv is what it was before shards.
+            model_loss: match parts.as_slice() {
+                [one] => one.model_loss,
+                _ => self.model_loss_value(&parts, &kl_groups),
+            },
             image_loss: mean(|p| p.image_loss),
             reward_loss: mean(|p| p.reward_loss),
             kl: mean(|p| p.kl),
@@ -628,6 +632,8 @@ struct ShardPass {
 /// One shard's reported scalars (each a mean over the shard's sequences).
 struct ShardScalars {
     frac: f64,
+    /// The shard's own `model_loss` (its free-nats clamp on its own KL).
+    model_loss: f64,
     image_loss: f64,
     reward_loss: f64,
     kl: f64,
@@ -644,6 +650,7 @@ impl ShardScalars {
         let (rep, beh) = (p.rep, p.beh);
         Self {
             frac: p.frac,
+            model_loss: scalar(rep.model_loss),
             image_loss: scalar(rep.image_loss),
             reward_loss: scalar(rep.reward_loss),
             kl: scalar(rep.kl),

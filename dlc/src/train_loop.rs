@@ -255,11 +255,12 @@ pub fn train(
             .with_context(|| format!("{}: not a DLC config", cfg_path.display()))?;
         if !old.extended_by(cfg) {
             bail!(
-                "{}: this directory was trained with a different config (method {}, preset {}, seed {}); use another --out (only `races` may change, and only upwards: train longer)",
+                "{}: this directory was trained with a different config (method {}, preset {}, seed {}); it differs in {} (directory → now); use another --out, or `--set KEY=VALUE` with the directory's values to resume it (only `races` may change, and only upwards: train longer)",
                 cfg_path.display(),
                 old.method,
                 old.preset,
-                old.seed
+                old.seed,
+                old.differences(cfg).join(", ")
             );
         }
         if old != *cfg {

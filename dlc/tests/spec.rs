@@ -717,7 +717,11 @@ fn a_finished_run_trains_longer_to_the_result_of_a_longer_run() {
         actor_lr: 1e-3,
         ..long.clone()
     };
-    assert!(train(&other, &mut TrainOptions::new(a.clone()), &mut mk).is_err());
+    let e = train(&other, &mut TrainOptions::new(a.clone()), &mut mk).unwrap_err();
+    assert!(
+        format!("{e:#}").contains("actor_lr: ") && format!("{e:#}").contains("→ 0.001"),
+        "the error names the changed field: {e:#}"
+    );
     let _ = std::fs::remove_dir_all(a);
     let _ = std::fs::remove_dir_all(b);
 }
