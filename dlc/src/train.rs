@@ -499,22 +499,17 @@ impl Trainer {
     pub fn gradients(&self, batch: &Batch, rng: &mut Rng) -> StepGrads {
         use rayon::prelude::*;
         let k = self.cfg.grad_shards.clamp(1, batch.b);
-        let mut rngs: Vec<Rng> = if k == 1 {
+        let rngs: Vec<Rng> = if k == 1 {
             vec![rng.clone()]
         } else {
             (0..k).map(|_| Rng::new(rng.next_u64())).collect()
         };
-        let jobs: Vec<(usize, Batch, Rng)> = batch
-            .shards(k)
-            .into_iter()
-            .zip(rngs.drain(..))
-            .enumerate()
-            .map(|(i, (b, r))| (i, b, r))
-            .collect();
+        let jobs: Vec<(usize, (Batch, Rng))> =
+            batch.shards(k).into_iter().zip(rngs).enumerate().collect();
         let total_b = batch.b as f64;
         let passes: Vec<(ShardPass, Rng)> = jobs
             .into_par_iter()
-            .map(|(i, shard, mut r)| {
+            .map(|(i, (shard, mut r))| {
                 let nets = if i == 0 {
                     self.nets.clone()
                 } else {
