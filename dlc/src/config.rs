@@ -342,7 +342,9 @@ impl DlcConfig {
     /// none of the nine runs of `reproduce --preset quick` drove a lap by race 60), and
     /// `action_mean_reg`, `actor_entropy` and `drop_start_credit` did not change that: see the README.
     /// These runs had one shard (before `grad_shards`); the second end-to-end reproduce, with two,
-    /// drew other noise and had two of nine runs beat `random` clearly, no `dlc` among them.
+    /// drew other noise and had two of nine runs beat `random` clearly, no `dlc` among them. With
+    /// `train_steps` 60 instead of 30, two of those `dlc` seeds (s0, s2) beat `random` in 19 and 20
+    /// of 20 races at race 60 (README), at twice the time; not yet the preset.
     pub fn quick(method: Method, seed: u64) -> Self {
         Self {
             preset: "quick".into(),
