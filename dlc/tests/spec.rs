@@ -12,7 +12,7 @@ use dlc::nets::{frozen, read_params, swap_halves, write_params};
 use dlc::replay::{Batch, Episode, Replay};
 use dlc::rssm::Rssm;
 use dlc::seeds::Rng;
-use dlc::train::Trainer;
+use dlc::train::{Behaviour, Representation, Trainer};
 use dlc::train_loop::{Driver, McrEnv, RaceEnv, TrainOptions, run_race, train};
 
 fn tiny(method: Method) -> DlcConfig {
@@ -231,6 +231,20 @@ fn actor_gradient_flows_through_the_dynamics_and_never_reaches_the_model() {
     }
 }
 
+/// A train step's forward pass on the live parameters: representation, then imagined self-play from
+/// its posterior states (what `Trainer::gradients` runs per shard).
+fn forward(tr: &Trainer, batch: &Batch, rng: &mut Rng) -> (Representation, Behaviour) {
+    let rep = tr.representation(&tr.nets.world, batch, rng);
+    let beh = tr.behaviour(
+        &tr.nets.world,
+        &tr.nets.value,
+        &tr.nets.actor,
+        rep.starts.clone(),
+        rng,
+    );
+    (rep, beh)
+}
+
 #[test]
 fn train_step_updates_groups_with_their_own_losses_only() {
     let c = tiny(Method::Joint);
@@ -238,15 +252,7 @@ fn train_step_updates_groups_with_their_own_losses_only() {
     let tr = Trainer::new(c.clone(), d);
     let batch = synthetic_replay(&c, &mut Rng::new(1)).sample(c.batch, c.seq_len, &mut Rng::new(2));
     // Gradient of the world model from the full train-step objective equals that of the model loss.
-    let mut rng = Rng::new(4);
-    let rep = tr.representation(&tr.nets.world, &batch, &mut rng);
-    let beh = tr.behaviour(
-        &tr.nets.world,
-        &tr.nets.value,
-        &tr.nets.actor,
-        rep.starts.clone(),
-        &mut rng,
-    );
+    let (rep, beh) = forward(&tr, &batch, &mut Rng::new(4));
     let mut g_all = (rep.model_loss.clone() + beh.actor_loss + beh.value_loss).backward();
     let mut rng = Rng::new(4);
     let rep2 = tr.representation(&tr.nets.world, &batch, &mut rng);
@@ -786,14 +792,7 @@ fn one_shard_is_the_plain_step_objective() {
         let got = tr.gradients(&batch, &mut rng);
         let after = rng.next_u64();
         let mut rng = Rng::new(4);
-        let rep = tr.representation(&tr.nets.world, &batch, &mut rng);
-        let beh = tr.behaviour(
-            &tr.nets.world,
-            &tr.nets.value,
-            &tr.nets.actor,
-            rep.starts.clone(),
-            &mut rng,
-        );
+        let (rep, beh) = forward(&tr, &batch, &mut rng);
         assert_eq!(
             after,
             rng.next_u64(),
@@ -853,15 +852,7 @@ fn sharded_gradients_equal_one_backward_of_the_weighted_shard_losses() {
         let passes: Vec<_> = shards
             .iter()
             .map(|s| {
-                let mut rs = Rng::new(r.next_u64());
-                let rep = tr.representation(&tr.nets.world, s, &mut rs);
-                let beh = tr.behaviour(
-                    &tr.nets.world,
-                    &tr.nets.value,
-                    &tr.nets.actor,
-                    rep.starts.clone(),
-                    &mut rs,
-                );
+                let (rep, beh) = forward(&tr, s, &mut Rng::new(r.next_u64()));
                 (s.b as f64 / batch.b as f64, rep, beh)
             })
             .collect();
