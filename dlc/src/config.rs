@@ -240,9 +240,9 @@ pub struct DlcConfig {
     /// sequences are split into this many shards (`Batch::shards`) whose forward and backward passes
     /// run on rayon's threads (one after another on one thread), and their gradients are summed. The
     /// maths is the whole batch's: every loss is a mean over sequences, weighted by shard size, and
-    /// the free-nats clamp is decided on the whole batch's KL (`Trainer::train_step`). What the shard
+    /// the free-nats clamp is decided on the whole batch's KL (`Trainer::gradients`). What the shard
     /// count changes is which noise a sequence draws and the float rounding; the thread count changes
-    /// nothing, so a run is the same on 1 or 16 threads. Why: burn-flex splits a single op across
+    /// nothing (tested on 1 and 2 threads). Why: burn-flex splits a single op across
     /// threads only above a size the small networks never reach, so a second core did not speed up
     /// a train step at all (measured, dlc/README.md); shards give each core a whole half-batch.
     /// Absent from configs written before it existed, which is what they ran: 1.

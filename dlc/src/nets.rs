@@ -262,7 +262,7 @@ pub fn frozen<M: Module>(m: &M) -> M {
 }
 
 /// Copies every parameter as a new autodiff leaf with the same values, id and `require_grad`: a
-/// data-parallel shard's own parameters (`Trainer::train_step`), whose graph shares no node with
+/// data-parallel shard's own parameters (`Trainer::gradients`), whose graph shares no node with
 /// another shard's, and whose gradients land under the same `ParamId`s.
 pub struct FreshLeaves;
 

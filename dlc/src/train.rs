@@ -322,8 +322,8 @@ impl Trainer {
     /// `rep.model_loss` with the free-nats clamp given from outside: group g's KL term is its KL where
     /// `active[g]` (the batch's KL of that group is above `free_nats`) and absent otherwise, where
     /// the clamp holds it at the constant `free_nats`. The same gradient as `model_loss` when
-    /// `active` is this batch's own; the value differs by the clamped constants, which is why the
-    /// step reports [`model_loss_value`] instead.
+    /// `active` is this batch's own; the value differs by the clamped constants, which is why a
+    /// sharded step reports `model_loss_value` instead.
     pub fn masked_model_loss(&self, rep: &Representation, active: &[bool]) -> Tensor<1> {
         let c = &self.cfg;
         let mask = Tensor::<1>::from_data(
