@@ -18,6 +18,8 @@ pub struct BenchResult {
     pub batch: usize,
     /// Config `grad_shards`: the data-parallel shards of each batch.
     pub grad_shards: usize,
+    /// Config `fused_gru`: the GRU gates as one autodiff node.
+    pub fused_gru: bool,
     pub seq_len: usize,
     pub horizon: usize,
     pub image_size: usize,
@@ -123,6 +125,7 @@ pub fn bench_train(cfg: &DlcConfig, steps: usize) -> BenchResult {
         params: tr.nets.num_params(),
         batch: cfg.batch,
         grad_shards: cfg.grad_shards,
+        fused_gru: cfg.fused_gru,
         seq_len: cfg.seq_len,
         horizon: cfg.horizon,
         image_size: cfg.image_size,

@@ -248,6 +248,16 @@ pub struct DlcConfig {
     /// Absent from configs written before it existed, which is what they ran: 1.
     #[serde(default = "one")]
     pub grad_shards: usize,
+    /// The GRU cell's gate arithmetic as one fused autodiff node (`fused::gru_gates`) instead of
+    /// burn's 18 **[choice]** (computation, not algorithm). The fused op's values and gradients equal
+    /// the composition's bit for bit (tested), but burn runs a backward pass deepest node first, and a
+    /// shorter chain changes the order in which some gradient sums accumulate: training is as
+    /// deterministic and thread-independent as before, with curves that differ from `false` from the
+    /// float rounding on. Off in the presets while the committed `quick` reference is the unfused
+    /// one (issue 4 note: the step-time gain, measured). ELU is fused always: that changes no bit.
+    /// Absent from configs written before it existed, which is what they ran: `false`.
+    #[serde(default)]
+    pub fused_gru: bool,
     /// Sequence length (paper 50).
     pub seq_len: usize,
     /// Train steps after every race (paper S = 200).
@@ -308,6 +318,7 @@ impl DlcConfig {
             actor_entropy: 0.0,
             batch: 50,
             grad_shards: 2,
+            fused_gru: false,
             seq_len: 50,
             train_steps: 200,
             races: 500,
@@ -658,6 +669,17 @@ mod tests {
                 assert_eq!(back, c);
             }
         }
+    }
+
+    #[test]
+    fn a_config_written_before_the_computation_fields_reads_as_what_it_ran() {
+        let c = DlcConfig::quick(Method::Dlc, 7);
+        let mut v: serde_json::Value = serde_json::from_str(&c.to_json()).unwrap();
+        let obj = v.as_object_mut().unwrap();
+        obj.remove("grad_shards").unwrap();
+        obj.remove("fused_gru").unwrap();
+        let old: DlcConfig = serde_json::from_value(v).unwrap();
+        assert_eq!((old.grad_shards, old.fused_gru), (1, false));
     }
 
     #[test]

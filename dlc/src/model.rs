@@ -38,6 +38,7 @@ impl WorldModel {
                 c.embed_size(),
                 c.min_std,
                 c.symmetrize,
+                c.fused_gru,
                 d,
             ),
             decoder: Decoder::new(f, c.cnn_depth, &dec, d),

@@ -8,7 +8,7 @@ use crate::seeds::Rng;
 use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
 use burn::nn::conv::{Conv2d, Conv2dConfig, ConvTranspose2d, ConvTranspose2dConfig};
 use burn::nn::{Linear, LinearConfig};
-use burn::tensor::activation::{relu, sigmoid, softplus, tanh};
+use burn::tensor::activation::{relu, softplus};
 use burn::tensor::{Device, Tensor, TensorData};
 
 /// ELU (α = 1) as relu(x) + exp(min(x, 0)) − 1, which never evaluates `exp` of a positive number.
@@ -16,9 +16,10 @@ use burn::tensor::{Device, Tensor, TensorData};
 /// pre-activation passes ~88, exp overflows to inf and the backward pass multiplies the masked-out
 /// branch's zero gradient by it, 0·inf = NaN. That turned a `quick` run with a larger actor learning
 /// rate into NaN actions after 6 races (measured); this form has the same values and gradients and is
-/// finite for every finite input.
+/// finite for every finite input. On burn-flex with autodiff it runs as one fused graph node
+/// (`fused::elu`, same bits).
 pub fn elu<const D: usize>(x: Tensor<D>) -> Tensor<D> {
-    relu(x.clone()) + x.clamp_max(0.0).exp().sub_scalar(1.0)
+    crate::fused::elu(x)
 }
 
 /// Dense layers with ELU between them (Dreamer v1's `act=tf.nn.elu`); the last layer is linear
@@ -58,14 +59,17 @@ pub struct GruCell {
     pub input: Linear,
     pub hidden: Linear,
     pub size: usize,
+    /// The gates as one fused autodiff node (config `fused_gru`).
+    pub fused: bool,
 }
 
 impl GruCell {
-    pub fn new(d_in: usize, size: usize, d: &Device) -> Self {
+    pub fn new(d_in: usize, size: usize, fused: bool, d: &Device) -> Self {
         Self {
             input: LinearConfig::new(d_in, 3 * size).init(d),
             hidden: LinearConfig::new(size, 3 * size).init(d),
             size,
+            fused,
         }
     }
 
@@ -73,10 +77,11 @@ impl GruCell {
         let n = self.size;
         let gx = self.input.forward(x);
         let gh = self.hidden.forward(h.clone());
-        let r = sigmoid(gx.clone().narrow(1, 0, n) + gh.clone().narrow(1, 0, n));
-        let z = sigmoid(gx.clone().narrow(1, n, n) + gh.clone().narrow(1, n, n));
-        let c = tanh(gx.narrow(1, 2 * n, n) + r * gh.narrow(1, 2 * n, n));
-        z.clone() * h + (z.neg().add_scalar(1.0)) * c
+        if self.fused {
+            crate::fused::gru_gates(gx, gh, h, n)
+        } else {
+            crate::fused::gru_gates_composed(gx, gh, h, n)
+        }
     }
 }
 

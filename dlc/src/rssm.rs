@@ -89,12 +89,13 @@ impl Rssm {
         embed: usize,
         min_std: f64,
         symmetrize: bool,
+        fused_gru: bool,
         d: &Device,
     ) -> Self {
         let n = agents;
         Self {
             img_in: LinearConfig::new(n * (stoch + ACT), n * hidden).init(d),
-            gru: GruCell::new(n * hidden, n * deter, d),
+            gru: GruCell::new(n * hidden, n * deter, fused_gru, d),
             img_out: Mlp::new(&[n * deter, n * hidden, 2 * n * stoch], false, d),
             obs_out: Mlp::new(
                 &[n * deter + n * embed, n * hidden, 2 * n * stoch],

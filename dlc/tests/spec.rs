@@ -131,7 +131,7 @@ fn layer_shapes_match_the_paper_table() {
 fn joint_transition_is_order_independent() {
     let d = dlc::default_device();
     for symmetrize in [true, false] {
-        let r = Rssm::new(2, 8, 4, 12, 10, 0.1, symmetrize, &d);
+        let r = Rssm::new(2, 8, 4, 12, 10, 0.1, symmetrize, false, &d);
         let r = r.map(&mut dlc::nets::GlorotInit {
             rng: &mut Rng::new(5),
         });
@@ -902,10 +902,90 @@ fn sharded_gradients_equal_one_backward_of_the_weighted_shard_losses() {
     }
 }
 
+/// The fused GRU gates (config `fused_gru`) change no value or gradient of the op (`fused.rs` tests);
+/// in a whole model only the order of some gradient sums changes, so the step's gradients agree to
+/// float rounding.
+#[test]
+fn a_fused_gru_model_has_the_composed_models_gradients() {
+    for method in [Method::Individual, Method::Dlc] {
+        let mut c = tiny(method);
+        let composed = Trainer::new(c.clone(), dlc::default_device());
+        c.fused_gru = true;
+        let fused = Trainer::new(c.clone(), dlc::default_device());
+        assert_eq!(
+            read_params(&fused.nets.world),
+            read_params(&composed.nets.world),
+            "{method:?}: the flag changes no initial weight"
+        );
+        let batch =
+            synthetic_replay(&c, &mut Rng::new(1)).sample(c.batch, c.seq_len, &mut Rng::new(2));
+        let got = fused.gradients(&batch, &mut Rng::new(4));
+        let want = composed.gradients(&batch, &mut Rng::new(4));
+        // The two models' parameters have their own ids: compare them in module order.
+        for (name, g, w) in [
+            (
+                "world",
+                grads_in_order(&fused.nets.world, &got.world),
+                grads_in_order(&composed.nets.world, &want.world),
+            ),
+            (
+                "value",
+                grads_in_order(&fused.nets.value, &got.value),
+                grads_in_order(&composed.nets.value, &want.value),
+            ),
+            (
+                "actor",
+                grads_in_order(&fused.nets.actor, &got.actor),
+                grads_in_order(&composed.nets.actor, &want.actor),
+            ),
+        ] {
+            assert_eq!(g.len(), w.len());
+            let mut compared = 0;
+            for (i, (a, b)) in g.iter().zip(&w).enumerate() {
+                match (a, b) {
+                    (Some(a), Some(b)) => {
+                        let scale = b.iter().fold(1e-12f32, |m, x| m.max(x.abs()));
+                        let diff = a.iter().zip(b).fold(0f32, |m, (x, y)| m.max((x - y).abs()));
+                        assert!(
+                            diff / scale < 1e-5,
+                            "{method:?} {name} parameter {i}: fused GRU gradient off by {} of its scale",
+                            diff / scale
+                        );
+                        compared += 1;
+                    }
+                    (None, None) => {}
+                    _ => panic!("{method:?} {name} parameter {i}: a gradient on one side only"),
+                }
+            }
+            assert!(compared > 0, "{method:?} {name}: no gradient compared");
+        }
+    }
+}
+
+/// A module's gradients in parameter order (`None` where a parameter has none).
+fn grads_in_order<M: Module>(m: &M, g: &GradientsParams) -> Vec<Option<Vec<f32>>> {
+    struct Collect<'a>(&'a GradientsParams, Vec<Option<Vec<f32>>>);
+    impl burn::module::ModuleVisitor for Collect<'_> {
+        fn visit_float<const D: usize>(&mut self, p: &burn::module::Param<Tensor<D>>) {
+            self.1.push(self.0.get::<D>(p.id).map(dlc::nets::to_vec));
+        }
+    }
+    let mut c = Collect(g, vec![]);
+    m.visit(&mut c);
+    c.1
+}
+
 #[test]
 fn a_sharded_step_gives_the_same_result_on_one_and_two_threads() {
+    for fused_gru in [false, true] {
+        a_sharded_step_is_thread_independent(fused_gru);
+    }
+}
+
+fn a_sharded_step_is_thread_independent(fused_gru: bool) {
     let mut c = tiny(Method::Dlc);
     c.grad_shards = 2;
+    c.fused_gru = fused_gru;
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -921,5 +1001,5 @@ fn a_sharded_step_gives_the_same_result_on_one_and_two_threads() {
                 (m, read_params(&tr.nets.world), read_params(&tr.nets.actor))
             })
     };
-    assert_eq!(run(1), run(2));
+    assert_eq!(run(1), run(2), "fused_gru {fused_gru}");
 }

@@ -26,7 +26,7 @@ pub fn run(a: Args) -> Result<()> {
         println!("{}", serde_json::to_string(&r)?);
     } else {
         println!(
-            "{} {}: {:.3} s per train step (median of {}, min {:.3}), {:.5} s per acting step (2 cars), {} params, peak {:.0} MiB, {} threads, {} grad shards, final model loss {}",
+            "{} {}: {:.3} s per train step (median of {}, min {:.3}), {:.5} s per acting step (2 cars), {} params, peak {:.0} MiB, {} threads, {} grad shards, {} GRU gates, final model loss {}",
             r.method,
             r.preset,
             r.train_step_s,
@@ -37,6 +37,7 @@ pub fn run(a: Args) -> Result<()> {
             r.peak_rss_mb,
             r.threads,
             r.grad_shards,
+            if r.fused_gru { "fused" } else { "composed" },
             r.final_model_loss
         );
     }
