@@ -332,30 +332,29 @@ impl DlcConfig {
         }
     }
 
-    /// Minutes per method on a laptop (measured on one core: `individual` ≈ 7 min, `dlc` ≈ 15 min):
-    /// 32×32 images, small networks, 400-step races with action repeat 2, 30 train steps per race, 60
-    /// races (1,800 updates; `paper` has 100,000). At this budget Dreamer's actor as `paper` configures
-    /// it never learned to drive: within a few races it locked its tanh-normal mean at a corner of the
-    /// action box (a standing or circling car) and stayed there. Four **[choice]**s, each measured
-    /// (issue 4 note):
+    /// Minutes per method on 2 cores (`reproduce --preset quick`, one training at a time: `individual`
+    /// 7.7 min, `joint` 10.3, `dlc` 16.7): 32×32 images, small networks, 400-step races with action
+    /// repeat 2, 60 train steps per race, 60 races (3,600 updates; `paper` has 100,000). At this
+    /// budget Dreamer's actor as `paper` configures it never learned to drive: within a few races it
+    /// locked its tanh-normal mean at a corner of the action box (a standing or circling car) and
+    /// stayed there. Five **[choice]**s, each measured (issue 4 notes):
     /// * `action_init_std` 1 instead of 5: with 5 the first 20 races' training scores got worse (mean
     ///   −22 → −26 per race, seed 0) as the mode saturated; with 1 they improved (−13 → −9);
     /// * `action_map` clip: a zero-mean policy releases each pedal half of the time, so the prefill and
     ///   the untrained learner move and the replay holds the tile rewards the model must learn from;
     /// * `actor_warmup` 240 (8 races) and `actor_lr` 4e-4: the actor waits until the world model has
     ///   learned that driving pays, then moves fast enough to follow it within the budget;
-    /// * 60 races: `dlc` seeds 2 and 3 did not drive at race 24 and learned after it: on 20 held-out
-    ///   1000-step tracks against `random` their stage 0 scored −94 and won none, race 60 scored
-    ///   +233 and +590 and won all 20. `individual` seed 0 drove by race 24 already (+182, 20 of 20
-    ///   won; +424 at race 60).
+    /// * 60 races: with 30 steps per race, `dlc` seeds 2 and 3 did not drive at race 24 and learned
+    ///   after it (on 20 held-out 1000-step tracks against `random`: −94 and no win at stage 0, +233
+    ///   and +590 and 20 of 20 won at race 60);
+    /// * `train_steps` 60 instead of 30: with 30, two of the nine runs of `reproduce --preset quick`
+    ///   beat `random` clearly at race 60, and no `dlc` run; with 60, the same seeds' race-60
+    ///   checkpoints won most of their races against it in 8 of 9 runs (6 of them 95–100 %), `dlc`
+    ///   in all three (README table). Twice the time, and still seed-dependent: `individual` s2
+    ///   circles.
     ///
-    /// Learning at this budget still depends on the seed (`individual` seeds 1 and 2 did not drive;
-    /// none of the nine runs of `reproduce --preset quick` drove a lap by race 60), and
-    /// `action_mean_reg`, `actor_entropy` and `drop_start_credit` did not change that: see the README.
-    /// These runs had one shard (before `grad_shards`); the second end-to-end reproduce, with two,
-    /// drew other noise and had two of nine runs beat `random` clearly, no `dlc` among them. With
-    /// `train_steps` 60 instead of 30, two of those `dlc` seeds (s0, s2) beat `random` in 19 and 20
-    /// of 20 races at race 60 (README), at twice the time; not yet the preset.
+    /// `action_mean_reg`, `actor_entropy` and `drop_start_credit` did not make learning less
+    /// seed-dependent (README).
     pub fn quick(method: Method, seed: u64) -> Self {
         Self {
             preset: "quick".into(),
@@ -368,7 +367,7 @@ impl DlcConfig {
             horizon: 10,
             batch: 12,
             seq_len: 16,
-            train_steps: 30,
+            train_steps: 60,
             races: 60,
             race_steps: 400,
             action_repeat: 2,
