@@ -354,7 +354,7 @@ impl DlcConfig {
     ///   circles.
     ///
     /// `action_mean_reg`, `actor_entropy` and `drop_start_credit` did not make learning less
-    /// seed-dependent (README).
+    /// seed-dependent (measured: their doc comments).
     pub fn quick(method: Method, seed: u64) -> Self {
         Self {
             preset: "quick".into(),
