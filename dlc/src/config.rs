@@ -333,8 +333,9 @@ impl DlcConfig {
     }
 
     /// Minutes per method on 2 cores (`reproduce --preset quick`, one training at a time: `individual`
-    /// 7.7 min, `joint` 10.3, `dlc` 16.7): 32×32 images, small networks, 400-step races with action
-    /// repeat 2, 60 train steps per race, 60 races (3,600 updates; `paper` has 100,000). At this
+    /// 7.7 min, `joint` 10.3, `dlc` 16.7; `individual` 6.6 and `dlc` 15.8 since ELU is fused): 32×32
+    /// images, small networks, 400-step races with action repeat 2, 60 train steps per race, 60 races
+    /// (3,600 updates; `paper` has 100,000). At this
     /// budget Dreamer's actor as `paper` configures it never learned to drive: within a few races it
     /// locked its tanh-normal mean at a corner of the action box (a standing or circling car) and
     /// stayed there. Five **[choice]**s, each measured (issue 4 notes):
