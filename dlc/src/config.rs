@@ -253,8 +253,9 @@ pub struct DlcConfig {
     /// the composition's bit for bit (tested), but burn runs a backward pass deepest node first, and a
     /// shorter chain changes the order in which some gradient sums accumulate: training is as
     /// deterministic and thread-independent as before, with curves that differ from `false` from the
-    /// float rounding on. Off in the presets while the committed `quick` reference is the unfused
-    /// one (issue 4 note: the step-time gain, measured). ELU is fused always: that changes no bit.
+    /// float rounding on. It saves 4–7 % of a `quick` step (measured, dlc/README.md); off in the
+    /// presets while the committed `quick` reference is the unfused one. ELU is fused always: that
+    /// changes no bit.
     /// Absent from configs written before it existed, which is what they ran: `false`.
     #[serde(default)]
     pub fused_gru: bool,
@@ -335,10 +336,10 @@ impl DlcConfig {
     /// Minutes per method on 2 cores (`reproduce --preset quick`, one training at a time: `individual`
     /// 7.7 min, `joint` 10.3, `dlc` 16.7; `individual` 6.6 and `dlc` 15.8 since ELU is fused): 32×32
     /// images, small networks, 400-step races with action repeat 2, 60 train steps per race, 60 races
-    /// (3,600 updates; `paper` has 100,000). At this
-    /// budget Dreamer's actor as `paper` configures it never learned to drive: within a few races it
-    /// locked its tanh-normal mean at a corner of the action box (a standing or circling car) and
-    /// stayed there. Five **[choice]**s, each measured (issue 4 notes):
+    /// (3,600 updates; `paper` has 100,000). At this budget Dreamer's actor as `paper` configures it
+    /// never learned to drive: within a few races it locked its tanh-normal mean at a corner of the
+    /// action box (a standing or circling car) and stayed there. Five **[choice]**s, each measured
+    /// (issue 4 notes):
     /// * `action_init_std` 1 instead of 5: with 5 the first 20 races' training scores got worse (mean
     ///   −22 → −26 per race, seed 0) as the mode saturated; with 1 they improved (−13 → −9);
     /// * `action_map` clip: a zero-mean policy releases each pedal half of the time, so the prefill and
