@@ -288,18 +288,13 @@ mod tests {
     }
 
     fn bits<const D: usize>(t: &Tensor<D>) -> Vec<u32> {
-        t.to_data()
-            .try_to_vec::<f32>()
-            .unwrap()
-            .iter()
-            .map(|v| v.to_bits())
-            .collect()
+        vals(t).iter().map(|v| v.to_bits()).collect()
     }
 
     /// Values compared as numbers (+0 = −0): a composition's zero-padded sums can flip the sign
     /// of an exact zero, which changes no later result.
     fn vals<const D: usize>(t: &Tensor<D>) -> Vec<f32> {
-        t.to_data().try_to_vec::<f32>().unwrap()
+        crate::nets::to_vec(t.clone())
     }
 
     fn inputs(n: usize, seed: u64) -> Vec<f32> {

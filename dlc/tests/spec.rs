@@ -745,13 +745,8 @@ impl burn::module::ModuleVisitor for CompareGrads<'_> {
     fn visit_float<const D: usize>(&mut self, p: &burn::module::Param<Tensor<D>>) {
         match (self.got.get::<D>(p.id), self.want.get::<D>(p.id)) {
             (Some(g), Some(w)) => {
-                let (g, w) = (dlc::nets::to_vec(g), dlc::nets::to_vec(w));
-                let scale = w.iter().fold(1e-12f32, |m, x| m.max(x.abs()));
-                let diff = g
-                    .iter()
-                    .zip(&w)
-                    .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
-                self.worst = self.worst.max(diff / scale);
+                let d = rel_diff(&dlc::nets::to_vec(g), &dlc::nets::to_vec(w));
+                self.worst = self.worst.max(d);
                 self.compared += 1;
             }
             (None, None) => {}
@@ -763,6 +758,16 @@ impl burn::module::ModuleVisitor for CompareGrads<'_> {
             ),
         }
     }
+}
+
+/// The largest difference of `got` from `want`, relative to the largest magnitude in `want`.
+fn rel_diff(got: &[f32], want: &[f32]) -> f32 {
+    let scale = want.iter().fold(1e-12f32, |m, x| m.max(x.abs()));
+    let diff = got
+        .iter()
+        .zip(want)
+        .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+    diff / scale
 }
 
 fn worst_grad_diff<M: Module>(
@@ -944,12 +949,10 @@ fn a_fused_gru_model_has_the_composed_models_gradients() {
             for (i, (a, b)) in g.iter().zip(&w).enumerate() {
                 match (a, b) {
                     (Some(a), Some(b)) => {
-                        let scale = b.iter().fold(1e-12f32, |m, x| m.max(x.abs()));
-                        let diff = a.iter().zip(b).fold(0f32, |m, (x, y)| m.max((x - y).abs()));
+                        let d = rel_diff(a, b);
                         assert!(
-                            diff / scale < 1e-5,
-                            "{method:?} {name} parameter {i}: fused GRU gradient off by {} of its scale",
-                            diff / scale
+                            d < 1e-5,
+                            "{method:?} {name} parameter {i}: fused GRU gradient off by {d} of its scale"
                         );
                         compared += 1;
                     }
