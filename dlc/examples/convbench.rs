@@ -3,10 +3,14 @@
 //!
 //! `convbench N C_IN SIDE C_OUT K S`: a transposed conv (the decoder's last layer in `quick` `dlc`:
 //! `1152 8 14 3 6 2`). `convbench conv N C_IN SIDE C_OUT K S`: a conv (the encoder's first layer in
-//! `quick`: `conv 384 3 32 8 4 2`). Run with `RAYON_NUM_THREADS=1` to compare on one core.
+//! `quick`: `conv 384 3 32 8 4 2`). `gemm N C_IN SIDE C_OUT K S [PAD]` and `gemm-t N C_IN SIDE C_OUT K S`:
+//! a conv or transposed conv with `dlc::conv_gemm`'s kernel gradient against burn's (config
+//! `gemm_convs`). Run with `RAYON_NUM_THREADS=1` to compare on one core.
 use burn::nn::conv::{Conv2dConfig, ConvTranspose2dConfig};
+use burn::tensor::ops::{ConvOptions, ConvTransposeOptions};
 use burn::tensor::{Distribution, Tensor};
 use dlc::conv::{space_to_depth_conv, subpixel_deconv};
+use dlc::conv_gemm::{conv_transpose2d, conv2d};
 use std::time::Instant;
 
 /// Times `f` (forward, loss against a fixed random gradient, backward) four times.
@@ -26,8 +30,10 @@ fn time(name: &str, x: &Tensor<4>, f: &dyn Fn(Tensor<4>) -> Tensor<4>) -> Tensor
 fn main() {
     dlc::alloc::keep_freed_memory();
     let a: Vec<String> = std::env::args().skip(1).collect();
-    let is_conv = a.first().map(String::as_str) == Some("conv");
-    let n: Vec<usize> = a[usize::from(is_conv)..]
+    let mode = a.first().map(String::as_str).unwrap_or("");
+    let is_conv = mode == "conv";
+    let named = matches!(mode, "conv" | "gemm" | "gemm-t");
+    let n: Vec<usize> = a[usize::from(named)..]
         .iter()
         .map(|s| s.parse().expect("numbers: N C_IN SIDE C_OUT K S"))
         .collect();
@@ -35,12 +41,37 @@ fn main() {
     let d = dlc::default_device();
     let x: Tensor<4> =
         Tensor::random([b, cin, side, side], Distribution::Normal(0.0, 1.0), &d).require_grad();
-    let (ours, burns) = if is_conv {
+    let (ours, burns) = if mode == "gemm" {
+        let pad = n.get(6).copied().unwrap_or(0);
+        let w: Tensor<4> =
+            Tensor::random([cout, cin, k, k], Distribution::Normal(0.0, 0.1), &d).require_grad();
+        let o = ConvOptions::new([s, s], [pad, pad], [1, 1], 1);
+        let f = |gemm| {
+            let (w, o) = (w.clone(), o.clone());
+            move |x| conv2d(x, w.clone(), None, o.clone(), gemm)
+        };
+        (
+            time("gemm kernel gradient", &x, &f(true)),
+            time("burn conv2d", &x, &f(false)),
+        )
+    } else if mode == "gemm-t" {
+        let w: Tensor<4> =
+            Tensor::random([cin, cout, k, k], Distribution::Normal(0.0, 0.1), &d).require_grad();
+        let o = ConvTransposeOptions::new([s, s], [0, 0], [0, 0], [1, 1], 1);
+        let f = |gemm| {
+            let (w, o) = (w.clone(), o.clone());
+            move |x| conv_transpose2d(x, w.clone(), None, o.clone(), gemm)
+        };
+        (
+            time("gemm kernel gradient", &x, &f(true)),
+            time("burn conv_transpose2d", &x, &f(false)),
+        )
+    } else if is_conv {
         let c = Conv2dConfig::new([cin, cout], [k, k])
             .with_stride([s, s])
             .init(&d);
         (
-            time("space-to-depth", &x, &|x| space_to_depth_conv(&c, x)),
+            time("space-to-depth", &x, &|x| space_to_depth_conv(&c, x, false)),
             time("burn conv2d", &x, &|x| c.forward(x)),
         )
     } else {
@@ -48,7 +79,7 @@ fn main() {
             .with_stride([s, s])
             .init(&d);
         (
-            time("sub-pixel", &x, &|x| subpixel_deconv(&c, x)),
+            time("sub-pixel", &x, &|x| subpixel_deconv(&c, x, false)),
             time("burn conv_transpose2d", &x, &|x| c.forward(x)),
         )
     };

@@ -20,6 +20,8 @@ pub struct BenchResult {
     pub grad_shards: usize,
     /// Config `fused_gru`: the GRU gates as one autodiff node.
     pub fused_gru: bool,
+    /// Config `gemm_convs`: conv kernel gradients as im2col + GEMM.
+    pub gemm_convs: bool,
     pub seq_len: usize,
     pub horizon: usize,
     pub image_size: usize,
@@ -126,6 +128,7 @@ pub fn bench_train(cfg: &DlcConfig, steps: usize) -> BenchResult {
         batch: cfg.batch,
         grad_shards: cfg.grad_shards,
         fused_gru: cfg.fused_gru,
+        gemm_convs: cfg.gemm_convs,
         seq_len: cfg.seq_len,
         horizon: cfg.horizon,
         image_size: cfg.image_size,

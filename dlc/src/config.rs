@@ -259,6 +259,15 @@ pub struct DlcConfig {
     /// Absent from configs written before it existed, which is what they ran: `false`.
     #[serde(default)]
     pub fused_gru: bool,
+    /// Conv and transposed-conv kernel gradients as im2col + one GEMM per chunk of images
+    /// (`conv_gemm`) instead of burn's conv over swapped axes **[choice]** (computation, not
+    /// algorithm). The same sums to float rounding (tested against burn's on every layer geometry
+    /// the networks use); forward, input and bias gradients stay burn's bit for bit. Training is as
+    /// deterministic and thread-independent as before, with curves that differ from `false` from the
+    /// rounding on. Off in the presets while the committed `quick` reference is burn's.
+    /// Absent from configs written before it existed, which is what they ran: `false`.
+    #[serde(default)]
+    pub gemm_convs: bool,
     /// Sequence length (paper 50).
     pub seq_len: usize,
     /// Train steps after every race (paper S = 200).
@@ -320,6 +329,7 @@ impl DlcConfig {
             batch: 50,
             grad_shards: 2,
             fused_gru: false,
+            gemm_convs: false,
             seq_len: 50,
             train_steps: 200,
             races: 500,
@@ -679,8 +689,12 @@ mod tests {
         let obj = v.as_object_mut().unwrap();
         obj.remove("grad_shards").unwrap();
         obj.remove("fused_gru").unwrap();
+        obj.remove("gemm_convs").unwrap();
         let old: DlcConfig = serde_json::from_value(v).unwrap();
-        assert_eq!((old.grad_shards, old.fused_gru), (1, false));
+        assert_eq!(
+            (old.grad_shards, old.fused_gru, old.gemm_convs),
+            (1, false, false)
+        );
     }
 
     #[test]

@@ -16,15 +16,16 @@
 //! Parameters keep burn's `Conv2d` / `ConvTranspose2d` layout, so checkpoints and initialisation are
 //! unchanged; the outputs and gradients equal burn's own ops up to float rounding (tests below).
 
+use crate::conv_gemm::conv2d;
 use burn::nn::conv::{Conv2d, ConvTranspose2d};
 use burn::tensor::Tensor;
-use burn::tensor::module::conv2d;
 use burn::tensor::ops::ConvOptions;
 
 /// `conv` applied to `x` [N, C, H, W] (valid padding, no dilation, one group) by space-to-depth:
 /// the input is cut into s×s phases stacked as channels, the kernel is padded with zeros to a
 /// multiple of s and cut the same way, and a stride-1 conv over the phases gives the same output.
-pub fn space_to_depth_conv(conv: &Conv2d, x: Tensor<4>) -> Tensor<4> {
+/// `gemm`: the kernel gradient of `conv_gemm` (config `gemm_convs`).
+pub fn space_to_depth_conv(conv: &Conv2d, x: Tensor<4>, gemm: bool) -> Tensor<4> {
     let [co, c, kh, kw] = conv.weight.dims();
     let (w6, s, m) = kernel_phases(conv.weight.val(), conv.stride, "space_to_depth_conv");
     let [n, _, h, wd] = x.dims();
@@ -40,13 +41,20 @@ pub fn space_to_depth_conv(conv: &Conv2d, x: Tensor<4>) -> Tensor<4> {
         .permute([0, 1, 3, 5, 2, 4])
         .reshape([co, c * s * s, m, m]);
     let bias = conv.bias.as_ref().map(|b| b.val());
-    conv2d(xs, ws, bias, ConvOptions::new([1, 1], [0, 0], [1, 1], 1))
+    conv2d(
+        xs,
+        ws,
+        bias,
+        ConvOptions::new([1, 1], [0, 0], [1, 1], 1),
+        gemm,
+    )
 }
 
 /// `deconv` applied to `x` [N, C, H, W] (no padding, no dilation, one group) as a sub-pixel conv: each
 /// of the s×s output phases is a stride-1 "full" conv of `x` with a flipped sub-kernel; the phases are
 /// computed as one conv with s²·C_out channels and interleaved into the output.
-pub fn subpixel_deconv(deconv: &ConvTranspose2d, x: Tensor<4>) -> Tensor<4> {
+/// `gemm`: the kernel gradient of `conv_gemm` (config `gemm_convs`).
+pub fn subpixel_deconv(deconv: &ConvTranspose2d, x: Tensor<4>, gemm: bool) -> Tensor<4> {
     let [ci, co, kh, kw] = deconv.weight.dims();
     let (w6, s, m) = kernel_phases(deconv.weight.val(), deconv.stride, "subpixel_deconv");
     let [n, _, h, wd] = x.dims();
@@ -60,6 +68,7 @@ pub fn subpixel_deconv(deconv: &ConvTranspose2d, x: Tensor<4>) -> Tensor<4> {
         wp,
         None,
         ConvOptions::new([1, 1], [m - 1, m - 1], [1, 1], 1),
+        gemm,
     );
     let (ph, pw) = (h + m - 1, wd + m - 1);
     let y6: Tensor<6> = y.reshape([n, s, s, co, ph, pw]);
@@ -159,7 +168,7 @@ mod tests {
             let x: Tensor<4> =
                 Tensor::random([2, 3, side, side], Distribution::Normal(0.0, 1.0), &d)
                     .require_grad();
-            let ours = space_to_depth_conv(&conv, x.clone());
+            let ours = space_to_depth_conv(&conv, x.clone(), false);
             let burns = conv.forward(x.clone());
             let bias = conv.bias.as_ref().unwrap();
             assert_same_layer(
@@ -191,7 +200,7 @@ mod tests {
             let x: Tensor<4> =
                 Tensor::random([2, ci, side, side], Distribution::Normal(0.0, 1.0), &d)
                     .require_grad();
-            let ours = subpixel_deconv(&dc, x.clone());
+            let ours = subpixel_deconv(&dc, x.clone(), false);
             let burns = dc.forward(x.clone());
             let bias = dc.bias.as_ref().unwrap();
             assert_same_layer(

@@ -23,10 +23,10 @@ use burn::backend::{DispatchDevice, Flex};
 use burn::tensor::activation::{relu, sigmoid, tanh};
 use burn::tensor::{DType, GradientCheckpointingStrategy, Shape, Tensor, TensorData};
 
-type AdFlex = Autodiff<Flex, NoCheckpointing>;
+pub(crate) type AdFlex = Autodiff<Flex, NoCheckpointing>;
 
 /// True for the tensors the fused ops handle: f32 on burn-flex with autodiff and no checkpointing.
-fn is_ad_flex<const D: usize>(t: &Tensor<D>) -> bool {
+pub(crate) fn is_ad_flex<const D: usize>(t: &Tensor<D>) -> bool {
     if t.dtype() != DType::F32 {
         return false;
     }
@@ -40,13 +40,13 @@ fn is_ad_flex<const D: usize>(t: &Tensor<D>) -> bool {
 }
 
 /// The autodiff primitive of a tensor [`is_ad_flex`] accepted.
-fn primitive<const D: usize>(t: Tensor<D>) -> FloatTensor<AdFlex> {
+pub(crate) fn primitive<const D: usize>(t: Tensor<D>) -> FloatTensor<AdFlex> {
     t.try_into_primitive::<AdFlex>()
         .expect("is_ad_flex checked the device and dtype")
 }
 
 /// The values of a flex tensor in row-major order (a copy only when it is a strided view).
-fn contiguous(t: &FlexTensor) -> FlexTensor {
+pub(crate) fn contiguous(t: &FlexTensor) -> FlexTensor {
     if t.as_slice::<f32>().is_some() {
         t.clone()
     } else {
@@ -54,12 +54,12 @@ fn contiguous(t: &FlexTensor) -> FlexTensor {
     }
 }
 
-fn values(t: &FlexTensor) -> &[f32] {
+pub(crate) fn values(t: &FlexTensor) -> &[f32] {
     t.as_slice::<f32>()
         .expect("an f32 tensor made contiguous by `contiguous`")
 }
 
-fn flex(v: Vec<f32>, shape: Shape) -> FlexTensor {
+pub(crate) fn flex(v: Vec<f32>, shape: Shape) -> FlexTensor {
     FlexTensor::from_data(TensorData::new(v, shape))
 }
 

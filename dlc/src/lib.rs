@@ -19,6 +19,7 @@ pub mod checkpoint;
 pub mod cli;
 pub mod config;
 pub mod conv;
+pub mod conv_gemm;
 pub mod fused;
 #[cfg(feature = "env")]
 pub mod harness_agent;

@@ -105,10 +105,12 @@ pub fn deconv_out_side(mut side: usize, layers: &[ConvLayer]) -> usize {
 #[derive(Module, Debug)]
 pub struct Encoder {
     pub convs: Vec<Conv2d>,
+    /// The kernel gradients of `conv_gemm` (config `gemm_convs`).
+    pub gemm: bool,
 }
 
 impl Encoder {
-    pub fn new(depth: usize, layers: &[ConvLayer; 4], d: &Device) -> Self {
+    pub fn new(depth: usize, layers: &[ConvLayer; 4], gemm: bool, d: &Device) -> Self {
         let ch = [3, depth, 2 * depth, 4 * depth, 8 * depth];
         let convs = (0..4)
             .map(|i| {
@@ -117,7 +119,7 @@ impl Encoder {
                     .init(d)
             })
             .collect();
-        Self { convs }
+        Self { convs, gemm }
     }
 
     /// [N, 3, S, S] (pixels/255 − 0.5) → [N, embed]. The first layer runs as a space-to-depth conv
@@ -125,9 +127,9 @@ impl Encoder {
     pub fn forward(&self, mut x: Tensor<4>) -> Tensor<2> {
         for (i, c) in self.convs.iter().enumerate() {
             x = relu(if i == 0 {
-                crate::conv::space_to_depth_conv(c, x)
+                crate::conv::space_to_depth_conv(c, x, self.gemm)
             } else {
-                c.forward(x)
+                crate::conv_gemm::conv_layer(c, x, self.gemm)
             });
         }
         x.flatten(1, 3)
@@ -141,10 +143,12 @@ pub struct Decoder {
     pub fc: Linear,
     pub deconvs: Vec<ConvTranspose2d>,
     pub width: usize,
+    /// The kernel gradients of `conv_gemm` (config `gemm_convs`).
+    pub gemm: bool,
 }
 
 impl Decoder {
-    pub fn new(feat: usize, depth: usize, layers: &[ConvLayer; 4], d: &Device) -> Self {
+    pub fn new(feat: usize, depth: usize, layers: &[ConvLayer; 4], gemm: bool, d: &Device) -> Self {
         let width = 32 * depth;
         let ch = [width, 4 * depth, 2 * depth, depth, 3];
         let deconvs = (0..4)
@@ -159,6 +163,7 @@ impl Decoder {
             fc: LinearConfig::new(feat, width).init(d),
             deconvs,
             width,
+            gemm,
         }
     }
 
@@ -170,9 +175,9 @@ impl Decoder {
         let last = self.deconvs.len() - 1;
         for (i, dc) in self.deconvs.iter().enumerate() {
             if i < last {
-                y = relu(dc.forward(y));
+                y = relu(crate::conv_gemm::deconv_layer(dc, y, self.gemm));
             } else {
-                y = crate::conv::subpixel_deconv(dc, y);
+                y = crate::conv::subpixel_deconv(dc, y, self.gemm);
             }
         }
         y

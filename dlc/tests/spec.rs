@@ -912,10 +912,22 @@ fn sharded_gradients_equal_one_backward_of_the_weighted_shard_losses() {
 /// float rounding.
 #[test]
 fn a_fused_gru_model_has_the_composed_models_gradients() {
+    same_gradients_with("fused_gru", |c| c.fused_gru = true);
+}
+
+/// The GEMM conv kernel gradients (config `gemm_convs`) are burn's sums in another order
+/// (`conv_gemm.rs` tests); through a whole model the step's gradients agree to float rounding.
+#[test]
+fn a_gemm_convs_model_has_burns_convs_gradients() {
+    same_gradients_with("gemm_convs", |c| c.gemm_convs = true);
+}
+
+/// A train step's gradients with a computation field `set` against the preset's, to 1e-5 of scale.
+fn same_gradients_with(field: &str, set: fn(&mut DlcConfig)) {
     for method in [Method::Individual, Method::Dlc] {
         let mut c = tiny(method);
         let composed = Trainer::new(c.clone(), dlc::default_device());
-        c.fused_gru = true;
+        set(&mut c);
         let fused = Trainer::new(c.clone(), dlc::default_device());
         assert_eq!(
             read_params(&fused.nets.world),
@@ -952,7 +964,7 @@ fn a_fused_gru_model_has_the_composed_models_gradients() {
                         let d = rel_diff(a, b);
                         assert!(
                             d < 1e-5,
-                            "{method:?} {name} parameter {i}: fused GRU gradient off by {d} of its scale"
+                            "{method:?} {name} parameter {i}: {field} gradient off by {d} of its scale"
                         );
                         compared += 1;
                     }
@@ -980,15 +992,16 @@ fn grads_in_order<M: Module>(m: &M, g: &GradientsParams) -> Vec<Option<Vec<f32>>
 
 #[test]
 fn a_sharded_step_gives_the_same_result_on_one_and_two_threads() {
-    for fused_gru in [false, true] {
-        a_sharded_step_is_thread_independent(fused_gru);
+    for (fused_gru, gemm_convs) in [(false, false), (true, false), (false, true)] {
+        a_sharded_step_is_thread_independent(fused_gru, gemm_convs);
     }
 }
 
-fn a_sharded_step_is_thread_independent(fused_gru: bool) {
+fn a_sharded_step_is_thread_independent(fused_gru: bool, gemm_convs: bool) {
     let mut c = tiny(Method::Dlc);
     c.grad_shards = 2;
     c.fused_gru = fused_gru;
+    c.gemm_convs = gemm_convs;
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -1004,5 +1017,9 @@ fn a_sharded_step_is_thread_independent(fused_gru: bool) {
                 (m, read_params(&tr.nets.world), read_params(&tr.nets.actor))
             })
     };
-    assert_eq!(run(1), run(2), "fused_gru {fused_gru}");
+    assert_eq!(
+        run(1),
+        run(2),
+        "fused_gru {fused_gru}, gemm_convs {gemm_convs}"
+    );
 }
