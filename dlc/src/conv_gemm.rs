@@ -1,23 +1,28 @@
-//! Conv and transposed-conv layers whose kernel gradient is one im2col + GEMM per chunk of images
-//! (config `gemm_convs`; off in the presets while the committed `quick` reference is the
-//! other one).
+//! Conv and transposed-conv layers as im2col / col2im + one GEMM per chunk of images (config
+//! `gemm_convs`; off in the presets while the committed `quick` reference is burn's).
 //!
-//! *Why:* burn 0.22 computes a conv's kernel gradient, and a transposed conv's, as another conv with
-//! batch and channels swapped and the stride as dilation (`burn-backend` `conv2d_weight_grad_no_groups`).
-//! On burn-flex that conv has the whole batch of images as its channel axis and the output side as
-//! its kernel: an im2col of `N·Ho·Wo` columns per input channel and a GEMM with `kh·kw` (16) output
-//! columns, after an NHWC copy of both operands. In a `quick` `dlc` step the two kernel gradients
-//! were 18 % of the time (perf, 1 thread) while the forward convs, same multiply-adds, were 15 %.
-//! Here the same sum is the textbook form: for a chunk of images, `im2col(a)` as `[C·kh·kw, n·Ho·Wo]`
-//! and the output gradient as `[C_out, n·Ho·Wo]`, one GEMM `[C_out, C·kh·kw]` accumulated over the
-//! chunks.
+//! *Why:* burn-flex 0.22 runs a conv, and a transposed conv, one image at a time: per image a GEMM
+//! whose column count is that image's output positions (1, 4 or 36 on the inner layers of `quick`).
+//! And burn computes both kernel gradients as another conv with batch and channels swapped and the
+//! stride as dilation (`burn-backend` `conv2d_weight_grad_no_groups`): an im2col of `N·Ho·Wo` columns
+//! per input channel and a GEMM with `kh·kw` (16) output columns. In a `quick` `dlc` step the convs
+//! were about half the time (perf, 1 thread). Here every image-side product is the textbook form
+//! over a chunk of images at once:
+//! * a conv's forward and a transposed conv's input gradient: `im2col(a)` as `[C·kh·kw, n·Ho·Wo]`, one
+//!   GEMM with the kernel ([`conv_forward`]);
+//! * a transposed conv's forward and a conv's input gradient: one GEMM of the kernel with the chunk's
+//!   input as `[C, n·H·W]` into columns, then a col2im ([`conv_transpose_forward`]);
+//! * both kernel gradients: `im2col(a)` and the output gradient as `[Q, n·Ho·Wo]`, one GEMM
+//!   accumulated over the chunks ([`kernel_grad`]).
 //!
-//! Forward, input gradient and bias gradient are burn-flex's own calls, bit for bit; only the
-//! kernel gradient is summed in another order (so the field: training curves differ at rounding,
-//! ARCHITECTURE.md's invariant). The chunks and the parts they are summed in depend on the shapes
-//! only, never on the thread count, so the result is the same on 1 thread or 16.
+//! The bias gradient stays burn-flex's own. The rest are burn's sums in another order: the same to
+//! float rounding (tested on every layer geometry the networks use), which is why this is a config
+//! field (training curves differ from `false` from the rounding on; ARCHITECTURE.md's invariant).
+//! Chunks, and the parts a kernel gradient is summed in, depend on the shapes only, never on the
+//! thread count, so the result is the same on 1 thread or 16. Acting (the inner device) runs the
+//! same kernels, so a policy acts on the values it was trained with.
 
-use crate::fused::{AdFlex, contiguous, flex, is_ad_flex, primitive, values};
+use crate::fused::{AdFlex, contiguous, flex, is_ad_flex, is_flex, primitive, values};
 use burn::backend::Flex;
 use burn::backend::autodiff::{
     checkpoint::{base::Checkpointer, strategy::NoCheckpointing},
@@ -28,9 +33,9 @@ use burn::backend::flex::FlexTensor;
 use burn::backend::ops::ModuleOps;
 use burn::nn::PaddingConfig2d;
 use burn::nn::conv::{Conv2d, ConvTranspose2d};
-use burn::tensor::Tensor;
 use burn::tensor::module::{conv_transpose2d as burn_conv_transpose2d, conv2d as burn_conv2d};
 use burn::tensor::ops::{ConvOptions, ConvTransposeOptions};
+use burn::tensor::{Shape, Tensor};
 use rayon::prelude::*;
 
 /// Columns of one chunk's GEMM (images × output positions), about: enough work per GEMM call to
@@ -100,15 +105,11 @@ pub fn kernel_grad(
                 geo.im2col(a, n0, imgs, &mut cols[..rows * k]);
                 geo.gather_b(b, n0, imgs, &mut bm[..q * k]);
                 // acc[q, r] (+)= Σ_k bm[q, k] · cols[r, k]
-                gemm_abt(
-                    &mut acc,
-                    &bm[..q * k],
-                    &cols[..rows * k],
-                    q,
-                    rows,
-                    k,
-                    ch > c0,
+                let (lhs, rhs) = (
+                    View::rows(&bm[..q * k], k),
+                    View::transposed(&cols[..rows * k], k),
                 );
+                gemm(&mut acc, q, rows, k, lhs, rhs, ch > c0);
             }
             acc
         })
@@ -120,6 +121,178 @@ pub fn kernel_grad(
         }
     }
     out
+}
+
+/// Images per chunk of a forward kernel: about `CHUNK_COLUMNS` columns, and at least `MIN_CHUNKS`
+/// chunks where there are that many images (the threads' share). Shapes only, never the thread
+/// count: the result does not depend on it.
+fn images_per_chunk(n: usize, plane: usize) -> usize {
+    (CHUNK_COLUMNS / plane.max(1)).clamp(1, n.div_ceil(MIN_CHUNKS).max(1))
+}
+
+/// A forward kernel's chunks (at least this many where the batch allows).
+const MIN_CHUNKS: usize = 8;
+
+/// The conv `y[n, q, y, x] = b[q] + Σ_(c, i, j) w[q, c, i, j] · a[n, c, y·s + i·d − p, x·s + j·d − p]`
+/// for `a` `[N, C, H, W]`, `w` `[Q, C, kh, kw]` and output side `out` (the conv's), all row-major:
+/// per chunk of images one im2col and one GEMM. A conv's forward, and a transposed conv's input
+/// gradient (with `a` its output gradient and `w` its kernel read as `[C_in, C_out, kh, kw]`).
+pub fn conv_forward(
+    a: &[f32],
+    a_shape: [usize; 4],
+    w: &[f32],
+    q: usize,
+    bias: Option<&[f32]>,
+    out: [usize; 2],
+    t: Taps,
+) -> Vec<f32> {
+    let [n, c, h, wd] = a_shape;
+    let [kh, kw] = t.kernel;
+    let rows = c * kh * kw;
+    assert_eq!(
+        a.len(),
+        n * c * h * wd,
+        "conv_forward: a is not {a_shape:?}"
+    );
+    assert_eq!(
+        w.len(),
+        q * rows,
+        "conv_forward: w is not [{q}, {c}, {kh}, {kw}]"
+    );
+    let plane = out[0] * out[1];
+    let mut y = vec![0f32; n * q * plane];
+    if y.is_empty() {
+        return y;
+    }
+    let per_chunk = images_per_chunk(n, plane);
+    let geo = Geometry {
+        a_shape,
+        b_shape: [n, q, out[0], out[1]],
+        t,
+    };
+    y.par_chunks_mut(per_chunk * q * plane)
+        .enumerate()
+        .for_each(|(ch, ys)| {
+            let n0 = ch * per_chunk;
+            let imgs = ys.len() / (q * plane);
+            let k = imgs * plane;
+            let mut cols = vec![0f32; rows * k];
+            let mut dst = vec![0f32; q * k];
+            geo.im2col(a, n0, imgs, &mut cols);
+            gemm(
+                &mut dst,
+                q,
+                k,
+                rows,
+                View::rows(w, rows),
+                View::rows(&cols, k),
+                false,
+            );
+            for l in 0..imgs {
+                for qi in 0..q {
+                    let src = &dst[qi * k + l * plane..][..plane];
+                    let out = &mut ys[(l * q + qi) * plane..][..plane];
+                    match bias {
+                        Some(b) => out.iter_mut().zip(src).for_each(|(o, v)| *o = v + b[qi]),
+                        None => out.copy_from_slice(src),
+                    }
+                }
+            }
+        });
+    y
+}
+
+/// The transposed conv `y[n, q, y·s + i·d − p, x·s + j·d − p] += x[n, c, y, x] · w[c, q, i, j]` (plus
+/// `b[q]` everywhere, taps outside the output dropped) for `x` `[N, C, H, W]`, `w` `[C, Q, kh, kw]`
+/// and output side `out`, all row-major: per chunk of images one GEMM into columns and a col2im
+/// (taps added in (i, j) order). A transposed conv's forward, and a conv's input gradient (with `x`
+/// its output gradient and `w` its kernel, read as `[C_out, C_in, kh, kw]`).
+pub fn conv_transpose_forward(
+    x: &[f32],
+    x_shape: [usize; 4],
+    w: &[f32],
+    q: usize,
+    bias: Option<&[f32]>,
+    out: [usize; 2],
+    t: Taps,
+) -> Vec<f32> {
+    let [n, c, h, wd] = x_shape;
+    let [kh, kw] = t.kernel;
+    let rows = q * kh * kw;
+    assert_eq!(
+        x.len(),
+        n * c * h * wd,
+        "conv_transpose_forward: x is not {x_shape:?}"
+    );
+    assert_eq!(
+        w.len(),
+        c * rows,
+        "conv_transpose_forward: w is not [{c}, {q}, {kh}, {kw}]"
+    );
+    let [oh, ow] = out;
+    let (plane, out_plane) = (h * wd, oh * ow);
+    let mut y = vec![0f32; n * q * out_plane];
+    if y.is_empty() {
+        return y;
+    }
+    let per_chunk = images_per_chunk(n, plane);
+    let geo = Geometry {
+        a_shape: [n, q, oh, ow],
+        b_shape: x_shape,
+        t,
+    };
+    let Taps {
+        stride: [sh, sw],
+        pad: [ph, pw],
+        dilation: [dh, dw],
+        ..
+    } = t;
+    y.par_chunks_mut(per_chunk * q * out_plane)
+        .enumerate()
+        .for_each(|(ch, ys)| {
+            let n0 = ch * per_chunk;
+            let imgs = ys.len() / (q * out_plane);
+            let k = imgs * plane;
+            let mut xm = vec![0f32; c * k];
+            let mut cols = vec![0f32; rows * k];
+            geo.gather_b(x, n0, imgs, &mut xm);
+            // cols[(q, i, j), (l, y, x)] = Σ_c w[c, (q, i, j)] · xm[c, (l, y, x)]
+            gemm(
+                &mut cols,
+                rows,
+                k,
+                c,
+                View::transposed(w, rows),
+                View::rows(&xm, k),
+                false,
+            );
+            for l in 0..imgs {
+                for qi in 0..q {
+                    let dst = &mut ys[(l * q + qi) * out_plane..][..out_plane];
+                    dst.fill(bias.map_or(0.0, |b| b[qi]));
+                    for i in 0..kh {
+                        for j in 0..kw {
+                            let src = &cols[((qi * kh + i) * kw + j) * k + l * plane..][..plane];
+                            let off = (j * dw) as isize - pw as isize;
+                            let x_lo = first_inside(off, sw).min(wd);
+                            let x_hi = last_inside(off, sw, ow).min(wd).max(x_lo);
+                            for yy in 0..h {
+                                let oy = (yy * sh + i * dh) as isize - ph as isize;
+                                if oy < 0 || oy >= oh as isize {
+                                    continue;
+                                }
+                                let line = &mut dst[oy as usize * ow..][..ow];
+                                let row = &src[yy * wd..][..wd];
+                                for xx in x_lo..x_hi {
+                                    line[(xx as isize * sw as isize + off) as usize] += row[xx];
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        });
+    y
 }
 
 struct Geometry {
@@ -211,20 +384,59 @@ fn last_inside(off: isize, s: usize, len: usize) -> usize {
     }
 }
 
-/// `dst[m, n] = (accumulate ? dst[m, n] : 0) + Σ_k lhs[m, k] · rhs[n, k]`, all row-major, on one
-/// thread (the parts are the parallelism).
-fn gemm_abt(
-    dst: &mut [f32],
-    lhs: &[f32],
-    rhs: &[f32],
-    m: usize,
-    n: usize,
-    k: usize,
-    accumulate: bool,
-) {
-    assert!(dst.len() >= m * n && lhs.len() >= m * k && rhs.len() >= n * k);
-    // SAFETY: the assert above bounds every index gemm reads or writes: dst [m, n] with strides
-    // (n, 1), lhs [m, k] with (k, 1), rhs read as the k×n matrix rhs[n, k]ᵀ with strides (1, k).
+/// A matrix in a slice: element (r, c) at `r·rs + c·cs`.
+#[derive(Clone, Copy)]
+struct View<'a> {
+    data: &'a [f32],
+    rs: usize,
+    cs: usize,
+}
+
+impl<'a> View<'a> {
+    /// `rows × cols`, row-major.
+    fn rows(data: &'a [f32], cols: usize) -> Self {
+        Self {
+            data,
+            rs: cols,
+            cs: 1,
+        }
+    }
+
+    /// The transpose of a row-major matrix with `cols` columns.
+    fn transposed(data: &'a [f32], cols: usize) -> Self {
+        Self {
+            data,
+            rs: 1,
+            cs: cols,
+        }
+    }
+
+    /// Panics unless every element of an `r × c` matrix lies in the slice.
+    fn check(&self, r: usize, c: usize, what: &str) {
+        if r > 0 && c > 0 {
+            let last = (r - 1) * self.rs + (c - 1) * self.cs;
+            assert!(last < self.data.len(), "gemm: {what} is not {r}×{c}");
+        }
+    }
+}
+
+/// `dst[m, n] = (accumulate ? dst[m, n] : 0) + Σ_k lhs[m, k] · rhs[k, n]` with `dst` row-major, on
+/// one thread (the chunks are the parallelism).
+fn gemm(dst: &mut [f32], m: usize, n: usize, k: usize, lhs: View, rhs: View, accumulate: bool) {
+    assert!(dst.len() >= m * n, "gemm: dst is not {m}×{n}");
+    lhs.check(m, k, "lhs");
+    rhs.check(k, n, "rhs");
+    if m == 0 || n == 0 {
+        return;
+    }
+    if k == 0 {
+        if !accumulate {
+            dst[..m * n].fill(0.0);
+        }
+        return;
+    }
+    // SAFETY: the checks above bound every index gemm reads (lhs, rhs: element (r, c) at
+    // r·rs + c·cs, all inside their slices) or writes (dst [m, n] with strides (n, 1)).
     unsafe {
         gemm::gemm(
             m,
@@ -234,12 +446,12 @@ fn gemm_abt(
             1,
             n as isize,
             accumulate,
-            lhs.as_ptr(),
-            1,
-            k as isize,
-            rhs.as_ptr(),
-            k as isize,
-            1,
+            lhs.data.as_ptr(),
+            lhs.cs as isize,
+            lhs.rs as isize,
+            rhs.data.as_ptr(),
+            rhs.cs as isize,
+            rhs.rs as isize,
             1.0,
             1.0,
             false,
@@ -258,6 +470,88 @@ fn gemm_abt(
 enum Kind {
     Conv(ConvOptions<2>),
     Transposed(ConvTransposeOptions<2>),
+}
+
+fn dims4(t: &FlexTensor) -> [usize; 4] {
+    let s = t.layout().shape();
+    [s[0], s[1], s[2], s[3]]
+}
+
+impl Kind {
+    fn taps(&self, w: &FlexTensor) -> Taps {
+        let [_, _, kh, kw] = dims4(w);
+        match self {
+            Kind::Conv(o) => Taps {
+                kernel: [kh, kw],
+                stride: o.stride,
+                pad: o.padding.map(|p| p.0),
+                dilation: o.dilation,
+            },
+            Kind::Transposed(o) => Taps {
+                kernel: [kh, kw],
+                stride: o.stride,
+                pad: o.padding,
+                dilation: o.dilation,
+            },
+        }
+    }
+
+    /// The output side for an input side (burn's formulas).
+    fn out_side(&self, t: &Taps, side: [usize; 2]) -> [usize; 2] {
+        std::array::from_fn(|a| {
+            let span = t.dilation[a] * (t.kernel[a] - 1);
+            match self {
+                Kind::Conv(_) => (side[a] + 2 * t.pad[a] - span - 1) / t.stride[a] + 1,
+                Kind::Transposed(o) => {
+                    (side[a] - 1) * t.stride[a] + span + o.padding_out[a] + 1 - 2 * t.pad[a]
+                }
+            }
+        })
+    }
+
+    /// The layer's output: a conv by [`conv_forward`], a transposed conv by
+    /// [`conv_transpose_forward`].
+    fn forward(&self, x: &FlexTensor, w: &FlexTensor, b: Option<&FlexTensor>) -> FlexTensor {
+        let (x, w) = (contiguous(x), contiguous(w));
+        let b = b.map(contiguous);
+        let t = self.taps(&w);
+        let [n, _, h, wd] = dims4(&x);
+        let [w0, w1, _, _] = dims4(&w);
+        let out = self.out_side(&t, [h, wd]);
+        let (xs, ws, bs) = (values(&x), values(&w), b.as_ref().map(values));
+        let (q, y) = match self {
+            Kind::Conv(_) => (w0, conv_forward(xs, dims4(&x), ws, w0, bs, out, t)),
+            Kind::Transposed(_) => (
+                w1,
+                conv_transpose_forward(xs, dims4(&x), ws, w1, bs, out, t),
+            ),
+        };
+        flex(y, Shape::from(vec![n, q, out[0], out[1]]))
+    }
+
+    /// The input gradient: the other kernel of the two, with the layer's own weight.
+    fn input_grad(&self, x_shape: [usize; 4], w: &FlexTensor, g: &FlexTensor) -> FlexTensor {
+        let (g, w) = (contiguous(g), contiguous(w));
+        let t = self.taps(&w);
+        let [_, c, h, wd] = x_shape;
+        let (gs, ws) = (values(&g), values(&w));
+        let dx = match self {
+            Kind::Conv(_) => conv_transpose_forward(gs, dims4(&g), ws, c, None, [h, wd], t),
+            Kind::Transposed(_) => conv_forward(gs, dims4(&g), ws, c, None, [h, wd], t),
+        };
+        flex(dx, Shape::from(x_shape.to_vec()))
+    }
+
+    /// The kernel gradient by [`kernel_grad`], in the weight's layout.
+    fn kernel_grad(&self, x: &FlexTensor, w: &FlexTensor, g: &FlexTensor) -> FlexTensor {
+        let (g, x) = (contiguous(g), contiguous(x));
+        let t = self.taps(w);
+        let dw = match self {
+            Kind::Conv(_) => kernel_grad(values(&x), dims4(&x), values(&g), dims4(&g), t),
+            Kind::Transposed(_) => kernel_grad(values(&g), dims4(&g), values(&x), dims4(&x), t),
+        };
+        flex(dw, w.layout().shape().clone())
+    }
 }
 
 /// One conv node; `P` is 3 with a bias, 2 without (parents x, weight[, bias], as burn's own).
@@ -285,51 +579,15 @@ impl<const P: usize> Backward<Flex, P> for ConvNode<P> {
         } = ops.state;
         let parents = ops.parents;
         if let Some(p) = &parents[0] {
-            let dx = match &kind {
-                Kind::Conv(o) => {
-                    Flex::conv2d_x_backward(x.clone(), weight.clone(), g.clone(), o.clone())
-                }
-                Kind::Transposed(o) => {
-                    Flex::conv_transpose2d_x_backward(weight.clone(), g.clone(), o.clone())
-                }
-            };
-            grads.register::<Flex>(p.id, dx);
+            grads.register::<Flex>(p.id, kind.input_grad(dims4(&x), &weight, &g));
         }
         if let Some(p) = &parents[1] {
-            let kernel: [usize; 2] = {
-                let s = weight.layout().shape();
-                [s[2], s[3]]
-            };
-            let (gc, xc) = (contiguous(&g), contiguous(&x));
-            let shape = |t: &FlexTensor| -> [usize; 4] {
-                let s = t.layout().shape();
-                [s[0], s[1], s[2], s[3]]
-            };
-            let dw = match &kind {
-                Kind::Conv(o) => {
-                    let taps = Taps {
-                        kernel,
-                        stride: o.stride,
-                        pad: o.padding.map(|p| p.0),
-                        dilation: o.dilation,
-                    };
-                    kernel_grad(values(&xc), shape(&xc), values(&gc), shape(&gc), taps)
-                }
-                Kind::Transposed(o) => {
-                    let taps = Taps {
-                        kernel,
-                        stride: o.stride,
-                        pad: o.padding,
-                        dilation: o.dilation,
-                    };
-                    kernel_grad(values(&gc), shape(&gc), values(&xc), shape(&xc), taps)
-                }
-            };
-            grads.register::<Flex>(p.id, flex(dw, weight.layout().shape().clone()));
+            grads.register::<Flex>(p.id, kind.kernel_grad(&x, &weight, &g));
         }
         if P == 3
             && let (Some(p), Some(b)) = (&parents[2], bias)
         {
+            // burn-flex's own: a sum over images and positions per channel.
             let db = match &kind {
                 Kind::Conv(_) => Flex::conv2d_bias_backward(x, b, g),
                 Kind::Transposed(_) => Flex::conv_transpose2d_bias_backward(x, b, g),
@@ -339,73 +597,94 @@ impl<const P: usize> Backward<Flex, P> for ConvNode<P> {
     }
 }
 
-/// Whether the op can take the GEMM path: autodiff burn-flex f32, one group, symmetric padding.
-fn gemm_path(
-    x: &Tensor<4>,
-    w: &Tensor<4>,
-    b: &Option<Tensor<1>>,
-    groups: usize,
-    symmetric: bool,
-) -> bool {
-    groups == 1 && symmetric && is_ad_flex(x) && is_ad_flex(w) && b.as_ref().is_none_or(is_ad_flex)
+/// Where the op runs this module's kernels: f32 on burn-flex (autodiff or not), one group,
+/// symmetric padding.
+enum Path {
+    Autodiff,
+    Inner,
+    Burn,
+}
+
+fn path(x: &Tensor<4>, w: &Tensor<4>, b: &Option<Tensor<1>>, groups: usize, sym: bool) -> Path {
+    if groups != 1 || !sym {
+        Path::Burn
+    } else if is_ad_flex(x) && is_ad_flex(w) && b.as_ref().is_none_or(is_ad_flex) {
+        Path::Autodiff
+    } else if is_flex(x) && is_flex(w) && b.as_ref().is_none_or(is_flex) {
+        Path::Inner
+    } else {
+        Path::Burn
+    }
+}
+
+/// Runs `kind` on the inner device (acting): the forward only.
+fn inner(kind: Kind, x: Tensor<4>, w: Tensor<4>, b: Option<Tensor<1>>) -> Tensor<4> {
+    let x = x
+        .try_into_primitive::<Flex>()
+        .expect("path checked the device");
+    let w = w
+        .try_into_primitive::<Flex>()
+        .expect("path checked the device");
+    let b = b.map(|b| {
+        b.try_into_primitive::<Flex>()
+            .expect("path checked the device")
+    });
+    Tensor::from_primitive::<Flex>(kind.forward(&x, &w, b.as_ref()))
 }
 
 /// Runs `kind` as a graph node of this module's backward.
 fn node(kind: Kind, x: Tensor<4>, w: Tensor<4>, b: Option<Tensor<1>>) -> Tensor<4> {
     let (x, nx) = primitive(x).into_parts();
     let (w, nw) = primitive(w).into_parts();
-    let forward = |x: FlexTensor, w: FlexTensor, b: Option<FlexTensor>| match &kind {
-        Kind::Conv(o) => Flex::conv2d(x, w, b, o.clone()),
-        Kind::Transposed(o) => Flex::conv_transpose2d(x, w, b, o.clone()),
-    };
     let out = match b {
         Some(b) => {
             let (b, nb) = primitive(b).into_parts();
+            let y = kind.forward(&x, &w, Some(&b));
             match ConvNode::<3>
                 .prepare::<NoCheckpointing>([nx, nw, nb])
                 .compute_bound()
                 .stateful()
             {
                 OpsKind::Tracked(prep) => {
-                    let y = forward(x.clone(), w.clone(), Some(b.clone()));
+                    let bias = Some(b);
                     prep.finish(
                         ConvState {
-                            kind: kind.clone(),
+                            kind,
                             x,
                             weight: w,
-                            bias: Some(b),
+                            bias,
                         },
                         y,
                     )
                 }
-                OpsKind::UnTracked(prep) => prep.finish(forward(x, w, Some(b))),
+                OpsKind::UnTracked(prep) => prep.finish(y),
             }
         }
-        None => match ConvNode::<2>
-            .prepare::<NoCheckpointing>([nx, nw])
-            .compute_bound()
-            .stateful()
-        {
-            OpsKind::Tracked(prep) => {
-                let y = forward(x.clone(), w.clone(), None);
-                prep.finish(
+        None => {
+            let y = kind.forward(&x, &w, None);
+            match ConvNode::<2>
+                .prepare::<NoCheckpointing>([nx, nw])
+                .compute_bound()
+                .stateful()
+            {
+                OpsKind::Tracked(prep) => prep.finish(
                     ConvState {
-                        kind: kind.clone(),
+                        kind,
                         x,
                         weight: w,
                         bias: None,
                     },
                     y,
-                )
+                ),
+                OpsKind::UnTracked(prep) => prep.finish(y),
             }
-            OpsKind::UnTracked(prep) => prep.finish(forward(x, w, None)),
-        },
+        }
     };
     Tensor::from_primitive::<AdFlex>(out)
 }
 
-/// burn's `conv2d`, with the kernel gradient of this module when `gemm` is set (and the device is
-/// autodiff burn-flex; anywhere else burn's op runs).
+/// burn's `conv2d`, or this module's kernels when `gemm` is set (on burn-flex; any other device runs
+/// burn's op).
 pub fn conv2d(
     x: Tensor<4>,
     w: Tensor<4>,
@@ -413,15 +692,15 @@ pub fn conv2d(
     o: ConvOptions<2>,
     gemm: bool,
 ) -> Tensor<4> {
-    let symmetric = o.padding.iter().all(|p| p.0 == p.1);
-    if gemm && gemm_path(&x, &w, &b, o.groups, symmetric) {
-        node(Kind::Conv(o), x, w, b)
-    } else {
-        burn_conv2d(x, w, b, o)
+    let sym = o.padding.iter().all(|p| p.0 == p.1);
+    match path(&x, &w, &b, o.groups, sym) {
+        Path::Autodiff if gemm => node(Kind::Conv(o), x, w, b),
+        Path::Inner if gemm => inner(Kind::Conv(o), x, w, b),
+        _ => burn_conv2d(x, w, b, o),
     }
 }
 
-/// burn's `conv_transpose2d`, with the kernel gradient of this module when `gemm` is set.
+/// burn's `conv_transpose2d`, or this module's kernels when `gemm` is set.
 pub fn conv_transpose2d(
     x: Tensor<4>,
     w: Tensor<4>,
@@ -429,15 +708,15 @@ pub fn conv_transpose2d(
     o: ConvTransposeOptions<2>,
     gemm: bool,
 ) -> Tensor<4> {
-    if gemm && gemm_path(&x, &w, &b, o.groups, true) {
-        node(Kind::Transposed(o), x, w, b)
-    } else {
-        burn_conv_transpose2d(x, w, b, o)
+    match path(&x, &w, &b, o.groups, true) {
+        Path::Autodiff if gemm => node(Kind::Transposed(o), x, w, b),
+        Path::Inner if gemm => inner(Kind::Transposed(o), x, w, b),
+        _ => burn_conv_transpose2d(x, w, b, o),
     }
 }
 
-/// `conv.forward(x)`, with this module's kernel gradient when `gemm` is set (valid padding only, the
-/// networks' layers; any other padding runs burn's layer).
+/// `conv.forward(x)`, by this module's kernels when `gemm` is set (valid padding only, the networks'
+/// layers; any other padding runs burn's layer).
 pub fn conv_layer(conv: &Conv2d, x: Tensor<4>, gemm: bool) -> Tensor<4> {
     if !gemm || !matches!(conv.padding, PaddingConfig2d::Valid) {
         return conv.forward(x);
@@ -452,7 +731,7 @@ pub fn conv_layer(conv: &Conv2d, x: Tensor<4>, gemm: bool) -> Tensor<4> {
     )
 }
 
-/// `deconv.forward(x)`, with this module's kernel gradient when `gemm` is set.
+/// `deconv.forward(x)`, by this module's kernels when `gemm` is set.
 pub fn deconv_layer(deconv: &ConvTranspose2d, x: Tensor<4>, gemm: bool) -> Tensor<4> {
     if !gemm {
         return deconv.forward(x);
@@ -521,17 +800,17 @@ mod tests {
         ]
     }
 
-    /// Forward, input and bias gradients are burn's own bit for bit; the kernel gradient is the same
-    /// sum to float rounding.
+    /// The same sums as burn's to float rounding (forward, input and kernel gradient); the bias
+    /// gradient is burn's own, bit for bit.
     fn check(ours: [Vec<f32>; 4], burns: [Vec<f32>; 4], what: &str) {
-        assert_eq!(ours[0], burns[0], "{what}: forward");
-        assert_eq!(ours[1], burns[1], "{what}: input gradient");
+        for (i, part) in ["forward", "input gradient", "kernel gradient"]
+            .iter()
+            .enumerate()
+        {
+            let e = rel_diff(&ours[i], &burns[i]);
+            assert!(e < 1e-5, "{what}: {part} differs by {e} of its scale");
+        }
         assert_eq!(ours[3], burns[3], "{what}: bias gradient");
-        let e = rel_diff(&ours[2], &burns[2]);
-        assert!(
-            e < 1e-5,
-            "{what}: kernel gradient differs by {e} of its scale"
-        );
     }
 
     #[test]
@@ -607,7 +886,7 @@ mod tests {
     }
 
     #[test]
-    fn the_kernel_gradient_does_not_depend_on_the_thread_count() {
+    fn the_kernels_do_not_depend_on_the_thread_count() {
         // 200 images of 12×12 output: 15 chunks in 15 parts, so threads do split the work.
         let (n, c, side, q) = (200, 3, 13, 4);
         let a = numbers(n * c * side * side, 7);
@@ -628,24 +907,64 @@ mod tests {
         let one = run(1);
         assert_eq!(run(3), one);
         assert_eq!(run(8), one);
+        // The forward kernels split the images into chunks by shape as well.
+        let w = numbers(q * c * 4, 9);
+        let fwd = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let y = conv_forward(&a, [n, c, side, side], &w, q, None, [12, 12], taps);
+                let z = conv_transpose_forward(&b, [n, q, 12, 12], &w, c, None, [side, side], taps);
+                (y, z)
+            })
+        };
+        let one = fwd(1);
+        assert_eq!(fwd(3), one);
+        assert_eq!(fwd(8), one);
     }
 
     #[test]
-    fn untracked_and_inner_device_convs_run_burns_op() {
+    fn acting_on_the_inner_device_computes_what_training_computes() {
+        // The same kernels on both devices, so a policy acts on the values it was trained on.
         let d = Device::flex().autodiff();
+        let inner = Device::flex();
         let x = tensor([2, 3, 8, 8], 1, &d);
         let w = tensor([4, 3, 3, 3], 2, &d);
+        let b = tensor([4], 3, &d);
         let o = ConvOptions::new([2, 2], [1, 1], [1, 1], 1);
-        let ours = vals(conv2d(x.clone(), w.clone(), None, o.clone(), true));
-        assert_eq!(
-            ours,
-            vals(burn_conv2d(x.clone(), w.clone(), None, o.clone()))
+        let conv = |x: &Tensor<4>, w: &Tensor<4>, b: &Tensor<1>| {
+            vals(conv2d(
+                x.clone(),
+                w.clone(),
+                Some(b.clone()),
+                o.clone(),
+                true,
+            ))
+        };
+        let (xi, wi, bi) = (
+            x.clone().to_device(&inner),
+            w.clone().to_device(&inner),
+            b.clone().to_device(&inner),
         );
-        let inner = Device::flex();
-        let (x, w) = (x.to_device(&inner), w.to_device(&inner));
+        assert_eq!(conv(&xi, &wi, &bi), conv(&x, &w, &b));
+        let wt = tensor([3, 4, 4, 4], 4, &d);
+        let ot = ConvTransposeOptions::new([2, 2], [0, 0], [1, 1], [1, 1], 1);
+        let convt = |x: &Tensor<4>, w: &Tensor<4>| {
+            vals(conv_transpose2d(
+                x.clone(),
+                w.clone(),
+                None,
+                ot.clone(),
+                true,
+            ))
+        };
+        assert_eq!(convt(&xi, &wt.clone().to_device(&inner)), convt(&x, &wt));
+        // With the flag off, burn's op on either device.
         assert_eq!(
-            vals(conv2d(x.clone(), w.clone(), None, o.clone(), true)),
-            vals(burn_conv2d(x, w, None, o))
+            vals(conv2d(xi.clone(), wi.clone(), None, o.clone(), false)),
+            vals(burn_conv2d(xi, wi, None, o))
         );
     }
 }

@@ -39,6 +39,11 @@ pub(crate) fn is_ad_flex<const D: usize>(t: &Tensor<D>) -> bool {
     }
 }
 
+/// True for f32 tensors on plain burn-flex (no autodiff: acting).
+pub(crate) fn is_flex<const D: usize>(t: &Tensor<D>) -> bool {
+    t.dtype() == DType::F32 && matches!(t.device().as_dispatch(), DispatchDevice::Flex(_))
+}
+
 /// The autodiff primitive of a tensor [`is_ad_flex`] accepted.
 pub(crate) fn primitive<const D: usize>(t: Tensor<D>) -> FloatTensor<AdFlex> {
     t.try_into_primitive::<AdFlex>()
