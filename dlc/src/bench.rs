@@ -20,7 +20,7 @@ pub struct BenchResult {
     pub grad_shards: usize,
     /// Config `fused_gru`: the GRU gates as one autodiff node.
     pub fused_gru: bool,
-    /// Config `gemm_convs`: conv kernel gradients as im2col + GEMM.
+    /// Config `gemm_convs`: the conv layers as im2col / col2im + GEMM.
     pub gemm_convs: bool,
     pub seq_len: usize,
     pub horizon: usize,

@@ -253,18 +253,19 @@ pub struct DlcConfig {
     /// the composition's bit for bit (tested), but burn runs a backward pass deepest node first, and a
     /// shorter chain changes the order in which some gradient sums accumulate: training is as
     /// deterministic and thread-independent as before, with curves that differ from `false` from the
-    /// float rounding on. It saves 4–7 % of a `quick` step (measured, dlc/README.md); off in the
-    /// presets while the committed `quick` reference is the unfused one. ELU is fused always: that
-    /// changes no bit.
+    /// float rounding on. It saves 4–7 % of a `quick` step (measured, dlc/README.md). On in every
+    /// preset since the `quick` reference was regenerated with it (`false` gives the curves of
+    /// directories trained before). ELU is fused always: that changes no bit.
     /// Absent from configs written before it existed, which is what they ran: `false`.
     #[serde(default)]
     pub fused_gru: bool,
-    /// Conv and transposed-conv kernel gradients as im2col + one GEMM per chunk of images
-    /// (`conv_gemm`) instead of burn's conv over swapped axes **[choice]** (computation, not
-    /// algorithm). The same sums to float rounding (tested against burn's on every layer geometry
-    /// the networks use); forward, input and bias gradients stay burn's bit for bit. Training is as
-    /// deterministic and thread-independent as before, with curves that differ from `false` from the
-    /// rounding on. Off in the presets while the committed `quick` reference is burn's.
+    /// The encoder's and decoder's conv layers as im2col / col2im + one GEMM per chunk of images
+    /// (`conv_gemm`) instead of burn-flex's one-image-at-a-time convs and burn's kernel gradients by
+    /// a conv over swapped axes **[choice]** (computation, not algorithm). The same sums to float
+    /// rounding (tested against burn's on every layer geometry the networks use), in another order:
+    /// training is as deterministic and thread-independent as before, with curves that differ from
+    /// `false` from the rounding on. It saves 10–15 % of a `quick` step (measured, dlc/README.md).
+    /// On in every preset since the `quick` reference was regenerated with it.
     /// Absent from configs written before it existed, which is what they ran: `false`.
     #[serde(default)]
     pub gemm_convs: bool,
@@ -328,8 +329,8 @@ impl DlcConfig {
             actor_entropy: 0.0,
             batch: 50,
             grad_shards: 2,
-            fused_gru: false,
-            gemm_convs: false,
+            fused_gru: true,
+            gemm_convs: true,
             seq_len: 50,
             train_steps: 200,
             races: 500,

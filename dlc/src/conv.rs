@@ -24,7 +24,7 @@ use burn::tensor::ops::ConvOptions;
 /// `conv` applied to `x` [N, C, H, W] (valid padding, no dilation, one group) by space-to-depth:
 /// the input is cut into s×s phases stacked as channels, the kernel is padded with zeros to a
 /// multiple of s and cut the same way, and a stride-1 conv over the phases gives the same output.
-/// `gemm`: the kernel gradient of `conv_gemm` (config `gemm_convs`).
+/// `gemm`: by `conv_gemm`'s kernels (config `gemm_convs`).
 pub fn space_to_depth_conv(conv: &Conv2d, x: Tensor<4>, gemm: bool) -> Tensor<4> {
     let [co, c, kh, kw] = conv.weight.dims();
     let (w6, s, m) = kernel_phases(conv.weight.val(), conv.stride, "space_to_depth_conv");
@@ -53,7 +53,7 @@ pub fn space_to_depth_conv(conv: &Conv2d, x: Tensor<4>, gemm: bool) -> Tensor<4>
 /// `deconv` applied to `x` [N, C, H, W] (no padding, no dilation, one group) as a sub-pixel conv: each
 /// of the s×s output phases is a stride-1 "full" conv of `x` with a flipped sub-kernel; the phases are
 /// computed as one conv with s²·C_out channels and interleaved into the output.
-/// `gemm`: the kernel gradient of `conv_gemm` (config `gemm_convs`).
+/// `gemm`: by `conv_gemm`'s kernels (config `gemm_convs`).
 pub fn subpixel_deconv(deconv: &ConvTranspose2d, x: Tensor<4>, gemm: bool) -> Tensor<4> {
     let [ci, co, kh, kw] = deconv.weight.dims();
     let (w6, s, m) = kernel_phases(deconv.weight.val(), deconv.stride, "subpixel_deconv");

@@ -105,7 +105,7 @@ pub fn deconv_out_side(mut side: usize, layers: &[ConvLayer]) -> usize {
 #[derive(Module, Debug)]
 pub struct Encoder {
     pub convs: Vec<Conv2d>,
-    /// The kernel gradients of `conv_gemm` (config `gemm_convs`).
+    /// The convs by `conv_gemm`'s kernels (config `gemm_convs`).
     pub gemm: bool,
 }
 
@@ -143,7 +143,7 @@ pub struct Decoder {
     pub fc: Linear,
     pub deconvs: Vec<ConvTranspose2d>,
     pub width: usize,
-    /// The kernel gradients of `conv_gemm` (config `gemm_convs`).
+    /// The convs by `conv_gemm`'s kernels (config `gemm_convs`).
     pub gemm: bool,
 }
 

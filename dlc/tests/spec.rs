@@ -912,22 +912,23 @@ fn sharded_gradients_equal_one_backward_of_the_weighted_shard_losses() {
 /// float rounding.
 #[test]
 fn a_fused_gru_model_has_the_composed_models_gradients() {
-    same_gradients_with("fused_gru", |c| c.fused_gru = true);
+    same_gradients_with("fused_gru", |c, on| c.fused_gru = on);
 }
 
 /// The GEMM conv kernel gradients (config `gemm_convs`) are burn's sums in another order
 /// (`conv_gemm.rs` tests); through a whole model the step's gradients agree to float rounding.
 #[test]
 fn a_gemm_convs_model_has_burns_convs_gradients() {
-    same_gradients_with("gemm_convs", |c| c.gemm_convs = true);
+    same_gradients_with("gemm_convs", |c, on| c.gemm_convs = on);
 }
 
-/// A train step's gradients with a computation field `set` against the preset's, to 1e-5 of scale.
-fn same_gradients_with(field: &str, set: fn(&mut DlcConfig)) {
+/// A train step's gradients with a computation field `set` on against off, to 1e-5 of scale.
+fn same_gradients_with(field: &str, set: fn(&mut DlcConfig, bool)) {
     for method in [Method::Individual, Method::Dlc] {
         let mut c = tiny(method);
+        set(&mut c, false);
         let composed = Trainer::new(c.clone(), dlc::default_device());
-        set(&mut c);
+        set(&mut c, true);
         let fused = Trainer::new(c.clone(), dlc::default_device());
         assert_eq!(
             read_params(&fused.nets.world),
@@ -992,7 +993,7 @@ fn grads_in_order<M: Module>(m: &M, g: &GradientsParams) -> Vec<Option<Vec<f32>>
 
 #[test]
 fn a_sharded_step_gives_the_same_result_on_one_and_two_threads() {
-    for (fused_gru, gemm_convs) in [(false, false), (true, false), (false, true)] {
+    for (fused_gru, gemm_convs) in [(false, false), (true, false), (false, true), (true, true)] {
         a_sharded_step_is_thread_independent(fused_gru, gemm_convs);
     }
 }

@@ -26,7 +26,7 @@ pub fn run(a: Args) -> Result<()> {
         println!("{}", serde_json::to_string(&r)?);
     } else {
         println!(
-            "{} {}: {:.3} s per train step (median of {}, min {:.3}), {:.5} s per acting step (2 cars), {} params, peak {:.0} MiB, {} threads, {} grad shards, {} GRU gates, final model loss {}",
+            "{} {}: {:.3} s per train step (median of {}, min {:.3}), {:.5} s per acting step (2 cars), {} params, peak {:.0} MiB, {} threads, {} grad shards, {} GRU gates, {} convs, final model loss {}",
             r.method,
             r.preset,
             r.train_step_s,
@@ -38,6 +38,7 @@ pub fn run(a: Args) -> Result<()> {
             r.threads,
             r.grad_shards,
             if r.fused_gru { "fused" } else { "composed" },
+            if r.gemm_convs { "GEMM" } else { "burn's" },
             r.final_model_loss
         );
     }
