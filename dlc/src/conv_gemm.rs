@@ -15,12 +15,13 @@
 //! * both kernel gradients: `im2col(a)` and the output gradient as `[Q, n·Ho·Wo]`, one GEMM
 //!   accumulated over the chunks ([`kernel_grad`]).
 //!
-//! The bias gradient stays burn-flex's own. The rest are burn's sums in another order: the same to
+//! The bias gradient stays burn's (its default, a sum per channel). The rest are burn's sums in another order: the same to
 //! float rounding (tested on every layer geometry the networks use), which is why this is a config
 //! field (training curves differ from `false` from the rounding on; ARCHITECTURE.md's invariant).
 //! Chunks, and the parts a kernel gradient is summed in, depend on the shapes only, never on the
 //! thread count, so the result is the same on 1 thread or 16. Acting (the inner device) runs the
-//! same kernels, so a policy acts on the values it was trained with.
+//! same kernels, so a policy acts on what it was trained on, to rounding (bit for bit where the
+//! batch is the same: gemm picks its kernel by shape).
 
 use crate::fused::{AdFlex, contiguous, flex, is_ad_flex, is_flex, primitive, values};
 use burn::backend::Flex;
@@ -38,8 +39,9 @@ use burn::tensor::ops::{ConvOptions, ConvTransposeOptions};
 use burn::tensor::{Shape, Tensor};
 use rayon::prelude::*;
 
-/// Columns of one chunk's GEMM (images × output positions), about: enough work per GEMM call to
-/// run at speed, a column buffer of a few MB even for `paper`'s widest layer (C·kh·kw = 2048).
+/// Columns of one chunk's GEMM (images × output positions), about (one image where its plane alone
+/// is wider): enough work per GEMM call to run at speed, and a column buffer of at most 16 MiB at
+/// `paper`'s widest layer (C·kh·kw = 2048 rows), one per chunk in flight.
 const CHUNK_COLUMNS: usize = 2048;
 /// At most this many partial sums, each over a contiguous run of chunks, summed in order at the end:
 /// the parallelism, fixed so the result does not depend on the thread count.
@@ -123,17 +125,18 @@ pub fn kernel_grad(
     out
 }
 
-/// Images per chunk of a forward kernel: about `CHUNK_COLUMNS` columns, and at least `MIN_CHUNKS`
-/// chunks where there are that many images (the threads' share). Shapes only, never the thread
-/// count: the result does not depend on it.
+/// Images per chunk of a forward kernel: about `CHUNK_COLUMNS` columns, and at most ⌈n / `MIN_CHUNKS`⌉
+/// images (so about `MIN_CHUNKS` chunks for the threads to share). Shapes only, never the thread
+/// count: the result does not depend on it. (gemm picks its kernel by shape, so an image's bits
+/// do depend on how many images share its chunk: the same batch gives the same bits.)
 fn images_per_chunk(n: usize, plane: usize) -> usize {
     (CHUNK_COLUMNS / plane.max(1)).clamp(1, n.div_ceil(MIN_CHUNKS).max(1))
 }
 
-/// A forward kernel's chunks (at least this many where the batch allows).
+/// About this many chunks for a forward kernel where the batch has the images.
 const MIN_CHUNKS: usize = 8;
 
-/// The conv `y[n, q, y, x] = b[q] + Σ_(c, i, j) w[q, c, i, j] · a[n, c, y·s + i·d − p, x·s + j·d − p]`
+/// The conv `out[n, q, v, u] = b[q] + Σ_(c, i, j) w[q, c, i, j] · a[n, c, v·s + i·d − p, u·s + j·d − p]`
 /// for `a` `[N, C, H, W]`, `w` `[Q, C, kh, kw]` and output side `out` (the conv's), all row-major:
 /// per chunk of images one im2col and one GEMM. A conv's forward, and a transposed conv's input
 /// gradient (with `a` its output gradient and `w` its kernel read as `[C_in, C_out, kh, kw]`).
@@ -325,16 +328,20 @@ impl Geometry {
                     let x_hi = last_inside(off, sw, w).min(wo).max(x_lo);
                     for l in 0..imgs {
                         let src = &a[((n0 + l) * c + ci) * h * w..][..h * w];
-                        for y in 0..ho {
-                            let dst = &mut row[(l * ho + y) * wo..][..wo];
-                            let iy = (y * sh + i * dh) as isize - ph as isize;
+                        for oy in 0..ho {
+                            let dst = &mut row[(l * ho + oy) * wo..][..wo];
+                            let iy = (oy * sh + i * dh) as isize - ph as isize;
                             if iy < 0 || iy >= h as isize {
                                 dst.fill(0.0);
                                 continue;
                             }
-                            let line = &src[iy as usize * w..][..w];
                             dst[..x_lo].fill(0.0);
                             dst[x_hi..].fill(0.0);
+                            if x_lo == x_hi {
+                                // No column of this tap lies inside the input (wide padding).
+                                continue;
+                            }
+                            let line = &src[iy as usize * w..][..w];
                             let ix0 = (x_lo * sw) as isize + off;
                             if sw == 1 {
                                 let ix0 = ix0 as usize;
@@ -411,11 +418,16 @@ impl<'a> View<'a> {
         }
     }
 
-    /// Panics unless every element of an `r × c` matrix lies in the slice.
+    /// Panics unless every element of an `r × c` matrix lies in the slice (overflow included).
     fn check(&self, r: usize, c: usize, what: &str) {
         if r > 0 && c > 0 {
-            let last = (r - 1) * self.rs + (c - 1) * self.cs;
-            assert!(last < self.data.len(), "gemm: {what} is not {r}×{c}");
+            let last = ((r - 1).checked_mul(self.rs))
+                .zip((c - 1).checked_mul(self.cs))
+                .and_then(|(a, b)| a.checked_add(b));
+            assert!(
+                last.is_some_and(|l| l < self.data.len()),
+                "gemm: {what} is not {r}×{c}"
+            );
         }
     }
 }
@@ -423,7 +435,10 @@ impl<'a> View<'a> {
 /// `dst[m, n] = (accumulate ? dst[m, n] : 0) + Σ_k lhs[m, k] · rhs[k, n]` with `dst` row-major, on
 /// one thread (the chunks are the parallelism).
 fn gemm(dst: &mut [f32], m: usize, n: usize, k: usize, lhs: View, rhs: View, accumulate: bool) {
-    assert!(dst.len() >= m * n, "gemm: dst is not {m}×{n}");
+    assert!(
+        m.checked_mul(n).is_some_and(|l| dst.len() >= l),
+        "gemm: dst is not {m}×{n}"
+    );
     lhs.check(m, k, "lhs");
     rhs.check(k, n, "rhs");
     if m == 0 || n == 0 {
@@ -496,16 +511,26 @@ impl Kind {
         }
     }
 
-    /// The output side for an input side (burn's formulas).
+    /// The output side for an input side (burn's formulas); panics, naming the sizes, where the
+    /// kernel does not fit (burn's op would fail there too).
     fn out_side(&self, t: &Taps, side: [usize; 2]) -> [usize; 2] {
         std::array::from_fn(|a| {
-            let span = t.dilation[a] * (t.kernel[a] - 1);
-            match self {
-                Kind::Conv(_) => (side[a] + 2 * t.pad[a] - span - 1) / t.stride[a] + 1,
-                Kind::Transposed(o) => {
-                    (side[a] - 1) * t.stride[a] + span + o.padding_out[a] + 1 - 2 * t.pad[a]
-                }
-            }
+            let span = t.dilation[a] * t.kernel[a].saturating_sub(1);
+            let (s, p) = (t.stride[a], t.pad[a]);
+            let out = match self {
+                Kind::Conv(_) => (side[a] + 2 * p)
+                    .checked_sub(span + 1)
+                    .map(|room| room / s + 1),
+                Kind::Transposed(o) => side[a]
+                    .checked_sub(1)
+                    .and_then(|r| (r * s + span + o.padding_out[a] + 1).checked_sub(2 * p)),
+            };
+            out.filter(|&o| o > 0 && t.kernel[a] > 0).unwrap_or_else(|| {
+                panic!(
+                    "conv_gemm: a kernel of {} (dilation {}, padding {p}, stride {s}) does not fit an input of side {}",
+                    t.kernel[a], t.dilation[a], side[a]
+                )
+            })
         })
     }
 
@@ -587,7 +612,7 @@ impl<const P: usize> Backward<Flex, P> for ConvNode<P> {
         if P == 3
             && let (Some(p), Some(b)) = (&parents[2], bias)
         {
-            // burn-flex's own: a sum over images and positions per channel.
+            // burn's default: a sum over images and positions per channel.
             let db = match &kind {
                 Kind::Conv(_) => Flex::conv2d_bias_backward(x, b, g),
                 Kind::Transposed(_) => Flex::conv_transpose2d_bias_backward(x, b, g),
@@ -881,6 +906,53 @@ mod tests {
                 ours,
                 burns,
                 &format!("conv_transpose {n} {ci} {side} {co} k{k} s{s} p{p} op{op}"),
+            );
+        }
+    }
+
+    #[test]
+    fn non_square_inputs_wide_padding_and_dilated_transposed_convs_match_burn() {
+        let d = Device::flex().autodiff();
+        // Convs: (x shape, kernel, stride, pad, dilation). On a 1×1 map a k5 p2 or k3 d2 p2 kernel
+        // has taps with no column inside the input.
+        for (xs, k, s, p, dil) in [
+            ([2, 3, 1, 1], 5, 1, 2, 1),
+            ([2, 3, 1, 1], 3, 1, 2, 2),
+            ([3, 4, 7, 12], 3, 2, 1, 1),
+            ([2, 2, 5, 9], 2, 1, 3, 2),
+        ] {
+            let x = tensor(xs, 1, &d);
+            let w = tensor([5, xs[1], k, k], 2, &d);
+            let b = tensor([5], 3, &d);
+            let o = ConvOptions::new([s, s], [p, p], [dil, dil], 1);
+            let f = |gemm| {
+                let o = o.clone();
+                move |x, w, b| conv2d(x, w, b, o.clone(), gemm)
+            };
+            let (ours, burns) = (
+                grads(&f(true), &x, &w, Some(&b)),
+                grads(&f(false), &x, &w, Some(&b)),
+            );
+            check(ours, burns, &format!("conv {xs:?} k{k} s{s} p{p} d{dil}"));
+        }
+        // Transposed convs: (x shape, kernel, stride, pad, out_pad, dilation).
+        for (xs, k, s, p, op, dil) in [([2, 3, 4, 7], 3, 2, 1, 1, 2), ([2, 4, 1, 1], 5, 1, 2, 0, 1)]
+        {
+            let x = tensor(xs, 4, &d);
+            let w = tensor([xs[1], 3, k, k], 5, &d);
+            let o = ConvTransposeOptions::new([s, s], [p, p], [op, op], [dil, dil], 1);
+            let f = |gemm| {
+                let o = o.clone();
+                move |x, w, b| conv_transpose2d(x, w, b, o.clone(), gemm)
+            };
+            let (ours, burns) = (
+                grads(&f(true), &x, &w, None),
+                grads(&f(false), &x, &w, None),
+            );
+            check(
+                ours,
+                burns,
+                &format!("conv_transpose {xs:?} k{k} s{s} p{p} op{op} d{dil}"),
             );
         }
     }
