@@ -345,7 +345,7 @@ impl DlcConfig {
     }
 
     /// Minutes per method on 2 cores (`reproduce --preset quick`, one training at a time: `individual`
-    /// 7.7 min, `joint` 10.3, `dlc` 16.7; `individual` 6.6 and `dlc` 15.8 since ELU is fused): 32×32
+    /// 5.3–5.4 min, `joint` 7.4–7.8, `dlc` 12.1–12.2, with `fused_gru` and `gemm_convs`): 32×32
     /// images, small networks, 400-step races with action repeat 2, 60 train steps per race, 60 races
     /// (3,600 updates; `paper` has 100,000). At this budget Dreamer's actor as `paper` configures it
     /// never learned to drive: within a few races it locked its tanh-normal mean at a corner of the
@@ -363,8 +363,9 @@ impl DlcConfig {
     /// * `train_steps` 60 instead of 30: with 30, two of the nine runs of `reproduce --preset quick`
     ///   beat `random` clearly at race 60, and no `dlc` run; with 60, the same seeds' race-60
     ///   checkpoints won most of their races against it in 8 of 9 runs (6 of them 95–100 %), `dlc`
-    ///   in all three (README table). Twice the time, and still seed-dependent: `individual` s2
-    ///   circles.
+    ///   in all three. Twice the time, and still seed-dependent: `individual` s2 circled. The
+    ///   reference regenerated with `fused_gru` and `gemm_convs` (same maths, other rounding) again
+    ///   has 8 of 9 winning (7 of them 90–100 %), with `dlc` s0 the one that fails (README table).
     ///
     /// `action_mean_reg`, `actor_entropy` and `drop_start_credit` did not make learning less
     /// seed-dependent (measured: their doc comments).
