@@ -133,6 +133,19 @@ fn images_per_chunk(n: usize, plane: usize) -> usize {
     (CHUNK_COLUMNS / plane.max(1)).clamp(1, n.div_ceil(MIN_CHUNKS).max(1))
 }
 
+/// Runs `f(first image, images, their outputs)` on each chunk of `per_chunk` images of `y`
+/// (`per_image` values each), the chunks in parallel: each writes only its own images.
+fn for_each_chunk(
+    y: &mut [f32],
+    per_chunk: usize,
+    per_image: usize,
+    f: impl Fn(usize, usize, &mut [f32]) + Send + Sync,
+) {
+    y.par_chunks_mut(per_chunk * per_image)
+        .enumerate()
+        .for_each(|(ch, ys)| f(ch * per_chunk, ys.len() / per_image, ys));
+}
+
 /// About this many chunks for a forward kernel where the batch has the images.
 const MIN_CHUNKS: usize = 8;
 
@@ -173,35 +186,31 @@ pub fn conv_forward(
         b_shape: [n, q, out[0], out[1]],
         t,
     };
-    y.par_chunks_mut(per_chunk * q * plane)
-        .enumerate()
-        .for_each(|(ch, ys)| {
-            let n0 = ch * per_chunk;
-            let imgs = ys.len() / (q * plane);
-            let k = imgs * plane;
-            let mut cols = vec![0f32; rows * k];
-            let mut dst = vec![0f32; q * k];
-            geo.im2col(a, n0, imgs, &mut cols);
-            gemm(
-                &mut dst,
-                q,
-                k,
-                rows,
-                View::rows(w, rows),
-                View::rows(&cols, k),
-                false,
-            );
-            for l in 0..imgs {
-                for qi in 0..q {
-                    let src = &dst[qi * k + l * plane..][..plane];
-                    let out = &mut ys[(l * q + qi) * plane..][..plane];
-                    match bias {
-                        Some(b) => out.iter_mut().zip(src).for_each(|(o, v)| *o = v + b[qi]),
-                        None => out.copy_from_slice(src),
-                    }
+    for_each_chunk(&mut y, per_chunk, q * plane, |n0, imgs, ys| {
+        let k = imgs * plane;
+        let mut cols = vec![0f32; rows * k];
+        let mut dst = vec![0f32; q * k];
+        geo.im2col(a, n0, imgs, &mut cols);
+        gemm(
+            &mut dst,
+            q,
+            k,
+            rows,
+            View::rows(w, rows),
+            View::rows(&cols, k),
+            false,
+        );
+        for l in 0..imgs {
+            for qi in 0..q {
+                let src = &dst[qi * k + l * plane..][..plane];
+                let out = &mut ys[(l * q + qi) * plane..][..plane];
+                match bias {
+                    Some(b) => out.iter_mut().zip(src).for_each(|(o, v)| *o = v + b[qi]),
+                    None => out.copy_from_slice(src),
                 }
             }
-        });
+        }
+    });
     y
 }
 
@@ -250,51 +259,47 @@ pub fn conv_transpose_forward(
         dilation: [dh, dw],
         ..
     } = t;
-    y.par_chunks_mut(per_chunk * q * out_plane)
-        .enumerate()
-        .for_each(|(ch, ys)| {
-            let n0 = ch * per_chunk;
-            let imgs = ys.len() / (q * out_plane);
-            let k = imgs * plane;
-            let mut xm = vec![0f32; c * k];
-            let mut cols = vec![0f32; rows * k];
-            geo.gather_b(x, n0, imgs, &mut xm);
-            // cols[(q, i, j), (l, y, x)] = Σ_c w[c, (q, i, j)] · xm[c, (l, y, x)]
-            gemm(
-                &mut cols,
-                rows,
-                k,
-                c,
-                View::transposed(w, rows),
-                View::rows(&xm, k),
-                false,
-            );
-            for l in 0..imgs {
-                for qi in 0..q {
-                    let dst = &mut ys[(l * q + qi) * out_plane..][..out_plane];
-                    dst.fill(bias.map_or(0.0, |b| b[qi]));
-                    for i in 0..kh {
-                        for j in 0..kw {
-                            let src = &cols[((qi * kh + i) * kw + j) * k + l * plane..][..plane];
-                            let off = (j * dw) as isize - pw as isize;
-                            let x_lo = first_inside(off, sw).min(wd);
-                            let x_hi = last_inside(off, sw, ow).min(wd).max(x_lo);
-                            for yy in 0..h {
-                                let oy = (yy * sh + i * dh) as isize - ph as isize;
-                                if oy < 0 || oy >= oh as isize {
-                                    continue;
-                                }
-                                let line = &mut dst[oy as usize * ow..][..ow];
-                                let row = &src[yy * wd..][..wd];
-                                for xx in x_lo..x_hi {
-                                    line[(xx as isize * sw as isize + off) as usize] += row[xx];
-                                }
+    for_each_chunk(&mut y, per_chunk, q * out_plane, |n0, imgs, ys| {
+        let k = imgs * plane;
+        let mut xm = vec![0f32; c * k];
+        let mut cols = vec![0f32; rows * k];
+        geo.gather_b(x, n0, imgs, &mut xm);
+        // cols[(q, i, j), (l, y, x)] = Σ_c w[c, (q, i, j)] · xm[c, (l, y, x)]
+        gemm(
+            &mut cols,
+            rows,
+            k,
+            c,
+            View::transposed(w, rows),
+            View::rows(&xm, k),
+            false,
+        );
+        for l in 0..imgs {
+            for qi in 0..q {
+                let dst = &mut ys[(l * q + qi) * out_plane..][..out_plane];
+                dst.fill(bias.map_or(0.0, |b| b[qi]));
+                for i in 0..kh {
+                    for j in 0..kw {
+                        let src = &cols[((qi * kh + i) * kw + j) * k + l * plane..][..plane];
+                        let off = (j * dw) as isize - pw as isize;
+                        let x_lo = first_inside(off, sw).min(wd);
+                        let x_hi = last_inside(off, sw, ow).min(wd).max(x_lo);
+                        for yy in 0..h {
+                            let oy = (yy * sh + i * dh) as isize - ph as isize;
+                            if oy < 0 || oy >= oh as isize {
+                                continue;
+                            }
+                            let line = &mut dst[oy as usize * ow..][..ow];
+                            let row = &src[yy * wd..][..wd];
+                            for xx in x_lo..x_hi {
+                                line[(xx as isize * sw as isize + off) as usize] += row[xx];
                             }
                         }
                     }
                 }
             }
-        });
+        }
+    });
     y
 }
 
