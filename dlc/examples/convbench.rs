@@ -4,8 +4,7 @@
 //! `convbench N C_IN SIDE C_OUT K S`: a transposed conv (the decoder's last layer in `quick` `dlc`:
 //! `1152 8 14 3 6 2`). `convbench conv N C_IN SIDE C_OUT K S`: a conv (the encoder's first layer in
 //! `quick`: `conv 384 3 32 8 4 2`). `gemm N C_IN SIDE C_OUT K S [PAD]` and `gemm-t N C_IN SIDE C_OUT K S`:
-//! a conv or transposed conv with `dlc::conv_gemm`'s kernel gradient against burn's (config
-//! `gemm_convs`). Run with `RAYON_NUM_THREADS=1` to compare on one core.
+//! a conv or transposed conv by `dlc::conv_gemm`'s kernels against burn's (config `gemm_convs`). Run with `RAYON_NUM_THREADS=1` to compare on one core.
 use burn::nn::conv::{Conv2dConfig, ConvTranspose2dConfig};
 use burn::tensor::ops::{ConvOptions, ConvTransposeOptions};
 use burn::tensor::{Distribution, Tensor};
@@ -51,7 +50,7 @@ fn main() {
             move |x| conv2d(x, w.clone(), None, o.clone(), gemm)
         };
         (
-            time("gemm kernel gradient", &x, &f(true)),
+            time("conv_gemm", &x, &f(true)),
             time("burn conv2d", &x, &f(false)),
         )
     } else if mode == "gemm-t" {
@@ -63,7 +62,7 @@ fn main() {
             move |x| conv_transpose2d(x, w.clone(), None, o.clone(), gemm)
         };
         (
-            time("gemm kernel gradient", &x, &f(true)),
+            time("conv_gemm", &x, &f(true)),
             time("burn conv_transpose2d", &x, &f(false)),
         )
     } else if is_conv {

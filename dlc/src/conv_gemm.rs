@@ -1,5 +1,5 @@
 //! Conv and transposed-conv layers as im2col / col2im + one GEMM per chunk of images (config
-//! `gemm_convs`; off in the presets while the committed `quick` reference is burn's).
+//! `gemm_convs`, on in every preset).
 //!
 //! *Why:* burn-flex 0.22 runs a conv, and a transposed conv, one image at a time: per image a GEMM
 //! whose column count is that image's output positions (1, 4 or 36 on the inner layers of `quick`).
@@ -15,9 +15,10 @@
 //! * both kernel gradients: `im2col(a)` and the output gradient as `[Q, n·Ho·Wo]`, one GEMM
 //!   accumulated over the chunks ([`kernel_grad`]).
 //!
-//! The bias gradient stays burn's (its default, a sum per channel). The rest are burn's sums in another order: the same to
-//! float rounding (tested on every layer geometry the networks use), which is why this is a config
-//! field (training curves differ from `false` from the rounding on; ARCHITECTURE.md's invariant).
+//! The bias gradient stays burn's (its default, a sum per channel). The rest are burn's sums in
+//! another order: the same to float rounding (tested on every layer geometry the networks use),
+//! which is why this is a config field (training curves differ from `false` from the rounding on;
+//! ARCHITECTURE.md's invariant).
 //! Chunks, and the parts a kernel gradient is summed in, depend on the shapes only, never on the
 //! thread count, so the result is the same on 1 thread or 16. Acting (the inner device) runs the
 //! same kernels, so a policy acts on what it was trained on, to rounding (bit for bit where the
@@ -90,7 +91,7 @@ pub fn kernel_grad(
     let parts = chunks.min(MAX_PARTS);
     let geo = Geometry {
         a_shape,
-        b_shape,
+        out: [ho, wo],
         t,
     };
     let partials: Vec<Vec<f32>> = (0..parts)
@@ -105,7 +106,7 @@ pub fn kernel_grad(
                 let imgs = per_chunk.min(n - n0);
                 let k = imgs * plane;
                 geo.im2col(a, n0, imgs, &mut cols[..rows * k]);
-                geo.gather_b(b, n0, imgs, &mut bm[..q * k]);
+                gather(b, b_shape, n0, imgs, &mut bm[..q * k]);
                 // acc[q, r] (+)= Σ_k bm[q, k] · cols[r, k]
                 let (lhs, rhs) = (
                     View::rows(&bm[..q * k], k),
@@ -116,13 +117,14 @@ pub fn kernel_grad(
             acc
         })
         .collect();
-    let mut out = partials[0].clone();
-    for part in &partials[1..] {
-        for (o, v) in out.iter_mut().zip(part) {
-            *o += v;
-        }
-    }
-    out
+    // Summed in part order: part 0, then + part 1, + part 2, ...
+    partials
+        .into_iter()
+        .reduce(|mut out, part| {
+            out.iter_mut().zip(&part).for_each(|(o, v)| *o += v);
+            out
+        })
+        .expect("at least one part")
 }
 
 /// Images per chunk of a forward kernel: about `CHUNK_COLUMNS` columns, and at most ⌈n / `MIN_CHUNKS`⌉
@@ -181,11 +183,7 @@ pub fn conv_forward(
         return y;
     }
     let per_chunk = images_per_chunk(n, plane);
-    let geo = Geometry {
-        a_shape,
-        b_shape: [n, q, out[0], out[1]],
-        t,
-    };
+    let geo = Geometry { a_shape, out, t };
     for_each_chunk(&mut y, per_chunk, q * plane, |n0, imgs, ys| {
         let k = imgs * plane;
         let mut cols = vec![0f32; rows * k];
@@ -248,11 +246,6 @@ pub fn conv_transpose_forward(
         return y;
     }
     let per_chunk = images_per_chunk(n, plane);
-    let geo = Geometry {
-        a_shape: [n, q, oh, ow],
-        b_shape: x_shape,
-        t,
-    };
     let Taps {
         stride: [sh, sw],
         pad: [ph, pw],
@@ -263,7 +256,7 @@ pub fn conv_transpose_forward(
         let k = imgs * plane;
         let mut xm = vec![0f32; c * k];
         let mut cols = vec![0f32; rows * k];
-        geo.gather_b(x, n0, imgs, &mut xm);
+        gather(x, x_shape, n0, imgs, &mut xm);
         // cols[(q, i, j), (l, y, x)] = Σ_c w[c, (q, i, j)] · xm[c, (l, y, x)]
         gemm(
             &mut cols,
@@ -303,9 +296,10 @@ pub fn conv_transpose_forward(
     y
 }
 
+/// What an im2col reads: the sampled tensor's shape, the output side, the taps.
 struct Geometry {
     a_shape: [usize; 4],
-    b_shape: [usize; 4],
+    out: [usize; 2],
     t: Taps,
 }
 
@@ -314,7 +308,7 @@ impl Geometry {
     /// reads at output position (y, x), or 0 in the padding.
     fn im2col(&self, a: &[f32], n0: usize, imgs: usize, cols: &mut [f32]) {
         let [_, c, h, w] = self.a_shape;
-        let [_, _, ho, wo] = self.b_shape;
+        let [ho, wo] = self.out;
         let Taps {
             kernel: [kh, kw],
             stride: [sh, sw],
@@ -362,17 +356,18 @@ impl Geometry {
             }
         }
     }
+}
 
-    /// `bm[q, l·Ho·Wo + p] = b[n0 + l, q, p]`: the chunk's output gradient as one matrix.
-    fn gather_b(&self, b: &[f32], n0: usize, imgs: usize, bm: &mut [f32]) {
-        let [_, q, ho, wo] = self.b_shape;
-        let plane = ho * wo;
-        let k = imgs * plane;
-        for qi in 0..q {
-            for l in 0..imgs {
-                let src = &b[((n0 + l) * q + qi) * plane..][..plane];
-                bm[qi * k + l * plane..][..plane].copy_from_slice(src);
-            }
+/// `bm[q, l·H·W + p] = b[n0 + l, q, p]` for `b` of `shape` `[N, Q, H, W]`: a chunk of images as one
+/// `[Q, imgs·H·W]` matrix.
+fn gather(b: &[f32], shape: [usize; 4], n0: usize, imgs: usize, bm: &mut [f32]) {
+    let [_, q, h, w] = shape;
+    let plane = h * w;
+    let k = imgs * plane;
+    for qi in 0..q {
+        for l in 0..imgs {
+            let src = &b[((n0 + l) * q + qi) * plane..][..plane];
+            bm[qi * k + l * plane..][..plane].copy_from_slice(src);
         }
     }
 }

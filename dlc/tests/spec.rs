@@ -927,34 +927,34 @@ fn same_gradients_with(field: &str, set: fn(&mut DlcConfig, bool)) {
     for method in [Method::Individual, Method::Dlc] {
         let mut c = tiny(method);
         set(&mut c, false);
-        let composed = Trainer::new(c.clone(), dlc::default_device());
+        let off = Trainer::new(c.clone(), dlc::default_device());
         set(&mut c, true);
-        let fused = Trainer::new(c.clone(), dlc::default_device());
+        let on = Trainer::new(c.clone(), dlc::default_device());
         assert_eq!(
-            read_params(&fused.nets.world),
-            read_params(&composed.nets.world),
+            read_params(&on.nets.world),
+            read_params(&off.nets.world),
             "{method:?}: the flag changes no initial weight"
         );
         let batch =
             synthetic_replay(&c, &mut Rng::new(1)).sample(c.batch, c.seq_len, &mut Rng::new(2));
-        let got = fused.gradients(&batch, &mut Rng::new(4));
-        let want = composed.gradients(&batch, &mut Rng::new(4));
+        let got = on.gradients(&batch, &mut Rng::new(4));
+        let want = off.gradients(&batch, &mut Rng::new(4));
         // The two models' parameters have their own ids: compare them in module order.
         for (name, g, w) in [
             (
                 "world",
-                grads_in_order(&fused.nets.world, &got.world),
-                grads_in_order(&composed.nets.world, &want.world),
+                grads_in_order(&on.nets.world, &got.world),
+                grads_in_order(&off.nets.world, &want.world),
             ),
             (
                 "value",
-                grads_in_order(&fused.nets.value, &got.value),
-                grads_in_order(&composed.nets.value, &want.value),
+                grads_in_order(&on.nets.value, &got.value),
+                grads_in_order(&off.nets.value, &want.value),
             ),
             (
                 "actor",
-                grads_in_order(&fused.nets.actor, &got.actor),
-                grads_in_order(&composed.nets.actor, &want.actor),
+                grads_in_order(&on.nets.actor, &got.actor),
+                grads_in_order(&off.nets.actor, &want.actor),
             ),
         ] {
             assert_eq!(g.len(), w.len());
