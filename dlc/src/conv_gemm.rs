@@ -39,6 +39,7 @@ use burn::tensor::module::{conv_transpose2d as burn_conv_transpose2d, conv2d as 
 use burn::tensor::ops::{ConvOptions, ConvTransposeOptions};
 use burn::tensor::{Shape, Tensor};
 use rayon::prelude::*;
+use std::cell::RefCell;
 
 /// Columns of one chunk's GEMM (images × output positions), about (one image where its plane alone
 /// is wider): enough work per GEMM call to run at speed, and a column buffer of at most 16 MiB at
@@ -89,31 +90,28 @@ pub fn kernel_grad(
     let per_chunk = (CHUNK_COLUMNS / plane).clamp(1, n);
     let chunks = n.div_ceil(per_chunk);
     let parts = chunks.min(MAX_PARTS);
-    let geo = Geometry {
-        a_shape,
-        out: [ho, wo],
-        t,
-    };
+    let geo = Geometry::new(a_shape, [ho, wo], t);
     let partials: Vec<Vec<f32>> = (0..parts)
         .into_par_iter()
         .map(|p| {
             let (c0, c1) = (p * chunks / parts, (p + 1) * chunks / parts);
             let mut acc = vec![0f32; out_len];
-            let mut cols = vec![0f32; rows * per_chunk * plane];
-            let mut bm = vec![0f32; q * per_chunk * plane];
-            for ch in c0..c1 {
-                let n0 = ch * per_chunk;
-                let imgs = per_chunk.min(n - n0);
-                let k = imgs * plane;
-                geo.im2col(a, n0, imgs, &mut cols[..rows * k]);
-                gather(b, b_shape, n0, imgs, &mut bm[..q * k]);
-                // acc[q, r] (+)= Σ_k bm[q, k] · cols[r, k]
-                let (lhs, rhs) = (
-                    View::rows(&bm[..q * k], k),
-                    View::transposed(&cols[..rows * k], k),
-                );
-                gemm(&mut acc, q, rows, k, lhs, rhs, ch > c0);
-            }
+            let lens = [rows * per_chunk * plane, q * per_chunk * plane];
+            with_scratch(lens, |cols, bm| {
+                for ch in c0..c1 {
+                    let n0 = ch * per_chunk;
+                    let imgs = per_chunk.min(n - n0);
+                    let k = imgs * plane;
+                    geo.im2col(a, n0, imgs, &mut cols[..rows * k]);
+                    gather(b, b_shape, n0, imgs, &mut bm[..q * k]);
+                    // acc[q, r] (+)= Σ_k bm[q, k] · cols[r, k]
+                    let (lhs, rhs) = (
+                        View::rows(&bm[..q * k], k),
+                        View::transposed(&cols[..rows * k], k),
+                    );
+                    gemm(&mut acc, q, rows, k, lhs, rhs, ch > c0);
+                }
+            });
             acc
         })
         .collect();
@@ -151,6 +149,30 @@ fn for_each_chunk(
 /// About this many chunks for a forward kernel where the batch has the images.
 const MIN_CHUNKS: usize = 8;
 
+thread_local! {
+    /// Each thread's two scratch buffers (im2col columns, gathered inputs, GEMM outputs), kept
+    /// between calls. *Why:* allocating them zeroed per chunk was about 4 % of a `quick` `dlc` step
+    /// (perf, 1 thread: the memset of `vec![0; n]`). Every kernel writes the whole of the part it
+    /// then reads (im2col, gather and a non-accumulating GEMM each overwrite their output), so a
+    /// stale value never reaches a result.
+    static SCRATCH: RefCell<[Vec<f32>; 2]> = const { RefCell::new([Vec::new(), Vec::new()]) };
+}
+
+/// Runs `f` on this thread's scratch buffers cut to `lens` (grown as needed, never shrunk). `f` must
+/// not reenter the kernels (it runs no rayon task, so no other kernel can start on this thread).
+fn with_scratch<R>(lens: [usize; 2], f: impl FnOnce(&mut [f32], &mut [f32]) -> R) -> R {
+    SCRATCH.with(|s| {
+        let mut s = s.borrow_mut();
+        let [a, b] = &mut *s;
+        for (v, &len) in [&mut *a, &mut *b].into_iter().zip(&lens) {
+            if v.len() < len {
+                v.resize(len, 0.0);
+            }
+        }
+        f(&mut a[..lens[0]], &mut b[..lens[1]])
+    })
+}
+
 /// The conv `out[n, q, v, u] = b[q] + Σ_(c, i, j) w[q, c, i, j] · a[n, c, v·s + i·d − p, u·s + j·d − p]`
 /// for `a` `[N, C, H, W]`, `w` `[Q, C, kh, kw]` and output side `out` (the conv's), all row-major:
 /// per chunk of images one im2col and one GEMM. A conv's forward, and a transposed conv's input
@@ -183,31 +205,31 @@ pub fn conv_forward(
         return y;
     }
     let per_chunk = images_per_chunk(n, plane);
-    let geo = Geometry { a_shape, out, t };
+    let geo = Geometry::new(a_shape, out, t);
     for_each_chunk(&mut y, per_chunk, q * plane, |n0, imgs, ys| {
         let k = imgs * plane;
-        let mut cols = vec![0f32; rows * k];
-        let mut dst = vec![0f32; q * k];
-        geo.im2col(a, n0, imgs, &mut cols);
-        gemm(
-            &mut dst,
-            q,
-            k,
-            rows,
-            View::rows(w, rows),
-            View::rows(&cols, k),
-            false,
-        );
-        for l in 0..imgs {
-            for qi in 0..q {
-                let src = &dst[qi * k + l * plane..][..plane];
-                let out = &mut ys[(l * q + qi) * plane..][..plane];
-                match bias {
-                    Some(b) => out.iter_mut().zip(src).for_each(|(o, v)| *o = v + b[qi]),
-                    None => out.copy_from_slice(src),
+        with_scratch([rows * k, q * k], |cols, dst| {
+            geo.im2col(a, n0, imgs, cols);
+            gemm(
+                dst,
+                q,
+                k,
+                rows,
+                View::rows(w, rows),
+                View::rows(cols, k),
+                false,
+            );
+            for l in 0..imgs {
+                for qi in 0..q {
+                    let src = &dst[qi * k + l * plane..][..plane];
+                    let out = &mut ys[(l * q + qi) * plane..][..plane];
+                    match bias {
+                        Some(b) => out.iter_mut().zip(src).for_each(|(o, v)| *o = v + b[qi]),
+                        None => out.copy_from_slice(src),
+                    }
                 }
             }
-        }
+        });
     });
     y
 }
@@ -246,116 +268,133 @@ pub fn conv_transpose_forward(
         return y;
     }
     let per_chunk = images_per_chunk(n, plane);
-    let Taps {
-        stride: [sh, sw],
-        pad: [ph, pw],
-        dilation: [dh, dw],
-        ..
-    } = t;
+    // Where each tap of each input position adds in the output plane (OUTSIDE: dropped).
+    let index = tap_index([h, wd], out, t);
+    let taps = kh * kw;
+    debug_assert_eq!(index.len(), taps * plane);
     for_each_chunk(&mut y, per_chunk, q * out_plane, |n0, imgs, ys| {
         let k = imgs * plane;
-        let mut xm = vec![0f32; c * k];
-        let mut cols = vec![0f32; rows * k];
-        gather(x, x_shape, n0, imgs, &mut xm);
-        // cols[(q, i, j), (l, y, x)] = Σ_c w[c, (q, i, j)] · xm[c, (l, y, x)]
-        gemm(
-            &mut cols,
-            rows,
-            k,
-            c,
-            View::transposed(w, rows),
-            View::rows(&xm, k),
-            false,
-        );
-        for l in 0..imgs {
-            for qi in 0..q {
-                let dst = &mut ys[(l * q + qi) * out_plane..][..out_plane];
-                dst.fill(bias.map_or(0.0, |b| b[qi]));
-                for i in 0..kh {
-                    for j in 0..kw {
-                        let src = &cols[((qi * kh + i) * kw + j) * k + l * plane..][..plane];
-                        let off = (j * dw) as isize - pw as isize;
-                        let x_lo = first_inside(off, sw).min(wd);
-                        let x_hi = last_inside(off, sw, ow).min(wd).max(x_lo);
-                        for yy in 0..h {
-                            let oy = (yy * sh + i * dh) as isize - ph as isize;
-                            if oy < 0 || oy >= oh as isize {
-                                continue;
-                            }
-                            let line = &mut dst[oy as usize * ow..][..ow];
-                            let row = &src[yy * wd..][..wd];
-                            for xx in x_lo..x_hi {
-                                line[(xx as isize * sw as isize + off) as usize] += row[xx];
-                            }
-                        }
-                    }
+        with_scratch([c * k, rows * k], |xm, cols| {
+            gather(x, x_shape, n0, imgs, xm);
+            // cols[(q, i, j), (l, y, x)] = Σ_c w[c, (q, i, j)] · xm[c, (l, y, x)]
+            gemm(
+                cols,
+                rows,
+                k,
+                c,
+                View::transposed(w, rows),
+                View::rows(xm, k),
+                false,
+            );
+            for l in 0..imgs {
+                for qi in 0..q {
+                    let dst = &mut ys[(l * q + qi) * out_plane..][..out_plane];
+                    dst.fill(bias.map_or(0.0, |b| b[qi]));
+                    col2im(cols, k, [qi * taps, l * plane], plane, &index, dst);
                 }
             }
-        }
+        });
     });
     y
 }
 
-/// What an im2col reads: the sampled tensor's shape, the output side, the taps.
+/// What an im2col reads: the sampled tensor's shape and, per tap, where each output position reads.
 struct Geometry {
     a_shape: [usize; 4],
-    out: [usize; 2],
-    t: Taps,
+    out_plane: usize,
+    taps: usize,
+    index: Vec<u32>,
 }
 
 impl Geometry {
+    fn new(a_shape: [usize; 4], out: [usize; 2], t: Taps) -> Self {
+        Self {
+            a_shape,
+            out_plane: out[0] * out[1],
+            taps: t.kernel[0] * t.kernel[1],
+            index: tap_index(out, [a_shape[2], a_shape[3]], t),
+        }
+    }
+
     /// `cols[r, l·Ho·Wo + y·Wo + x]` for row `r = (c, i, j)` and image `n0 + l`: the value tap (i, j)
     /// reads at output position (y, x), or 0 in the padding.
     fn im2col(&self, a: &[f32], n0: usize, imgs: usize, cols: &mut [f32]) {
         let [_, c, h, w] = self.a_shape;
-        let [ho, wo] = self.out;
-        let Taps {
-            kernel: [kh, kw],
-            stride: [sh, sw],
-            pad: [ph, pw],
-            dilation: [dh, dw],
-        } = self.t;
-        let k = imgs * ho * wo;
+        let (plane, op) = (h * w, self.out_plane);
+        let k = imgs * op;
         for ci in 0..c {
-            for i in 0..kh {
-                for j in 0..kw {
-                    let r = (ci * kh + i) * kw + j;
-                    let row = &mut cols[r * k..(r + 1) * k];
-                    // Output columns x whose input column x·sw + j·dw − pw lies in [0, w).
-                    let off = (j * dw) as isize - pw as isize;
-                    let x_lo = first_inside(off, sw).min(wo);
-                    let x_hi = last_inside(off, sw, w).min(wo).max(x_lo);
-                    for l in 0..imgs {
-                        let src = &a[((n0 + l) * c + ci) * h * w..][..h * w];
-                        for oy in 0..ho {
-                            let dst = &mut row[(l * ho + oy) * wo..][..wo];
-                            let iy = (oy * sh + i * dh) as isize - ph as isize;
-                            if iy < 0 || iy >= h as isize {
-                                dst.fill(0.0);
-                                continue;
-                            }
-                            dst[..x_lo].fill(0.0);
-                            dst[x_hi..].fill(0.0);
-                            if x_lo == x_hi {
-                                // No column of this tap lies inside the input (wide padding).
-                                continue;
-                            }
-                            let line = &src[iy as usize * w..][..w];
-                            let ix0 = (x_lo * sw) as isize + off;
-                            if sw == 1 {
-                                let ix0 = ix0 as usize;
-                                dst[x_lo..x_hi].copy_from_slice(&line[ix0..ix0 + (x_hi - x_lo)]);
-                            } else {
-                                for (d, x) in dst[x_lo..x_hi].iter_mut().zip(0..) {
-                                    *d = line[(ix0 + (x * sw) as isize) as usize];
-                                }
-                            }
-                        }
+            for (tap, index) in self.index.chunks_exact(op).enumerate() {
+                let r = ci * self.taps + tap;
+                let row = &mut cols[r * k..(r + 1) * k];
+                for (l, img) in row.chunks_exact_mut(op).enumerate() {
+                    let src = &a[((n0 + l) * c + ci) * plane..][..plane];
+                    // OUTSIDE is past every plane, so `get` is the padding test too.
+                    for (d, &ix) in img.iter_mut().zip(index) {
+                        *d = src.get(ix as usize).copied().unwrap_or(0.0);
                     }
                 }
             }
         }
     }
+}
+
+/// `dst[index[t·P + p]] += cols[(row0 + t)·k + col0 + p]` for each tap t and position p < P =
+/// `plane` (one image's; targets at [`OUTSIDE`] dropped), taps in order: one image and channel of a
+/// col2im. A tap adds at most once to each value, so each value's sum runs over the taps in (i, j)
+/// order.
+fn col2im(
+    cols: &[f32],
+    k: usize,
+    [row0, col0]: [usize; 2],
+    plane: usize,
+    index: &[u32],
+    dst: &mut [f32],
+) {
+    for (tap, index) in index.chunks_exact(plane).enumerate() {
+        let src = &cols[(row0 + tap) * k + col0..][..plane];
+        for (&o, &v) in index.iter().zip(src) {
+            if let Some(d) = dst.get_mut(o as usize) {
+                *d += v;
+            }
+        }
+    }
+}
+
+/// A tap's target outside the plane (the padding), larger than any plane's length.
+const OUTSIDE: u32 = u32::MAX;
+
+/// `index[(i·kw + j)·H·W + y·W + x]`: where tap (i, j) at position (y, x) of a `from` plane `[H, W]`
+/// lands in a `to` plane: `(y·s + i·d − p, x·s + j·d − p)` as an offset, or [`OUTSIDE`]. For an
+/// im2col `from` is the output side and `to` the input's (where an output position reads); for a
+/// col2im `from` is the input side and `to` the output's (where an input position adds).
+/// *Why a table:* the inner layers' rows are 1 to 15 values long, and per-row bounds and loop
+/// set-up cost more than the copy (perf); one flat gather or scatter per image has neither.
+fn tap_index(from: [usize; 2], to: [usize; 2], t: Taps) -> Vec<u32> {
+    let Taps {
+        kernel: [kh, kw],
+        stride: [sh, sw],
+        pad: [ph, pw],
+        dilation: [dh, dw],
+    } = t;
+    assert!(
+        to[0] * to[1] < OUTSIDE as usize,
+        "conv_gemm: a plane of {to:?} is too large"
+    );
+    let at = |o: usize, s: usize, tap: usize, d: usize, p: usize, len: usize| {
+        (o * s + tap * d).checked_sub(p).filter(|&v| v < len)
+    };
+    let mut index = Vec::with_capacity(kh * kw * from[0] * from[1]);
+    for i in 0..kh {
+        for j in 0..kw {
+            for y in 0..from[0] {
+                for x in 0..from[1] {
+                    let pos = at(y, sh, i, dh, ph, to[0]).zip(at(x, sw, j, dw, pw, to[1]));
+                    index.push(pos.map_or(OUTSIDE, |(ty, tx)| (ty * to[1] + tx) as u32));
+                }
+            }
+        }
+    }
+    index
 }
 
 /// `bm[q, l·H·W + p] = b[n0 + l, q, p]` for `b` of `shape` `[N, Q, H, W]`: a chunk of images as one
@@ -369,25 +408,6 @@ fn gather(b: &[f32], shape: [usize; 4], n0: usize, imgs: usize, bm: &mut [f32]) 
             let src = &b[((n0 + l) * q + qi) * plane..][..plane];
             bm[qi * k + l * plane..][..plane].copy_from_slice(src);
         }
-    }
-}
-
-/// The first x ≥ 0 with x·s + off ≥ 0.
-fn first_inside(off: isize, s: usize) -> usize {
-    if off >= 0 {
-        0
-    } else {
-        (-off as usize).div_ceil(s)
-    }
-}
-
-/// One past the last x with x·s + off < len (0 when there is none).
-fn last_inside(off: isize, s: usize, len: usize) -> usize {
-    let room = len as isize - off;
-    if room <= 0 {
-        0
-    } else {
-        (room as usize).div_ceil(s)
     }
 }
 
@@ -954,6 +974,86 @@ mod tests {
                 burns,
                 &format!("conv_transpose {xs:?} k{k} s{s} p{p} op{op} d{dil}"),
             );
+        }
+    }
+
+    /// Geometries for the data-movement checks: the networks' (quick's stride-2 k4, the sub-pixel
+    /// layer's k3 padding 2, 1×1 outputs), stride 3, dilation, non-square, and padding wider than
+    /// the map.
+    fn movement_cases() -> Vec<([usize; 2], Taps)> {
+        let t = |k: [usize; 2], s: [usize; 2], p: [usize; 2], d: [usize; 2]| Taps {
+            kernel: k,
+            stride: s,
+            pad: p,
+            dilation: d,
+        };
+        vec![
+            ([15, 15], t([4, 4], [2, 2], [0, 0], [1, 1])),
+            ([14, 14], t([3, 3], [1, 1], [2, 2], [1, 1])),
+            ([2, 2], t([2, 2], [1, 1], [0, 0], [1, 1])),
+            ([17, 11], t([4, 3], [3, 2], [1, 0], [1, 2])),
+            ([1, 1], t([5, 5], [1, 1], [2, 2], [1, 1])),
+        ]
+    }
+
+    /// The value tap (i, j) of channel c reads at output (y, x) of image l, straight from the formula.
+    fn plain_read(a: &[f32], shape: [usize; 4], [l, c, i, j, y, x]: [usize; 6], t: Taps) -> f32 {
+        let [_, ch, h, w] = shape;
+        let iy = (y * t.stride[0] + i * t.dilation[0]) as isize - t.pad[0] as isize;
+        let ix = (x * t.stride[1] + j * t.dilation[1]) as isize - t.pad[1] as isize;
+        if iy < 0 || ix < 0 || iy >= h as isize || ix >= w as isize {
+            0.0
+        } else {
+            a[((l * ch + c) * h + iy as usize) * w + ix as usize]
+        }
+    }
+
+    /// im2col and col2im move (and, col2im, add in tap order) exactly the values the formulas name,
+    /// compared with `==`: they are data movement, so any rewrite of them must keep every bit.
+    #[test]
+    fn im2col_and_col2im_are_the_plain_formulas_bit_for_bit() {
+        for (side, t) in movement_cases() {
+            let [kh, kw] = t.kernel;
+            let (n, c, n0, imgs) = (5, 3, 1, 3);
+            let shape = [n, c, side[0], side[1]];
+            let out =
+                Kind::Conv(ConvOptions::new(t.stride, t.pad, t.dilation, 1)).out_side(&t, side);
+            let a = numbers(shape.iter().product(), 3);
+            let op = out[0] * out[1];
+            let k = imgs * op;
+            let mut cols = vec![f32::NAN; c * kh * kw * k];
+            Geometry::new(shape, out, t).im2col(&a, n0, imgs, &mut cols);
+            for ci in 0..c {
+                for (i, j) in (0..kh).flat_map(|i| (0..kw).map(move |j| (i, j))) {
+                    for l in 0..imgs {
+                        for (y, x) in (0..out[0]).flat_map(|y| (0..out[1]).map(move |x| (y, x))) {
+                            let got = cols[((ci * kh + i) * kw + j) * k + l * op + y * out[1] + x];
+                            let want = plain_read(&a, shape, [n0 + l, ci, i, j, y, x], t);
+                            assert_eq!(got.to_bits(), want.to_bits(), "im2col {side:?} {t:?}");
+                        }
+                    }
+                }
+            }
+            // col2im: the transposed direction, from a plane of `out` onto a plane of `side`.
+            let plane = op;
+            let index = tap_index(out, side, t);
+            let cols = numbers(kh * kw * k, 4);
+            let (row0, col0) = (0, op);
+            let mut got = vec![0.25f32; side[0] * side[1]];
+            col2im(&cols, k, [row0, col0], plane, &index, &mut got);
+            let mut want = vec![0.25f32; side[0] * side[1]];
+            for (i, j) in (0..kh).flat_map(|i| (0..kw).map(move |j| (i, j))) {
+                for (y, x) in (0..out[0]).flat_map(|y| (0..out[1]).map(move |x| (y, x))) {
+                    let oy = (y * t.stride[0] + i * t.dilation[0]) as isize - t.pad[0] as isize;
+                    let ox = (x * t.stride[1] + j * t.dilation[1]) as isize - t.pad[1] as isize;
+                    if oy >= 0 && ox >= 0 && oy < side[0] as isize && ox < side[1] as isize {
+                        let v = cols[(i * kw + j) * k + col0 + y * out[1] + x];
+                        want[oy as usize * side[1] + ox as usize] += v;
+                    }
+                }
+            }
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&want), "col2im {side:?} {t:?}");
         }
     }
 
