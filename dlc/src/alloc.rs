@@ -9,12 +9,214 @@
 //!
 //! Only the allocator's bookkeeping changes: no number a run computes depends on it.
 
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::collections::BTreeMap;
+use std::sync::Mutex;
+
 /// Largest block glibc serves from its heaps (its own cap, `HEAP_MAX_SIZE / 2` on 64-bit).
 const MMAP_THRESHOLD: i32 = 32 << 20;
 /// Freed memory at the heap top kept before trimming: a `quick` step's working set fits many times.
 const TRIM_THRESHOLD: i32 = 256 << 20;
 /// Extra memory requested on each heap growth, so growing in small steps does not fault each time.
 const TOP_PAD: i32 = 64 << 20;
+
+/// The global allocator of the training binaries: the system allocator, plus a cache of freed
+/// blocks of at least [`LARGE`] bytes for reuse by the next request of the same size class.
+///
+/// *Why:* glibc serves every block over its mmap threshold (at most 32 MiB, [`MMAP_THRESHOLD`]) with
+/// a fresh `mmap` and unmaps it on free, and a thread's arena does so for any block too large for
+/// its 64 MiB heap whatever the settings. At `paper` a train step allocates and frees about 10 GB of
+/// such blocks (activations of `[2500, 32, 31, 31]` are 307 MB), so the kernel faulted in and
+/// zeroed every page again on every step: `clear_page_erms` was 30 % of an `individual` step under
+/// perf, and the process spent a third of its CPU time in the kernel (2 min of system time in a
+/// 4-min `dlc` bench). The step reuses the same shapes every time, so a freed block is nearly always
+/// wanted again.
+///
+/// **Memory bound:** cached plus live large blocks never exceed the largest amount of live large
+/// blocks seen so far. A request the cache cannot serve first returns the oldest cached blocks to
+/// the system until the fresh block fits under that mark. So the process's peak is that of the
+/// plain allocator, give or take rounding (sizes round up to [`CLASS`]).
+///
+/// Smaller blocks go straight to the system allocator (glibc's per-thread arenas already reuse
+/// them, with [`keep_freed_memory`]'s thresholds). No number a run computes depends on any of this.
+pub struct CachingAllocator;
+
+/// Blocks from this size up are cached: glibc's mmap threshold as [`keep_freed_memory`] sets it,
+/// below which its arenas keep freed memory themselves.
+pub const LARGE: usize = MMAP_THRESHOLD as usize;
+/// Size classes of cached blocks: sizes round up to a multiple of this (at most 0.2 % more).
+pub const CLASS: usize = 64 << 10;
+/// Alignment of every cached block (a page), so any request aligned at most this reuses any block.
+const BLOCK_ALIGN: usize = 4096;
+
+/// The cache: free blocks by class (newest last, reused first) and by age (oldest returned first).
+struct Cache {
+    by_class: BTreeMap<usize, Vec<(u64, usize)>>,
+    by_age: BTreeMap<u64, (usize, usize)>,
+    next_age: u64,
+    cached: usize,
+    live: usize,
+    peak: usize,
+}
+
+static CACHE: Mutex<Cache> = Mutex::new(Cache {
+    by_class: BTreeMap::new(),
+    by_age: BTreeMap::new(),
+    next_age: 0,
+    cached: 0,
+    live: 0,
+    peak: 0,
+});
+
+/// Bytes in large blocks: `(live, cached, peak live)`; for tests and benchmarks.
+pub fn large_block_bytes() -> (usize, usize, usize) {
+    let c = lock();
+    (c.live, c.cached, c.peak)
+}
+
+fn lock() -> std::sync::MutexGuard<'static, Cache> {
+    // Nothing panics while the lock is held, so a poisoned lock still holds a consistent cache.
+    CACHE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// The class of a cached request, or `None` for the system allocator.
+fn class(layout: Layout) -> Option<usize> {
+    (layout.size() >= LARGE && layout.align() <= BLOCK_ALIGN)
+        .then(|| layout.size().checked_next_multiple_of(CLASS))
+        .flatten()
+}
+
+fn block_layout(class: usize) -> Layout {
+    Layout::from_size_align(class, BLOCK_ALIGN).expect("a class is a valid size")
+}
+
+impl Cache {
+    /// A cached block of `class`, newest first.
+    fn take(&mut self, class: usize) -> Option<*mut u8> {
+        let blocks = self.by_class.get_mut(&class)?;
+        let (age, ptr) = blocks.pop()?;
+        if blocks.is_empty() {
+            self.by_class.remove(&class);
+        }
+        self.by_age.remove(&age);
+        self.cached -= class;
+        Some(ptr as *mut u8)
+    }
+
+    /// Returns the oldest cached blocks to the system until `class` more bytes fit under the peak.
+    fn make_room(&mut self, class: usize) {
+        while self.cached > 0 && self.live + self.cached + class > self.peak {
+            let Some((age, (c, ptr))) = self.by_age.pop_first() else {
+                break;
+            };
+            if let Some(blocks) = self.by_class.get_mut(&c) {
+                blocks.retain(|&(a, _)| a != age);
+                if blocks.is_empty() {
+                    self.by_class.remove(&c);
+                }
+            }
+            self.cached -= c;
+            // SAFETY: the block came from System with this class's layout and is in no one's hands.
+            unsafe { System.dealloc(ptr as *mut u8, block_layout(c)) };
+        }
+    }
+
+    fn put(&mut self, class: usize, ptr: *mut u8) {
+        let age = self.next_age;
+        self.next_age += 1;
+        self.by_class
+            .entry(class)
+            .or_default()
+            .push((age, ptr as usize));
+        self.by_age.insert(age, (class, ptr as usize));
+        self.cached += class;
+    }
+}
+
+// SAFETY: small requests are System's own; a large one gets a block of at least its size at page
+// alignment (≥ its alignment), owned by the caller until `dealloc` hands it back to the cache. The
+// cache's own bookkeeping (BTreeMap nodes) allocates only small blocks, which never take the lock,
+// so the lock is never taken twice on one thread.
+unsafe impl GlobalAlloc for CachingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        match class(layout) {
+            // SAFETY: the caller's layout, as GlobalAlloc requires.
+            None => unsafe { System.alloc(layout) },
+            Some(c) => large(c, false),
+        }
+    }
+
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        match class(layout) {
+            // SAFETY: as above.
+            None => unsafe { System.alloc_zeroed(layout) },
+            Some(c) => large(c, true),
+        }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        match class(layout) {
+            // SAFETY: `ptr` came from System.alloc with this layout (same `class` test).
+            None => unsafe { System.dealloc(ptr, layout) },
+            Some(c) => {
+                let mut cache = lock();
+                cache.live -= c;
+                cache.put(c, ptr);
+            }
+        }
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let new = Layout::from_size_align(new_size, layout.align()).expect("GlobalAlloc contract");
+        match (class(layout), class(new)) {
+            // SAFETY: both small: System's own realloc of its own block.
+            (None, None) => unsafe { System.realloc(ptr, layout, new_size) },
+            // Same class: the block already has room.
+            (Some(a), Some(b)) if a == b => ptr,
+            _ => {
+                // SAFETY: a fresh block of `new`, the old one's bytes copied (the smaller size),
+                // then the old one released; the GlobalAlloc contract of `realloc`.
+                unsafe {
+                    let fresh = self.alloc(new);
+                    if !fresh.is_null() {
+                        std::ptr::copy_nonoverlapping(ptr, fresh, layout.size().min(new_size));
+                        self.dealloc(ptr, layout);
+                    }
+                    fresh
+                }
+            }
+        }
+    }
+}
+
+/// A block of `class` bytes: a cached one (zeroed if asked), else a fresh one from the system.
+fn large(class: usize, zeroed: bool) -> *mut u8 {
+    let mut cache = lock();
+    if let Some(ptr) = cache.take(class) {
+        cache.live += class;
+        drop(cache);
+        if zeroed {
+            // SAFETY: the block is `class` bytes, now owned by this request.
+            unsafe { std::ptr::write_bytes(ptr, 0, class) };
+        }
+        return ptr;
+    }
+    cache.make_room(class);
+    let layout = block_layout(class);
+    // SAFETY: a valid, non-zero layout.
+    let ptr = unsafe {
+        if zeroed {
+            System.alloc_zeroed(layout)
+        } else {
+            System.alloc(layout)
+        }
+    };
+    if !ptr.is_null() {
+        cache.live += class;
+        cache.peak = cache.peak.max(cache.live);
+    }
+    ptr
+}
 
 /// Sets glibc's malloc thresholds for a training process. Call once at the start of `main`; a no-op
 /// where the C library is not glibc. Returns whether every setting was accepted.

@@ -44,6 +44,11 @@ enum Command {
     Reproduce(commands::reproduce::Args),
 }
 
+/// Reuses freed tensor blocks of 32 MiB and more instead of unmapping them (dlc::alloc): a third
+/// of a `paper` train step was the kernel zeroing fresh pages.
+#[global_allocator]
+static ALLOC: dlc::alloc::CachingAllocator = dlc::alloc::CachingAllocator;
+
 fn main() {
     // Training and evaluation allocate the same tensor sizes over and over (dlc::alloc).
     dlc::alloc::keep_freed_memory();
