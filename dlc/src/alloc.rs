@@ -32,10 +32,16 @@ const TOP_PAD: i32 = 64 << 20;
 /// 4-min `dlc` bench). The step reuses the same shapes every time, so a freed block is nearly always
 /// wanted again.
 ///
-/// **Memory bound:** cached plus live large blocks never exceed the largest amount of live large
-/// blocks seen so far. A request the cache cannot serve first returns the oldest cached blocks to
-/// the system until the fresh block fits under that mark. So the process's peak is that of the
-/// plain allocator, give or take rounding (sizes round up to [`CLASS`]).
+/// **Memory bound (large blocks):** cached plus live large blocks never exceed the largest amount
+/// of live large blocks seen so far. A request the cache cannot serve first returns the oldest
+/// cached blocks to the system until the fresh block fits under that mark. The cache gives memory
+/// back only then: after a phase of large blocks, a phase of small ones (or evaluation after
+/// training) runs beside what the cache holds. Measured at `paper`, the step's peak RSS is the plain
+/// allocator's to 1 % (sizes round up to [`CLASS`]).
+///
+/// No system call runs under the cache's lock (a fresh block is reserved in the counters, then
+/// allocated unlocked), and a fresh zeroed block comes from `calloc` (16-byte alignment keeps std on
+/// that path), whose mmap'd pages are zero without a memset.
 ///
 /// Smaller blocks go straight to the system allocator (glibc's per-thread arenas already reuse
 /// them, with [`keep_freed_memory`]'s thresholds). No number a run computes depends on any of this.
@@ -46,8 +52,10 @@ pub struct CachingAllocator;
 pub const LARGE: usize = MMAP_THRESHOLD as usize;
 /// Size classes of cached blocks: sizes round up to a multiple of this (at most 0.2 % more).
 pub const CLASS: usize = 64 << 10;
-/// Alignment of every cached block (a page), so any request aligned at most this reuses any block.
-const BLOCK_ALIGN: usize = 4096;
+/// Alignment of every cached block: glibc's own (std's `MIN_ALIGN` on x86-64 and aarch64 Linux),
+/// so `System.alloc_zeroed` is `calloc`. Tensors are `Vec`s of ≤ 16-byte elements; a request
+/// aligned wider goes to the system allocator.
+const BLOCK_ALIGN: usize = 16;
 
 /// The cache: free blocks by class (newest last, reused first) and by age (oldest returned first).
 struct Cache {
@@ -75,19 +83,26 @@ pub fn large_block_bytes() -> (usize, usize, usize) {
 }
 
 fn lock() -> std::sync::MutexGuard<'static, Cache> {
-    // Nothing panics while the lock is held, so a poisoned lock still holds a consistent cache.
+    // Nothing panics while the lock is held (see the GlobalAlloc impl), so a poisoned lock would
+    // still hold a consistent cache.
     CACHE.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// The class of a cached request, or `None` for the system allocator.
+/// The class of a cached request, or `None` for the system allocator (small, aligned wider than
+/// [`BLOCK_ALIGN`], or too large to round up to a valid layout: the system allocator then fails it).
 fn class(layout: Layout) -> Option<usize> {
-    (layout.size() >= LARGE && layout.align() <= BLOCK_ALIGN)
-        .then(|| layout.size().checked_next_multiple_of(CLASS))
-        .flatten()
+    if layout.size() < LARGE || layout.align() > BLOCK_ALIGN {
+        return None;
+    }
+    let class = layout.size().checked_next_multiple_of(CLASS)?;
+    Layout::from_size_align(class, BLOCK_ALIGN)
+        .is_ok()
+        .then_some(class)
 }
 
 fn block_layout(class: usize) -> Layout {
-    Layout::from_size_align(class, BLOCK_ALIGN).expect("a class is a valid size")
+    // SAFETY: `class` checked that this layout is valid.
+    unsafe { Layout::from_size_align_unchecked(class, BLOCK_ALIGN) }
 }
 
 impl Cache {
@@ -103,22 +118,21 @@ impl Cache {
         Some(ptr as *mut u8)
     }
 
-    /// Returns the oldest cached blocks to the system until `class` more bytes fit under the peak.
-    fn make_room(&mut self, class: usize) {
-        while self.cached > 0 && self.live + self.cached + class > self.peak {
-            let Some((age, (c, ptr))) = self.by_age.pop_first() else {
-                break;
-            };
-            if let Some(blocks) = self.by_class.get_mut(&c) {
-                blocks.retain(|&(a, _)| a != age);
-                if blocks.is_empty() {
-                    self.by_class.remove(&c);
-                }
-            }
-            self.cached -= c;
-            // SAFETY: the block came from System with this class's layout and is in no one's hands.
-            unsafe { System.dealloc(ptr as *mut u8, block_layout(c)) };
+    /// The oldest cached block, taken out of the cache, while `class` more bytes would not fit under
+    /// the peak; the caller returns it to the system after unlocking.
+    fn evict_one(&mut self, class: usize) -> Option<(usize, usize)> {
+        if self.cached == 0 || self.live + self.cached + class <= self.peak {
+            return None;
         }
+        let (age, (c, ptr)) = self.by_age.pop_first()?;
+        if let Some(blocks) = self.by_class.get_mut(&c) {
+            blocks.retain(|&(a, _)| a != age);
+            if blocks.is_empty() {
+                self.by_class.remove(&c);
+            }
+        }
+        self.cached -= c;
+        Some((c, ptr))
     }
 
     fn put(&mut self, class: usize, ptr: *mut u8) {
@@ -133,16 +147,17 @@ impl Cache {
     }
 }
 
-// SAFETY: small requests are System's own; a large one gets a block of at least its size at page
-// alignment (≥ its alignment), owned by the caller until `dealloc` hands it back to the cache. The
-// cache's own bookkeeping (BTreeMap nodes) allocates only small blocks, which never take the lock,
-// so the lock is never taken twice on one thread.
+// SAFETY: small requests are System's own; a large one gets a block of at least its size at
+// BLOCK_ALIGN (≥ its alignment), owned by the caller until `dealloc` hands it back to the cache.
+// The cache's own bookkeeping (BTreeMap nodes, the per-class Vecs) allocates only small blocks,
+// which never take the lock, so the lock is never taken twice on one thread; nothing under the
+// lock panics (counters move by amounts they hold, layouts were validated by `class`).
 unsafe impl GlobalAlloc for CachingAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         match class(layout) {
             // SAFETY: the caller's layout, as GlobalAlloc requires.
             None => unsafe { System.alloc(layout) },
-            Some(c) => large(c, false),
+            Some(c) => large(c, None),
         }
     }
 
@@ -150,7 +165,7 @@ unsafe impl GlobalAlloc for CachingAllocator {
         match class(layout) {
             // SAFETY: as above.
             None => unsafe { System.alloc_zeroed(layout) },
-            Some(c) => large(c, true),
+            Some(c) => large(c, Some(layout.size())),
         }
     }
 
@@ -189,33 +204,44 @@ unsafe impl GlobalAlloc for CachingAllocator {
     }
 }
 
-/// A block of `class` bytes: a cached one (zeroed if asked), else a fresh one from the system.
-fn large(class: usize, zeroed: bool) -> *mut u8 {
-    let mut cache = lock();
-    if let Some(ptr) = cache.take(class) {
+/// A block of `class` bytes: a cached one (its first `zeroed` bytes zeroed, if given), else a fresh
+/// one from the system, after returning the oldest cached blocks that would not fit under the peak.
+fn large(class: usize, zeroed: Option<usize>) -> *mut u8 {
+    loop {
+        let mut cache = lock();
+        if let Some(ptr) = cache.take(class) {
+            cache.live += class;
+            drop(cache);
+            if let Some(n) = zeroed {
+                // SAFETY: the block holds `class` ≥ n bytes, now owned by this request.
+                unsafe { std::ptr::write_bytes(ptr, 0, n) };
+            }
+            return ptr;
+        }
+        if let Some((c, ptr)) = cache.evict_one(class) {
+            drop(cache);
+            // SAFETY: the block came from System with this class's layout and is no one's now.
+            unsafe { System.dealloc(ptr as *mut u8, block_layout(c)) };
+            continue; // and look again: another thread may have freed a block of this class
+        }
+        // Reserved before the system call, so the bound holds while the lock is released.
         cache.live += class;
+        cache.peak = cache.peak.max(cache.live);
         drop(cache);
-        if zeroed {
-            // SAFETY: the block is `class` bytes, now owned by this request.
-            unsafe { std::ptr::write_bytes(ptr, 0, class) };
+        let layout = block_layout(class);
+        // SAFETY: a valid, non-zero layout.
+        let ptr = unsafe {
+            if zeroed.is_some() {
+                System.alloc_zeroed(layout)
+            } else {
+                System.alloc(layout)
+            }
+        };
+        if ptr.is_null() {
+            lock().live -= class;
         }
         return ptr;
     }
-    cache.make_room(class);
-    let layout = block_layout(class);
-    // SAFETY: a valid, non-zero layout.
-    let ptr = unsafe {
-        if zeroed {
-            System.alloc_zeroed(layout)
-        } else {
-            System.alloc(layout)
-        }
-    };
-    if !ptr.is_null() {
-        cache.live += class;
-        cache.peak = cache.peak.max(cache.live);
-    }
-    ptr
 }
 
 /// Sets glibc's malloc thresholds for a training process. Call once at the start of `main`; a no-op

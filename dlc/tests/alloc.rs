@@ -25,7 +25,7 @@ fn large_blocks_are_reused_zeroed_where_asked_and_bounded_by_the_peak() {
     // A freed block is the next same-class block (LIFO reuse), at page alignment.
     let a = vec![1.5f32; n];
     let pa = a.as_ptr() as usize;
-    assert_eq!(pa % 4096, 0, "large blocks are page-aligned");
+    assert_eq!(pa % 16, 0, "large blocks are 16-byte aligned");
     drop(a);
     let (_, cached, _) = large_block_bytes();
     assert!(
@@ -75,4 +75,34 @@ fn large_blocks_are_reused_zeroed_where_asked_and_bounded_by_the_peak() {
             .all(|(b, k)| b.iter().all(|&x| x == k))
     );
     assert_bounded("after mixed sizes");
+    drop((blocks, again));
+
+    // A fresh zeroed block (a class never seen) is zero; so is a reused one of another content.
+    let fresh = vec![0u16; 7 * LARGE / 2 + 3];
+    assert!(fresh.iter().all(|&x| x == 0));
+    drop(fresh);
+
+    // Wider alignment is the system allocator's: honoured, and not counted.
+    let before = large_block_bytes();
+    let wide = std::alloc::Layout::from_size_align(LARGE, 64 << 10).unwrap();
+    // SAFETY: a valid non-zero layout, freed with the same layout.
+    unsafe {
+        let p = std::alloc::alloc(wide);
+        assert!(!p.is_null() && p as usize % (64 << 10) == 0);
+        std::alloc::dealloc(p, wide);
+    }
+    assert_eq!(
+        large_block_bytes(),
+        before,
+        "a 64 KiB-aligned block is not cached"
+    );
+
+    // A request too large to round up to a class fails as an error, not a panic in the allocator.
+    let mut huge: Vec<u8> = Vec::new();
+    assert!(huge.try_reserve_exact(isize::MAX as usize).is_err());
+    assert!(
+        huge.try_reserve_exact(isize::MAX as usize - CLASS / 2)
+            .is_err()
+    );
+    assert_bounded("after failed requests");
 }

@@ -5,8 +5,14 @@
 #
 #   scripts/slurm/reproduce.sh --preset quick --out results/runs/quick [--seed 0] [--wait]
 #                              [--partition P] [--cpus 2] [--harness PATH]
+#                              [--mem-train SIZE] [--mem-eval SIZE]
+#
+# Memory per task (sbatch --mem), by preset unless given. `paper` training: a `dlc` train step peaks
+# at 19.5 GiB (measured, `harness bench-train --method dlc --preset paper`) and the replay of 200
+# races holds 11 GB of 96×96 frames (200 races × 1001 steps × 2 cars × 27,648 bytes), so 40G; its
+# evaluations only race (8G). `quick` and `smoke` need well under 2 GB.
 set -euo pipefail
-preset=smoke; out=; seed=0; wait=; partition=; cpus=2
+preset=smoke; out=; seed=0; wait=; partition=; cpus=2; mem_train=; mem_eval=
 harness=${HARNESS:-target/release/harness}
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -17,10 +23,16 @@ while [ $# -gt 0 ]; do
     --partition) partition="--partition=$2"; shift 2 ;;
     --cpus) cpus=$2; shift 2 ;;
     --harness) harness=$2; shift 2 ;;
+    --mem-train) mem_train=$2; shift 2 ;;
+    --mem-eval) mem_eval=$2; shift 2 ;;
     *) echo "unknown argument $1 (see the header of $0)" >&2; exit 2 ;;
   esac
 done
 [ -n "$out" ] || { echo "--out DIR is required" >&2; exit 2; }
+case "$preset" in
+  paper) : "${mem_train:=40G}" "${mem_eval:=8G}" ;;
+  *) : "${mem_train:=2G}" "${mem_eval:=2G}" ;;
+esac
 [ -x "$harness" ] || { echo "$harness not found: cargo build --release -p harness first (or --harness PATH)" >&2; exit 2; }
 command -v sbatch >/dev/null || { echo "sbatch not found: run on a Slurm cluster (or scripts/slurm/local-cluster.sh)" >&2; exit 2; }
 harness=$(realpath "$harness")
@@ -38,8 +50,8 @@ exec "$harness" reproduce --preset "$preset" --seed "$seed" --out "$out" --unit 
 BODY
 }
 common=(--parsable --requeue --cpus-per-task="$cpus" --output="$out/slurm/%x-%A_%a.log" $partition)
-train=$(task 0 | sbatch "${common[@]}" --job-name=mcr-train --array=0-$((n0 - 1)))
-evals=$(task 1 | sbatch "${common[@]}" --job-name=mcr-eval --array=0-$((n1 - 1)) --dependency=afterok:"$train")
+train=$(task 0 | sbatch "${common[@]}" --mem="$mem_train" --job-name=mcr-train --array=0-$((n0 - 1)))
+evals=$(task 1 | sbatch "${common[@]}" --mem="$mem_eval" --job-name=mcr-eval --array=0-$((n1 - 1)) --dependency=afterok:"$train")
 report=$(sbatch --parsable --output="$out/slurm/report-%j.log" --job-name=mcr-report --dependency=afterok:"$evals" $partition $wait \
   --wrap "\"$harness\" reproduce --preset \"$preset\" --seed $seed --out \"$out\" --unit report --log")
 echo "submitted: train $train ($n0 tasks), evaluations $evals ($n1 tasks), report $report"
