@@ -25,7 +25,7 @@ fn large_blocks_are_reused_zeroed_where_asked_and_bounded_by_the_peak() {
     // A freed block is the next same-class block (LIFO reuse), at page alignment.
     let a = vec![1.5f32; n];
     let pa = a.as_ptr() as usize;
-    assert_eq!(pa % 16, 0, "large blocks are 16-byte aligned");
+    assert!(pa.is_multiple_of(16), "large blocks are 16-byte aligned");
     drop(a);
     let (_, cached, _) = large_block_bytes();
     assert!(
@@ -88,7 +88,7 @@ fn large_blocks_are_reused_zeroed_where_asked_and_bounded_by_the_peak() {
     // SAFETY: a valid non-zero layout, freed with the same layout.
     unsafe {
         let p = std::alloc::alloc(wide);
-        assert!(!p.is_null() && p as usize % (64 << 10) == 0);
+        assert!(!p.is_null() && (p as usize).is_multiple_of(64 << 10));
         std::alloc::dealloc(p, wide);
     }
     assert_eq!(
