@@ -12,8 +12,11 @@
 //!   GEMM with the kernel ([`conv_forward`]);
 //! * a transposed conv's forward and a conv's input gradient: one GEMM of the kernel with the chunk's
 //!   input as `[C, n·H·W]` into columns, then a col2im ([`conv_transpose_forward`]);
-//! * both kernel gradients: `im2col(a)` and the output gradient as `[Q, n·Ho·Wo]`, one GEMM
-//!   accumulated over the chunks ([`kernel_grad`]).
+//! * both kernel gradients: `im2col(a)`, transposed (`[n·Ho·Wo, C·kh·kw]`: the GEMM then packs
+//!   contiguous runs; about 3 % of a 1-thread `quick` `dlc` step, no change at `paper`, and the same
+//!   bits: gemm's arithmetic does not depend on operand strides), and the output gradient as `[Q, n·Ho·Wo]`, one GEMM
+//!   accumulated over the chunks ([`kernel_grad`]). The forward's im2col stays untransposed: there
+//!   the transposed form measured slower.
 //!
 //! The bias gradient stays burn's (its default, a sum per channel). The rest are burn's sums in
 //! another order: the same to float rounding (tested on every layer geometry the networks use),
@@ -102,12 +105,12 @@ pub fn kernel_grad(
                     let n0 = ch * per_chunk;
                     let imgs = per_chunk.min(n - n0);
                     let k = imgs * plane;
-                    geo.im2col(a, n0, imgs, &mut cols[..rows * k]);
+                    geo.im2col_transposed(a, n0, imgs, &mut cols[..rows * k]);
                     gather(b, b_shape, n0, imgs, &mut bm[..q * k]);
-                    // acc[q, r] (+)= Σ_k bm[q, k] · cols[r, k]
+                    // acc[q, r] (+)= Σ_k bm[q, k] · cols[k, r]
                     let (lhs, rhs) = (
                         View::rows(&bm[..q * k], k),
-                        View::transposed(&cols[..rows * k], k),
+                        View::rows(&cols[..rows * k], rows),
                     );
                     gemm(&mut acc, q, rows, k, lhs, rhs, ch > c0);
                 }
@@ -304,15 +307,23 @@ struct Geometry {
     out_plane: usize,
     taps: usize,
     index: Vec<u32>,
+    /// `index` transposed: `[Ho·Wo, taps]`, for [`Self::im2col_transposed`].
+    by_position: Vec<u32>,
 }
 
 impl Geometry {
     fn new(a_shape: [usize; 4], out: [usize; 2], t: Taps) -> Self {
+        let (out_plane, taps) = (out[0] * out[1], t.kernel[0] * t.kernel[1]);
+        let index = tap_index(out, [a_shape[2], a_shape[3]], t);
+        let by_position = (0..out_plane * taps)
+            .map(|i| index[(i % taps) * out_plane + i / taps])
+            .collect();
         Self {
             a_shape,
-            out_plane: out[0] * out[1],
-            taps: t.kernel[0] * t.kernel[1],
-            index: tap_index(out, [a_shape[2], a_shape[3]], t),
+            out_plane,
+            taps,
+            index,
+            by_position,
         }
     }
 
@@ -330,6 +341,30 @@ impl Geometry {
                     let src = &a[((n0 + l) * c + ci) * plane..][..plane];
                     // OUTSIDE is past every plane, so `get` is the padding test too.
                     for (d, &ix) in img.iter_mut().zip(index) {
+                        *d = src.get(ix as usize).copied().unwrap_or(0.0);
+                    }
+                }
+            }
+        }
+    }
+
+    /// [`Self::im2col`] transposed: `cols[l·Ho·Wo + y·Wo + x, r]`, each column's values contiguous
+    /// (the kernel gradient's GEMM then packs contiguous runs instead of gathering at stride k).
+    fn im2col_transposed(&self, a: &[f32], n0: usize, imgs: usize, cols: &mut [f32]) {
+        let [_, c, h, w] = self.a_shape;
+        let (plane, op, taps) = (h * w, self.out_plane, self.taps);
+        let rows = c * taps;
+        debug_assert_eq!(cols.len(), imgs * op * rows);
+        // Position-major, so each column is written in one contiguous run (rows of 500+ values at
+        // `paper`, where a tap-major loop writing at stride `rows` measured slower).
+        for (l, img) in cols.chunks_exact_mut(op * rows).enumerate() {
+            let image = &a[(n0 + l) * c * plane..][..c * plane];
+            for (col, index) in img
+                .chunks_exact_mut(rows)
+                .zip(self.by_position.chunks_exact(taps))
+            {
+                for (chan, src) in col.chunks_exact_mut(taps).zip(image.chunks_exact(plane)) {
+                    for (d, &ix) in chan.iter_mut().zip(index) {
                         *d = src.get(ix as usize).copied().unwrap_or(0.0);
                     }
                 }
@@ -1022,7 +1057,15 @@ mod tests {
             let op = out[0] * out[1];
             let k = imgs * op;
             let mut cols = vec![f32::NAN; c * kh * kw * k];
-            Geometry::new(shape, out, t).im2col(&a, n0, imgs, &mut cols);
+            let geo = Geometry::new(shape, out, t);
+            geo.im2col(&a, n0, imgs, &mut cols);
+            let rows = c * kh * kw;
+            let mut cols_t = vec![f32::NAN; rows * k];
+            geo.im2col_transposed(&a, n0, imgs, &mut cols_t);
+            for (r, kk) in (0..rows).flat_map(|r| (0..k).map(move |kk| (r, kk))) {
+                let (x, y) = (cols[r * k + kk], cols_t[kk * rows + r]);
+                assert_eq!(x.to_bits(), y.to_bits(), "im2col_transposed {side:?} {t:?}");
+            }
             for ci in 0..c {
                 for (i, j) in (0..kh).flat_map(|i| (0..kw).map(move |j| (i, j))) {
                     for l in 0..imgs {
