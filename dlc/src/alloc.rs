@@ -100,9 +100,9 @@ fn class(layout: Layout) -> Option<usize> {
         .then_some(class)
 }
 
+/// The layout of a class's blocks (valid: `class` checked it; called outside the lock).
 fn block_layout(class: usize) -> Layout {
-    // SAFETY: `class` checked that this layout is valid.
-    unsafe { Layout::from_size_align_unchecked(class, BLOCK_ALIGN) }
+    Layout::from_size_align(class, BLOCK_ALIGN).expect("`class` returns only valid sizes")
 }
 
 impl Cache {
