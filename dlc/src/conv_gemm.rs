@@ -93,7 +93,7 @@ pub fn kernel_grad(
     let per_chunk = (CHUNK_COLUMNS / plane).clamp(1, n);
     let chunks = n.div_ceil(per_chunk);
     let parts = chunks.min(MAX_PARTS);
-    let geo = Geometry::new(a_shape, [ho, wo], t);
+    let geo = Geometry::new(a_shape, [ho, wo], t, true);
     let partials: Vec<Vec<f32>> = (0..parts)
         .into_par_iter()
         .map(|p| {
@@ -208,7 +208,7 @@ pub fn conv_forward(
         return y;
     }
     let per_chunk = images_per_chunk(n, plane);
-    let geo = Geometry::new(a_shape, out, t);
+    let geo = Geometry::new(a_shape, out, t, false);
     for_each_chunk(&mut y, per_chunk, q * plane, |n0, imgs, ys| {
         let k = imgs * plane;
         with_scratch([rows * k, q * k], |cols, dst| {
@@ -301,35 +301,40 @@ pub fn conv_transpose_forward(
     y
 }
 
-/// What an im2col reads: the sampled tensor's shape and, per tap, where each output position reads.
+/// What an im2col reads: the sampled tensor's shape and, per tap, where each output position reads,
+/// in the order the im2col walks it (a kernel runs one of the two, so it builds one table).
 struct Geometry {
     a_shape: [usize; 4],
     out_plane: usize,
     taps: usize,
+    /// [`tap_index`]'s table, `[taps, Ho·Wo]`; transposed to `[Ho·Wo, taps]` when
+    /// `position_major` (for [`Self::im2col_transposed`]).
     index: Vec<u32>,
-    /// `index` transposed: `[Ho·Wo, taps]`, for [`Self::im2col_transposed`].
-    by_position: Vec<u32>,
+    position_major: bool,
 }
 
 impl Geometry {
-    fn new(a_shape: [usize; 4], out: [usize; 2], t: Taps) -> Self {
+    fn new(a_shape: [usize; 4], out: [usize; 2], t: Taps, position_major: bool) -> Self {
         let (out_plane, taps) = (out[0] * out[1], t.kernel[0] * t.kernel[1]);
-        let index = tap_index(out, [a_shape[2], a_shape[3]], t);
-        let by_position = (0..out_plane * taps)
-            .map(|i| index[(i % taps) * out_plane + i / taps])
-            .collect();
+        let mut index = tap_index(out, [a_shape[2], a_shape[3]], t);
+        if position_major {
+            index = (0..out_plane * taps)
+                .map(|i| index[(i % taps) * out_plane + i / taps])
+                .collect();
+        }
         Self {
             a_shape,
             out_plane,
             taps,
             index,
-            by_position,
+            position_major,
         }
     }
 
     /// `cols[r, l·Ho·Wo + y·Wo + x]` for row `r = (c, i, j)` and image `n0 + l`: the value tap (i, j)
     /// reads at output position (y, x), or 0 in the padding.
     fn im2col(&self, a: &[f32], n0: usize, imgs: usize, cols: &mut [f32]) {
+        debug_assert!(!self.position_major, "im2col walks a tap-major table");
         let [_, c, h, w] = self.a_shape;
         let (plane, op) = (h * w, self.out_plane);
         let k = imgs * op;
@@ -355,13 +360,17 @@ impl Geometry {
         let (plane, op, taps) = (h * w, self.out_plane, self.taps);
         let rows = c * taps;
         debug_assert_eq!(cols.len(), imgs * op * rows);
+        debug_assert!(
+            self.position_major,
+            "im2col_transposed walks a position-major table"
+        );
         // Position-major, so each column is written in one contiguous run (rows of 500+ values at
         // `paper`, where a tap-major loop writing at stride `rows` measured slower).
         for (l, img) in cols.chunks_exact_mut(op * rows).enumerate() {
             let image = &a[(n0 + l) * c * plane..][..c * plane];
             for (col, index) in img
                 .chunks_exact_mut(rows)
-                .zip(self.by_position.chunks_exact(taps))
+                .zip(self.index.chunks_exact(taps))
             {
                 for (chan, src) in col.chunks_exact_mut(taps).zip(image.chunks_exact(plane)) {
                     for (d, &ix) in chan.iter_mut().zip(index) {
@@ -1057,11 +1066,10 @@ mod tests {
             let op = out[0] * out[1];
             let k = imgs * op;
             let mut cols = vec![f32::NAN; c * kh * kw * k];
-            let geo = Geometry::new(shape, out, t);
-            geo.im2col(&a, n0, imgs, &mut cols);
+            Geometry::new(shape, out, t, false).im2col(&a, n0, imgs, &mut cols);
             let rows = c * kh * kw;
             let mut cols_t = vec![f32::NAN; rows * k];
-            geo.im2col_transposed(&a, n0, imgs, &mut cols_t);
+            Geometry::new(shape, out, t, true).im2col_transposed(&a, n0, imgs, &mut cols_t);
             for (r, kk) in (0..rows).flat_map(|r| (0..k).map(move |kk| (r, kk))) {
                 let (x, y) = (cols[r * k + kk], cols_t[kk * rows + r]);
                 assert_eq!(x.to_bits(), y.to_bits(), "im2col_transposed {side:?} {t:?}");
