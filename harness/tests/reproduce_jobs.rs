@@ -3,6 +3,9 @@
 use std::path::Path;
 use std::process::Command;
 
+mod common;
+use common::rows_without_wall;
+
 fn train_phase(out: &Path, jobs: &str) {
     let st = Command::new(env!("CARGO_BIN_EXE_harness"))
         .args([
@@ -22,14 +25,6 @@ fn train_phase(out: &Path, jobs: &str) {
         .status()
         .expect("harness runs");
     assert!(st.success(), "reproduce --jobs {jobs} failed");
-}
-
-/// train.csv without its last column (wall_s).
-fn rows_without_wall(p: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-    text.lines()
-        .map(|l| l.rsplit_once(',').map_or(l, |(a, _)| a).to_string())
-        .collect()
 }
 
 #[test]
