@@ -345,7 +345,7 @@ impl DlcConfig {
     }
 
     /// Minutes per method on 2 cores (`reproduce --preset quick`, one training at a time: `individual`
-    /// 5.3–5.4 min, `joint` 7.4–7.8, `dlc` 12.1–12.2, with `fused_gru` and `gemm_convs`): 32×32
+    /// 5.3–5.4 min, `joint` 7.9–8.3, `dlc` 12.9–13.1, with `fused_gru` and `gemm_convs`): 32×32
     /// images, small networks, 400-step races with action repeat 2, 60 train steps per race, 60 races
     /// (3,600 updates; `paper` has 100,000). At this budget Dreamer's actor as `paper` configures it
     /// never learned to drive: within a few races it locked its tanh-normal mean at a corner of the
@@ -365,7 +365,10 @@ impl DlcConfig {
     ///   checkpoints won most of their races against it in 8 of 9 runs (6 of them 95–100 %), `dlc`
     ///   in all three. Twice the time, and still seed-dependent: `individual` s2 circled. The
     ///   reference regenerated with `fused_gru` and `gemm_convs` (same maths, other rounding) again
-    ///   has 8 of 9 winning (7 of them 90–100 %), with `dlc` s0 the one that fails (README table).
+    ///   has 8 of 9 winning (7 of them 90–100 %), with `dlc` s0 the one that fails. The reference
+    ///   computed with the vendored SIMD and GEMM crates (`vendor/`: rounding that no longer depends
+    ///   on the CPU) has 3 of 9 winning 95–100 % and 3 more 55–70 % (README table): at this budget
+    ///   the outcome of a run is a draw.
     ///
     /// `action_mean_reg`, `actor_entropy` and `drop_start_credit` did not make learning less
     /// seed-dependent (measured: their doc comments).
