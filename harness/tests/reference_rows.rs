@@ -4,8 +4,9 @@
 //! `reproduce --preset quick` relies on, and it catches any change to a training's numbers (a
 //! kernel, the allocator, a dependency bump) that did not regenerate the reference.
 //!
-//! Runs on x86-64 CPUs with AVX2 and FMA only: other CPUs run the same maths with sums in another
-//! order (vendor/README.md), and the test says so and passes.
+//! Runs on Linux x86-64 CPUs with AVX2 and FMA only: other CPUs run the same maths with sums in
+//! another order, and another C library has its own `expf` (vendor/README.md); there the test says
+//! so and passes.
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -32,11 +33,11 @@ fn method_and_seed(run: &Path) -> (String, u64) {
 }
 
 fn same_cpu_class() -> bool {
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", target_os = "linux"))]
     {
         std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
     }
-    #[cfg(not(target_arch = "x86_64"))]
+    #[cfg(not(all(target_arch = "x86_64", target_os = "linux")))]
     {
         false
     }
@@ -45,7 +46,9 @@ fn same_cpu_class() -> bool {
 #[test]
 fn first_race_of_the_quick_reference_reruns_to_the_last_digit() {
     if !same_cpu_class() {
-        eprintln!("skipped: the reference is bit-exact on x86-64 CPUs with AVX2 and FMA only");
+        eprintln!(
+            "skipped: the reference is bit-exact on Linux x86-64 CPUs with AVX2 and FMA only"
+        );
         return;
     }
     let tmp = std::env::temp_dir().join(format!("mcr-reference-rows-{}", std::process::id()));
