@@ -413,6 +413,15 @@ pub fn load_trainer(
     tr.opt_value.load_state(av);
     tr.opt_actor.load_state(aa);
     tr.steps = l.meta.train_steps;
+    let every = tr.cfg.value_target_every as u64;
+    if every > 0 && tr.steps % every != 0 {
+        bail!(
+            "{}: checkpoint after {} train steps, not a multiple of value_target_every ({every}): the slow value copy it trained with cannot be rebuilt",
+            path.display(),
+            tr.steps
+        );
+    }
+    tr.refresh_value_target();
     Ok((tr, l.meta))
 }
 

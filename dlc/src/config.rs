@@ -232,6 +232,16 @@ pub struct DlcConfig {
     /// uses it.
     #[serde(default)]
     pub actor_entropy: f64,
+    /// Bootstrap the λ-returns from a slow copy of the value model, refreshed every this many train
+    /// steps **[choice]**, 0 (off) in `paper`: Dreamer v1, which the paper follows, bootstraps from
+    /// the current value model. Dreamer v2's slow target critic (refreshed every 100 steps there).
+    /// Why it exists: with the live critic as its own target, the critic can chase its own
+    /// extrapolation; in the `quick` reference computed without it, the four weakest of nine runs
+    /// were the four whose value loss blew up (to 467–24,498 within a race or two, races 10–20),
+    /// and no run that learned had a value loss above 24. Must divide `train_steps`, so every
+    /// checkpoint (taken between races) falls on a refresh and the copy needs no storage.
+    #[serde(default)]
+    pub value_target_every: usize,
 
     // ---- data and loop (dlc.md §6, protocol.md) ----
     /// Sequences per batch (paper 50).
@@ -327,6 +337,7 @@ impl DlcConfig {
             drop_start_credit: false,
             action_mean_reg: 0.0,
             actor_entropy: 0.0,
+            value_target_every: 0,
             batch: 50,
             grad_shards: 2,
             fused_gru: true,
@@ -395,6 +406,7 @@ impl DlcConfig {
             action_init_std: 1.0,
             action_map: ActionMap::Clip,
             actor_warmup: 240,
+            value_target_every: 60,
             replay_races: 1000,
             checkpoint_every: 12,
             resume_every: 1,
@@ -420,6 +432,7 @@ impl DlcConfig {
             race_steps: 40,
             action_repeat: 2,
             prefill_races: 1,
+            value_target_every: 2,
             replay_races: 1000,
             checkpoint_every: 1,
             resume_every: 1,
@@ -533,6 +546,12 @@ impl DlcConfig {
             return Err(format!(
                 "grad_shards must be between 1 and batch ({}) (got {})",
                 self.batch, self.grad_shards
+            ));
+        }
+        if self.value_target_every > 0 && self.train_steps % self.value_target_every != 0 {
+            return Err(format!(
+                "value_target_every ({}) must divide train_steps ({}) or be 0 (off): a checkpoint between races must fall on a refresh of the target copy",
+                self.value_target_every, self.train_steps
             ));
         }
         if self.horizon < 2 {

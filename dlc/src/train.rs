@@ -51,6 +51,9 @@ pub struct Trainer {
     pub opt_value: Adam,
     pub opt_actor: Adam,
     pub steps: u64,
+    /// The slow copy of the value model that the λ-returns bootstrap from (config
+    /// `value_target_every`; `None` when off: the live value model is used). Constants, no graph.
+    pub value_target: Option<ValueModel>,
 }
 
 /// Everything the behaviour losses produce (exposed for the gradient tests).
@@ -88,7 +91,7 @@ impl Trainer {
         let opt_model = Adam::new(cfg.model_lr, cfg.adam_eps, cfg.grad_clip);
         let opt_value = Adam::new(cfg.value_lr, cfg.adam_eps, cfg.grad_clip);
         let opt_actor = Adam::new(cfg.actor_lr, cfg.adam_eps, cfg.grad_clip);
-        Self {
+        let mut tr = Self {
             cfg,
             device,
             nets,
@@ -96,7 +99,17 @@ impl Trainer {
             opt_value,
             opt_actor,
             steps: 0,
-        }
+            value_target: None,
+        };
+        tr.refresh_value_target();
+        tr
+    }
+
+    /// Sets the slow value copy to the live value model's weights (config `value_target_every`;
+    /// nothing when it is 0). Called at every step that is a multiple of the period, and after a
+    /// checkpoint's weights are loaded (checkpoints fall on such steps: `DlcConfig::validate`).
+    pub fn refresh_value_target(&mut self) {
+        self.value_target = (self.cfg.value_target_every > 0).then(|| frozen(&self.nets.value));
     }
 
     /// Embedding combinations filtered for this method (dlc.md §3) and their weights.
@@ -368,7 +381,9 @@ impl Trainer {
         let d = &self.device;
         let rssm = frozen(&world.rssm);
         let reward = frozen(&world.reward);
-        let value_frozen = frozen(value);
+        // The bootstrap values: the slow copy when config `value_target_every` is set, else the live
+        // value model (Dreamer v1). Either way constants here; the value model trains on v_live.
+        let value_frozen = frozen(self.value_target.as_ref().unwrap_or(value));
         let h = c.horizon;
         let cells = starts.rows();
         let ks = rssm.agents * c.stoch;
@@ -440,6 +455,10 @@ impl Trainer {
     /// One train step on `batch`: model update, then behaviour update (dlc.md §6 step 3), on the
     /// gradients of [`Trainer::gradients`].
     pub fn train_step(&mut self, batch: &Batch, rng: &mut Rng) -> StepMetrics {
+        let every = self.cfg.value_target_every as u64;
+        if every > 0 && self.steps % every == 0 {
+            self.refresh_value_target();
+        }
         let StepGrads {
             world: g_world,
             value: g_value,

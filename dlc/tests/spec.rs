@@ -315,6 +315,46 @@ fn actor_warmup_freezes_only_the_actor_and_only_for_its_steps() {
     );
 }
 
+/// Config `value_target_every`: the λ-returns bootstrap from the value model as it was at the last
+/// multiple of the period, and that copy is what the actor's loss sees.
+#[test]
+fn value_target_holds_the_value_model_of_the_last_refresh() {
+    let mut c = tiny(Method::Individual);
+    c.train_steps = 4;
+    c.value_target_every = 2;
+    let d = dlc::default_device();
+    let mut tr = Trainer::new(c.clone(), d.clone());
+    let target = |tr: &Trainer| read_params(tr.value_target.as_ref().expect("target on"));
+    let replay = synthetic_replay(&c, &mut Rng::new(1));
+    let (mut rs, mut rn) = (Rng::new(2), Rng::new(3));
+    let v0 = read_params(&tr.nets.value);
+    assert_eq!(target(&tr), v0, "a new trainer's copy is its value model");
+    for step in 0..2 {
+        tr.train_step(&replay.sample(c.batch, c.seq_len, &mut rs), &mut rn);
+        assert_eq!(target(&tr), v0, "step {step}: refreshed only at multiples of 2");
+    }
+    let v2 = read_params(&tr.nets.value);
+    assert_ne!(v2, v0, "the value model trains");
+    tr.train_step(&replay.sample(c.batch, c.seq_len, &mut rs), &mut rn);
+    assert_eq!(target(&tr), v2, "step 2 refreshes the copy");
+    assert_ne!(read_params(&tr.nets.value), v2);
+    // The actor's objective uses the copy: the same trainer without it gives another loss.
+    let batch = replay.sample(c.batch, c.seq_len, &mut rs);
+    let with = dlc::nets::scalar(actor_loss(&tr, &tr.nets.actor, &batch, 5));
+    let mut live = tr.clone();
+    live.value_target = None;
+    let without = dlc::nets::scalar(actor_loss(&live, &live.nets.actor, &batch, 5));
+    assert!(with.is_finite() && without.is_finite());
+    assert_ne!(with, without, "the bootstrap comes from the copy");
+    // Off (0): no copy, the live value model bootstraps.
+    c.value_target_every = 0;
+    assert!(Trainer::new(c.clone(), d).value_target.is_none());
+    // A period that does not divide the train steps per race is refused up front.
+    c.value_target_every = 3;
+    let e = c.validate().unwrap_err();
+    assert!(e.contains("value_target_every") && e.contains("train_steps"), "{e}");
+}
+
 /// Structured frames (a moving bright square on a flat background) that a model can learn.
 fn square_replay(c: &DlcConfig) -> Replay {
     let s = c.image_size;
