@@ -416,7 +416,7 @@ pub fn load_trainer(
     let every = tr.cfg.value_target_every as u64;
     if every > 0 && tr.steps % every != 0 {
         bail!(
-            "{}: checkpoint after {} train steps, not a multiple of value_target_every ({every}): the slow value copy it trained with cannot be rebuilt",
+            "{}: checkpoint after {} train steps, not a multiple of value_target_every ({every}): the slow value copy its next train step needs is the value model of an earlier step, which a checkpoint does not store",
             path.display(),
             tr.steps
         );

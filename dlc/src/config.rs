@@ -366,7 +366,7 @@ impl DlcConfig {
     ///   −22 → −26 per race, seed 0) as the mode saturated; with 1 they improved (−13 → −9);
     /// * `action_map` clip: a zero-mean policy releases each pedal half of the time, so the prefill and
     ///   the untrained learner move and the replay holds the tile rewards the model must learn from;
-    /// * `actor_warmup` 240 (8 races) and `actor_lr` 4e-4: the actor waits until the world model has
+    /// * `actor_warmup` 240 (4 races of 60 train steps) and `actor_lr` 4e-4: the actor waits until the world model has
     ///   learned that driving pays, then moves fast enough to follow it within the budget;
     /// * 60 races: with 30 steps per race, `dlc` seeds 2 and 3 did not drive at race 24 and learned
     ///   after it (on 20 held-out 1000-step tracks against `random`: −94 and no win at stage 0, +233
@@ -714,11 +714,13 @@ mod tests {
         obj.remove("grad_shards").unwrap();
         obj.remove("fused_gru").unwrap();
         obj.remove("gemm_convs").unwrap();
+        obj.remove("value_target_every").unwrap();
         let old: DlcConfig = serde_json::from_value(v).unwrap();
         assert_eq!(
             (old.grad_shards, old.fused_gru, old.gemm_convs),
             (1, false, false)
         );
+        assert_eq!(old.value_target_every, 0, "the live value model bootstraps");
     }
 
     #[test]

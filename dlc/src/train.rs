@@ -368,7 +368,9 @@ impl Trainer {
 
     /// Imagined self-play (paper Eq. 3–4) from detached `starts`: both agents' actions from the same
     /// action model (the opponent's on its half of the joint state), H prior steps through frozen
-    /// dynamics, λ-returns, actor and value losses.
+    /// dynamics, λ-returns, actor and value losses. The returns bootstrap from `value` unless the
+    /// trainer holds a slow copy (config `value_target_every`), which then replaces it there; the value
+    /// loss always trains `value`.
     pub fn behaviour(
         &self,
         world: &WorldModel,

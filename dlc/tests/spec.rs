@@ -20,6 +20,8 @@ fn tiny(method: Method) -> DlcConfig {
     c.batch = 3;
     c.seq_len = 5;
     c.horizon = 4;
+    // The paper's bootstrap from the live value model; the slow copy has its own tests.
+    c.value_target_every = 0;
     c
 }
 
@@ -346,6 +348,12 @@ fn value_target_holds_the_value_model_of_the_last_refresh() {
     let without = dlc::nets::scalar(actor_loss(&live, &live.nets.actor, &batch, 5));
     assert!(with.is_finite() && without.is_finite());
     assert_ne!(with, without, "the bootstrap comes from the copy");
+    // ... and from exactly the copy: a trainer whose live value model has the copy's weights, and no
+    // copy, gives the same actor loss to the last bit (the actor's objective sees no other value).
+    let mut same = live.clone();
+    same.nets.value = write_params(same.nets.value, target(&tr)).unwrap();
+    let via_live = dlc::nets::scalar(actor_loss(&same, &same.nets.actor, &batch, 5));
+    assert_eq!(with, via_live, "the copy's weights are the bootstrap's");
     // Off (0): no copy, the live value model bootstraps.
     c.value_target_every = 0;
     assert!(Trainer::new(c.clone(), d).value_target.is_none());
