@@ -355,31 +355,32 @@ impl DlcConfig {
         }
     }
 
-    /// Minutes per method on 2 cores (`reproduce --preset quick`, one training at a time: `individual`
-    /// 5.3–5.4 min, `joint` 7.9–8.3, `dlc` 12.9–13.1, with `fused_gru` and `gemm_convs`): 32×32
-    /// images, small networks, 400-step races with action repeat 2, 60 train steps per race, 60 races
-    /// (3,600 updates; `paper` has 100,000). At this budget Dreamer's actor as `paper` configures it
-    /// never learned to drive: within a few races it locked its tanh-normal mean at a corner of the
-    /// action box (a standing or circling car) and stayed there. Five **[choice]**s, each measured
-    /// (issue 4 notes):
+    /// Minutes per method on 2 cores (`reproduce --preset quick`, one training at a time, on the
+    /// Xeon of earlier sessions: `individual` 5.3–5.4 min, `joint` 7.9–8.3, `dlc` 12.9–13.1; on the
+    /// 2-core AMD EPYC that computed the committed reference, beside a `nice`d build, 8.6–9.4,
+    /// 11.6–13.0 and 18.7–20.1): 32×32 images, small networks, 400-step races with action repeat 2, 60 train steps
+    /// per race, 60 races (3,600 updates; `paper` has 100,000). At this budget Dreamer's actor as
+    /// `paper` configures it never learned to drive: within a few races it locked its tanh-normal mean
+    /// at a corner of the action box (a standing or circling car) and stayed there. Six
+    /// **[choice]**s, each measured (issue 4 notes):
     /// * `action_init_std` 1 instead of 5: with 5 the first 20 races' training scores got worse (mean
     ///   −22 → −26 per race, seed 0) as the mode saturated; with 1 they improved (−13 → −9);
     /// * `action_map` clip: a zero-mean policy releases each pedal half of the time, so the prefill and
     ///   the untrained learner move and the replay holds the tile rewards the model must learn from;
-    /// * `actor_warmup` 240 (4 races of 60 train steps) and `actor_lr` 4e-4: the actor waits until the world model has
-    ///   learned that driving pays, then moves fast enough to follow it within the budget;
+    /// * `actor_warmup` 240 (4 races of 60 train steps) and `actor_lr` 4e-4: the actor waits until
+    ///   the world model has learned that driving pays, then moves fast enough to follow it within
+    ///   the budget;
     /// * 60 races: with 30 steps per race, `dlc` seeds 2 and 3 did not drive at race 24 and learned
     ///   after it (on 20 held-out 1000-step tracks against `random`: −94 and no win at stage 0, +233
     ///   and +590 and 20 of 20 won at race 60);
     /// * `train_steps` 60 instead of 30: with 30, two of the nine runs of `reproduce --preset quick`
-    ///   beat `random` clearly at race 60, and no `dlc` run; with 60, the same seeds' race-60
-    ///   checkpoints won most of their races against it in 8 of 9 runs (6 of them 95–100 %), `dlc`
-    ///   in all three. Twice the time, and still seed-dependent: `individual` s2 circled. The
-    ///   reference regenerated with `fused_gru` and `gemm_convs` (same maths, other rounding) again
-    ///   has 8 of 9 winning (7 of them 90–100 %), with `dlc` s0 the one that fails. The reference
-    ///   computed with the vendored SIMD and GEMM crates (`vendor/`: rounding that no longer depends
-    ///   on the CPU) has 3 of 9 winning 95–100 % and 3 more 55–70 % (README table): at this budget
-    ///   the outcome of a run is a draw.
+    ///   beat `random` clearly at race 60, and no `dlc` run; with 60, 3 to 8 of the nine (depending
+    ///   only on float rounding: three references of the same config computed with other kernels);
+    /// * `value_target_every` 60 (the λ-returns bootstrap from the value model as it was at the start
+    ///   of the race's train steps, Dreamer v2's slow critic): without it, the four weakest race-60
+    ///   checkpoints of the last reference (0–65 % won against `random`) were the four runs whose
+    ///   value loss blew up (467 to 24,498, races 10–20), and 3 of 9 won 95–100 %; with it no run's
+    ///   value loss passed 16, and all nine runs of the same seeds won 95–100 % (README table).
     ///
     /// `action_mean_reg`, `actor_entropy` and `drop_start_credit` did not make learning less
     /// seed-dependent (measured: their doc comments).

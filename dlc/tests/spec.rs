@@ -333,7 +333,11 @@ fn value_target_holds_the_value_model_of_the_last_refresh() {
     assert_eq!(target(&tr), v0, "a new trainer's copy is its value model");
     for step in 0..2 {
         tr.train_step(&replay.sample(c.batch, c.seq_len, &mut rs), &mut rn);
-        assert_eq!(target(&tr), v0, "step {step}: refreshed only at multiples of 2");
+        assert_eq!(
+            target(&tr),
+            v0,
+            "step {step}: refreshed only at multiples of 2"
+        );
     }
     let v2 = read_params(&tr.nets.value);
     assert_ne!(v2, v0, "the value model trains");
@@ -360,7 +364,10 @@ fn value_target_holds_the_value_model_of_the_last_refresh() {
     // A period that does not divide the train steps per race is refused up front.
     c.value_target_every = 3;
     let e = c.validate().unwrap_err();
-    assert!(e.contains("value_target_every") && e.contains("train_steps"), "{e}");
+    assert!(
+        e.contains("value_target_every") && e.contains("train_steps"),
+        "{e}"
+    );
 }
 
 /// Structured frames (a moving bright square on a flat background) that a model can learn.
