@@ -414,7 +414,7 @@ pub fn load_trainer(
     tr.opt_actor.load_state(aa);
     tr.steps = l.meta.train_steps;
     let every = tr.cfg.value_target_every as u64;
-    if every > 0 && tr.steps % every != 0 {
+    if every > 0 && !tr.steps.is_multiple_of(every) {
         bail!(
             "{}: checkpoint after {} train steps, not a multiple of value_target_every ({every}): the slow value copy its next train step needs is the value model of an earlier step, which a checkpoint does not store",
             path.display(),

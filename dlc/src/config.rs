@@ -549,7 +549,8 @@ impl DlcConfig {
                 self.batch, self.grad_shards
             ));
         }
-        if self.value_target_every > 0 && self.train_steps % self.value_target_every != 0 {
+        if self.value_target_every > 0 && !self.train_steps.is_multiple_of(self.value_target_every)
+        {
             return Err(format!(
                 "value_target_every ({}) must divide train_steps ({}) or be 0 (off): a checkpoint between races must fall on a refresh of the target copy",
                 self.value_target_every, self.train_steps

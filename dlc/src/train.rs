@@ -458,7 +458,7 @@ impl Trainer {
     /// gradients of [`Trainer::gradients`].
     pub fn train_step(&mut self, batch: &Batch, rng: &mut Rng) -> StepMetrics {
         let every = self.cfg.value_target_every as u64;
-        if every > 0 && self.steps % every == 0 {
+        if every > 0 && self.steps.is_multiple_of(every) {
             self.refresh_value_target();
         }
         let StepGrads {

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// smoke (seconds), quick (about 75 min of training on 2 cores, measured) or paper
+    /// smoke (seconds), quick (3 methods × 3 seeds that learn; 80–120 min of training on 2 cores, measured) or paper
     /// (the protocol's numbers).
     #[arg(long, default_value = "smoke")]
     pub preset: String,
