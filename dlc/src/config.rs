@@ -358,11 +358,11 @@ impl DlcConfig {
     /// Minutes per method on 2 cores (`reproduce --preset quick`, one training at a time, on the
     /// Xeon of earlier sessions: `individual` 5.3–5.4 min, `joint` 7.9–8.3, `dlc` 12.9–13.1; on the
     /// 2-core AMD EPYC that computed the committed reference, beside a `nice`d build, 8.6–9.4,
-    /// 11.6–13.0 and 18.7–20.1): 32×32 images, small networks, 400-step races with action repeat 2, 60 train steps
-    /// per race, 60 races (3,600 updates; `paper` has 100,000). At this budget Dreamer's actor as
-    /// `paper` configures it never learned to drive: within a few races it locked its tanh-normal mean
-    /// at a corner of the action box (a standing or circling car) and stayed there. Six
-    /// **[choice]**s, each measured (issue 4 notes):
+    /// 11.6–13.0 and 18.7–20.1): 32×32 images, small networks, 400-step races with action repeat 2,
+    /// 60 train steps per race, 60 races (3,600 updates; `paper` has 100,000). At this budget
+    /// Dreamer's actor as `paper` configures it never learned to drive: within a few races it locked
+    /// its tanh-normal mean at a corner of the action box (a standing or circling car) and stayed
+    /// there. Six **[choice]**s, each measured (issue 4 notes):
     /// * `action_init_std` 1 instead of 5: with 5 the first 20 races' training scores got worse (mean
     ///   −22 → −26 per race, seed 0) as the mode saturated; with 1 they improved (−13 → −9);
     /// * `action_map` clip: a zero-mean policy releases each pedal half of the time, so the prefill and
