@@ -43,7 +43,13 @@ impl ReproduceConfig {
     pub fn preset(name: &str, master_seed: u64) -> Result<Self> {
         let (seeds, races_per_pairing, single_races, max_steps) = match name {
             "paper" => (5, 100, 10, 1000),
-            "quick" => (3, 10, 4, 300),
+            // *Why* `quick` races the protocol's 1000 steps: 300-step races (its setting until
+            // 2026-12-17) end before a trained car is far from the start, and they put the three
+            // methods level at race 60 (win ratios 0.43–0.55), while the same nine checkpoints in
+            // the protocol's 1000-step round robin gave `dlc` 0.68–0.98 in every seed
+            // (`results/reference/quick-r60-protocol/`). 20 races per pairing (10 tracks, both start
+            // orders) and the protocol's 10 single-agent races keep the evaluations to minutes.
+            "quick" => (3, 20, 10, 1000),
             "smoke" => (2, 2, 2, 120),
             other => bail!("unknown preset `{other}`; presets are: paper, quick, smoke"),
         };
@@ -232,17 +238,53 @@ pub fn open(root: &Path, cfg: &ReproduceConfig) -> Result<()> {
     if manifest.exists() {
         let old: ReproduceConfig = serde_json::from_slice(&std::fs::read(&manifest)?)
             .with_context(|| format!("{}: not a reproduce manifest", manifest.display()))?;
-        ensure!(
-            old == *cfg,
-            "{} holds a different experiment (preset {}, master seed {}); use another --out or the same settings",
-            root.display(),
-            old.preset,
-            old.master_seed
-        );
+        if old != *cfg {
+            // Same trainings, other evaluations (e.g. a directory from before `quick`'s
+            // evaluations moved to 1000-step races): say how to keep the hours of training.
+            let keep = if old.train == cfg.train && old.seeds == cfg.seeds {
+                format!(
+                    ". Its trainings are this experiment's: copy {} into a new --out and rerun \
+                     there, and they resume as finished",
+                    root.join("train").display()
+                )
+            } else {
+                String::new()
+            };
+            bail!(
+                "{} holds a different experiment (preset {}, master seed {}; it differs in {}); \
+                 use another --out or the same settings{keep}",
+                root.display(),
+                old.preset,
+                old.master_seed,
+                differing_fields(&old, cfg).join(", ")
+            );
+        }
         return Ok(());
     }
     std::fs::create_dir_all(root).with_context(|| format!("creating {}", root.display()))?;
     crate::io::write_atomic(&manifest, serde_json::to_string_pretty(cfg)?.as_bytes())
+}
+
+/// The fields where two configs differ, `train.` before a training config's (in field order).
+fn differing_fields(a: &ReproduceConfig, b: &ReproduceConfig) -> Vec<String> {
+    fn walk(prefix: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<String>) {
+        match (a, b) {
+            (serde_json::Value::Object(a), serde_json::Value::Object(b)) => {
+                let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+                for k in keys {
+                    let null = serde_json::Value::Null;
+                    let (x, y) = (a.get(k).unwrap_or(&null), b.get(k).unwrap_or(&null));
+                    walk(&format!("{prefix}{k}."), x, y, out);
+                }
+            }
+            _ if a != b => out.push(prefix.trim_end_matches('.').to_string()),
+            _ => {}
+        }
+    }
+    let json = |c: &ReproduceConfig| serde_json::to_value(c).expect("a config serialises");
+    let mut out = Vec::new();
+    walk("", &json(a), &json(b), &mut out);
+    out
 }
 
 fn meta(
@@ -403,6 +445,23 @@ mod tests {
         open(&dir, &ReproduceConfig::preset("smoke", 0).unwrap()).unwrap();
         let e = open(&dir, &ReproduceConfig::preset("smoke", 1).unwrap()).unwrap_err();
         assert!(e.to_string().contains("different experiment"), "{e}");
+        assert!(e.to_string().contains("differs in master_seed"), "{e}");
+        // Only the evaluations differ: the message names the fields and how to keep the trainings.
+        let mut evals = ReproduceConfig::preset("smoke", 0).unwrap();
+        evals.max_steps += 1;
+        evals.races_per_pairing += 2;
+        let e = open(&dir, &evals).unwrap_err().to_string();
+        assert!(
+            e.contains("differs in max_steps, races_per_pairing)"),
+            "{e}"
+        );
+        assert!(e.contains("resume as finished"), "{e}");
+        // A training field is named with its prefix, and then the trainings are not offered.
+        let mut train = ReproduceConfig::preset("smoke", 0).unwrap();
+        train.train.races += 1;
+        let e = open(&dir, &train).unwrap_err().to_string();
+        assert!(e.contains("differs in train.races"), "{e}");
+        assert!(!e.contains("resume as finished"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
