@@ -2,7 +2,8 @@
 //! reference's `individual-s0` and `dlc-s0` trainings, rerun here, gives the same `train.csv` row
 //! to the last digit (every column but `wall_s`). This is the check a user's rerun of
 //! `reproduce --preset quick` relies on, and it catches any change to a training's numbers (a
-//! kernel, the allocator, a dependency bump) that did not regenerate the reference.
+//! kernel, the allocator, a dependency bump) that did not regenerate the reference. A second test
+//! checks that the reference's configs are this version's `quick` preset.
 //!
 //! Runs on Linux x86-64 CPUs with AVX2 and FMA only: other CPUs run the same maths with sums in
 //! another order, and another C library has its own `expf` (vendor/README.md); there the test says
@@ -76,4 +77,35 @@ fn first_race_of_the_quick_reference_reruns_to_the_last_digit() {
         );
     }
     let _ = std::fs::remove_dir_all(&tmp);
+}
+
+/// The committed reference was made with this version's `quick`: its manifest is the preset, and
+/// every training's `config.json` is the config reproduce gives that unit. A change to `quick`
+/// (a training field, or the evaluations' race length) that did not regenerate the reference
+/// fails here on every CPU, before anyone compares their rerun with stale files.
+#[test]
+fn the_reference_was_made_with_this_versions_quick_preset() {
+    use harness::reproduce::{METHODS, ReproduceConfig};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../results/reference/quick");
+    let manifest = root.join("reproduce.json");
+    let text = std::fs::read_to_string(&manifest)
+        .unwrap_or_else(|e| panic!("{}: {e}", manifest.display()));
+    let committed: ReproduceConfig = serde_json::from_str(&text).expect("a reproduce manifest");
+    let now = ReproduceConfig::preset("quick", committed.master_seed).unwrap();
+    assert_eq!(
+        committed,
+        now,
+        "{} is not this version's quick preset: regenerate the reference (README)",
+        manifest.display()
+    );
+    for replicate in 0..now.seeds {
+        for method in METHODS {
+            let run = reference_run(&format!("{}-s{replicate}", method.name()));
+            let p = run.join("config.json");
+            let text =
+                std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            let cfg: dlc::config::DlcConfig = serde_json::from_str(&text).expect("a DLC config");
+            assert_eq!(cfg, now.train_config(method, replicate), "{}", p.display());
+        }
+    }
 }
