@@ -4,15 +4,17 @@
 # tournament per seed. `reproduce --preset quick` races smaller round robins (20 races per pairing);
 # this reruns a stage at the paper's size, on the same checkpoints.
 #
-#   scripts/protocol_tournament.sh --run results/runs/quick --stage 60 --out DIR [--seeds 3]
+#   scripts/protocol_tournament.sh --run results/runs/quick --stage 60 --out DIR [--seeds N]
 #                                  [--races 100] [--harness PATH]
+#
+# --seeds defaults to the run's own number of seeds (its reproduce.json).
 #
 # Writes DIR/sK/ (races.csv, summary.csv, ratings, win matrix) for each seed K, with tournament seed
 # 1000 + K; an interrupted tournament resumes when rerun with the same arguments. Prints each
 # seed's summary. `results/reference/quick-r60-protocol/` is
 #   scripts/protocol_tournament.sh --run results/runs/quick --stage 60 --out results/runs/quick-r60-protocol
 set -euo pipefail
-run=; stage=; out=; seeds=3; races=100
+run=; stage=; out=; seeds=; races=100
 harness=${HARNESS:-target/release/harness}
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -36,6 +38,9 @@ preset=$(sed -n 's/^  "preset": "\(.*\)",$/\1/p' "$run/reproduce.json" 2>/dev/nu
 if [ -z "$preset" ]; then
   echo "$run/reproduce.json not found or unreadable: --run names a harness reproduce directory" >&2
   exit 2
+fi
+if [ -z "$seeds" ]; then
+  seeds=$(sed -n 's/^  "seeds": \([0-9]*\),$/\1/p' "$run/reproduce.json" | head -1 || true)
 fi
 for ((k = 0; k < seeds; k++)); do
   t=$run/train
