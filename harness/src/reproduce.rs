@@ -8,7 +8,7 @@
 //! `tournament/s<k>/stage-<N>/` · `single/<method>/s<k>/stage-<N>/` · `report/` (figures, CSVs).
 
 use crate::tournament::{self, AgentEntry, RunConfig};
-use anyhow::{Context, Result, bail, ensure};
+use anyhow::{Context, Result, bail};
 use baselines::Registry;
 use baselines::seed::mix;
 use dlc::config::{DlcConfig, Method};
