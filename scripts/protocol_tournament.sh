@@ -5,16 +5,18 @@
 # this reruns a stage at the paper's size, on the same checkpoints.
 #
 #   scripts/protocol_tournament.sh --run results/runs/quick --stage 60 --out DIR [--seeds N]
-#                                  [--races 100] [--harness PATH]
+#                                  [--races 100] [--agent SPEC ...] [--harness PATH]
 #
-# --seeds defaults to the run's own number of seeds (its reproduce.json).
+# --seeds defaults to the run's own number of seeds (its reproduce.json). Each --agent SPEC (an agent
+# spec of `harness tournament`, e.g. "mine@external:python3 scripts/external_agent.py") joins every
+# seed's round robin: your agent against the three trained methods, at the protocol's size.
 #
 # Writes DIR/sK/ (races.csv, summary.csv, ratings, win matrix) for each seed K, with tournament seed
 # 1000 + K; an interrupted tournament resumes when rerun with the same arguments. Prints each
 # seed's summary. `results/reference/quick-r60-protocol/` is
 #   scripts/protocol_tournament.sh --run results/runs/quick --stage 60 --out results/runs/quick-r60-protocol
 set -euo pipefail
-run=; stage=; out=; seeds=; races=100
+run=; stage=; out=; seeds=; races=100; extra=
 harness=${HARNESS:-target/release/harness}
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -23,6 +25,7 @@ while [ $# -gt 0 ]; do
     --out) out=$2; shift 2 ;;
     --seeds) seeds=$2; shift 2 ;;
     --races) races=$2; shift 2 ;;
+    --agent) extra="$extra,$2"; shift 2 ;;
     --harness) harness=$2; shift 2 ;;
     *) echo "unknown argument $1 (see the header of $0)" >&2; exit 2 ;;
   esac
@@ -44,7 +47,7 @@ if [ -z "$seeds" ]; then
 fi
 for ((k = 0; k < seeds; k++)); do
   t=$run/train
-  agents="individual@checkpoint:$t/individual-s$k@$stage,joint@checkpoint:$t/joint-s$k@$stage,dlc@checkpoint:$t/dlc-s$k@$stage"
+  agents="individual@checkpoint:$t/individual-s$k@$stage,joint@checkpoint:$t/joint-s$k@$stage,dlc@checkpoint:$t/dlc-s$k@$stage$extra"
   echo "== seed $k, stage $stage"
   "$harness" tournament --agents "$agents" --races-per-pairing "$races" --seed $((1000 + k)) \
     --max-steps 1000 --meta "preset=$preset" --meta "stage=$stage" --meta "replicate=$k" \
