@@ -239,9 +239,10 @@ pub fn open(root: &Path, cfg: &ReproduceConfig) -> Result<()> {
         let old: ReproduceConfig = serde_json::from_slice(&std::fs::read(&manifest)?)
             .with_context(|| format!("{}: not a reproduce manifest", manifest.display()))?;
         if old != *cfg {
-            // Same trainings, other evaluations (e.g. a directory from before `quick`'s
-            // evaluations moved to 1000-step races): say how to keep the hours of training.
-            let keep = if old.train == cfg.train && old.seeds == cfg.seeds {
+            // Same trainings, other evaluations or seed count (e.g. a directory from before
+            // `quick`'s evaluations moved to 1000-step races): say how to keep the hours of
+            // training. A training's config is `train` with a seed derived from the master seed.
+            let keep = if old.train == cfg.train && old.master_seed == cfg.master_seed {
                 format!(
                     ". Its trainings are this experiment's: copy {} into a new --out and rerun \
                      there, and they resume as finished",
@@ -446,6 +447,7 @@ mod tests {
         let e = open(&dir, &ReproduceConfig::preset("smoke", 1).unwrap()).unwrap_err();
         assert!(e.to_string().contains("different experiment"), "{e}");
         assert!(e.to_string().contains("differs in master_seed"), "{e}");
+        assert!(!e.to_string().contains("resume as finished"), "{e}");
         // Only the evaluations differ: the message names the fields and how to keep the trainings.
         let mut evals = ReproduceConfig::preset("smoke", 0).unwrap();
         evals.max_steps += 1;
