@@ -266,19 +266,28 @@ pub fn open(root: &Path, cfg: &ReproduceConfig) -> Result<()> {
     crate::io::write_atomic(&manifest, serde_json::to_string_pretty(cfg)?.as_bytes())
 }
 
-/// The fields where two configs differ, `train.` before a training config's (in field order).
+/// The fields where two configs differ, as dotted paths (`train.races`), in alphabetical order.
 fn differing_fields(a: &ReproduceConfig, b: &ReproduceConfig) -> Vec<String> {
-    fn walk(prefix: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<String>) {
+    fn walk(path: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<String>) {
+        const NULL: serde_json::Value = serde_json::Value::Null;
         match (a, b) {
             (serde_json::Value::Object(a), serde_json::Value::Object(b)) => {
                 let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
                 for k in keys {
-                    let null = serde_json::Value::Null;
-                    let (x, y) = (a.get(k).unwrap_or(&null), b.get(k).unwrap_or(&null));
-                    walk(&format!("{prefix}{k}."), x, y, out);
+                    let sub = if path.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{path}.{k}")
+                    };
+                    walk(
+                        &sub,
+                        a.get(k).unwrap_or(&NULL),
+                        b.get(k).unwrap_or(&NULL),
+                        out,
+                    );
                 }
             }
-            _ if a != b => out.push(prefix.trim_end_matches('.').to_string()),
+            _ if a != b => out.push(path.to_string()),
             _ => {}
         }
     }

@@ -20,11 +20,15 @@ fn reference_run(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// A committed JSON file, parsed as `T` (a test failure naming the file otherwise).
+fn read_json<T: serde::de::DeserializeOwned>(p: &Path) -> T {
+    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
 /// The `"method"` and `"seed"` of a reference run's config.json.
 fn method_and_seed(run: &Path) -> (String, u64) {
-    let p = run.join("config.json");
-    let text = std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-    let cfg: serde_json::Value = serde_json::from_str(&text).expect("config.json is JSON");
+    let cfg: serde_json::Value = read_json(&run.join("config.json"));
     let method = cfg["method"]
         .as_str()
         .expect("config.json has a method")
@@ -88,9 +92,7 @@ fn the_reference_was_made_with_this_versions_quick_preset() {
     use harness::reproduce::{METHODS, ReproduceConfig};
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../results/reference/quick");
     let manifest = root.join("reproduce.json");
-    let text = std::fs::read_to_string(&manifest)
-        .unwrap_or_else(|e| panic!("{}: {e}", manifest.display()));
-    let committed: ReproduceConfig = serde_json::from_str(&text).expect("a reproduce manifest");
+    let committed: ReproduceConfig = read_json(&manifest);
     let now = ReproduceConfig::preset("quick", committed.master_seed).unwrap();
     assert_eq!(
         committed,
@@ -100,11 +102,8 @@ fn the_reference_was_made_with_this_versions_quick_preset() {
     );
     for replicate in 0..now.seeds {
         for method in METHODS {
-            let run = reference_run(&format!("{}-s{replicate}", method.name()));
-            let p = run.join("config.json");
-            let text =
-                std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-            let cfg: dlc::config::DlcConfig = serde_json::from_str(&text).expect("a DLC config");
+            let p = reference_run(&format!("{}-s{replicate}", method.name())).join("config.json");
+            let cfg: dlc::config::DlcConfig = read_json(&p);
             assert_eq!(cfg, now.train_config(method, replicate), "{}", p.display());
         }
     }
