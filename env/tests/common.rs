@@ -3,12 +3,12 @@
 
 use std::path::PathBuf;
 
-/// `../shared/reference` beside the repository (override with MCR_REFERENCE).
+/// The committed golden data, `env/tests/golden/` (MCR_REFERENCE points elsewhere).
 pub fn reference_dir() -> PathBuf {
     if let Ok(p) = std::env::var("MCR_REFERENCE") {
         return PathBuf::from(p);
     }
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/reference")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
 }
 
 pub fn load_json(name: &str) -> serde_json::Value {
