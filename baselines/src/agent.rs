@@ -18,8 +18,8 @@ pub struct RaceInfo<'a> {
 /// state, given only to agents whose [`Agent::uses_state`] is true.
 ///
 /// `all_pixels[j]` is car j's current observation and `prev_actions[j]` the action car j took at
-/// the previous step (all zero before the first step): what the privileged `joint` baseline of
-/// dlc.md conditions on. Honest agents read only their own entry.
+/// the previous step (all zero before the first step): what the privileged `joint` baseline of the
+/// dlc crate conditions on. Honest agents read only their own entry.
 #[derive(Debug, Clone, Copy)]
 pub struct Observation<'a> {
     pub car: usize,

@@ -1,5 +1,5 @@
-//! Small geometric helpers shared by the scripted agents, in the env's conventions (multicar-racing
-//! spec §0: a body with angle a faces (−sin a, cos a); steer +1 turns right).
+//! Small geometric helpers shared by the scripted agents, in the env's conventions
+//! (docs/env.md#conventions: a body with angle a faces (−sin a, cos a); steer +1 turns right).
 
 use std::f64::consts::PI;
 

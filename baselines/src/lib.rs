@@ -1,5 +1,5 @@
 //! Agents that race in the env: the [`Agent`] trait, agent spec strings and their registry, and the
-//! scripted baselines of issue 3 (`random`, `pure-pursuit`, `racer`).
+//! scripted baselines (`random`, `pure-pursuit`, `racer`).
 //!
 //! Learning agents (the DLC crate's `checkpoint:PATH`) plug in through the same trait: the harness
 //! registers a factory for them in a [`Registry`], so this crate never depends on them.

@@ -1,11 +1,11 @@
-//! `pure-pursuit[:k=6,gain=2,speed=30,gas=0.3]`, defined exactly as issue 3 states (all in f64):
+//! `pure-pursuit[:k=6,gain=2,speed=30,gas=0.3]`, defined as follows (all in f64):
 //! before each step, on the state after the previous step, p = hull position; k = nearest
 //! centreline point (lowest index on ties); q = point (k + K) mod T; desired = atan2(−(q.x − p.x),
 //! q.y − p.y); e = ((angle − desired + π) rem_euclid 2π) − π; steer = clamp(gain·e, −1, 1);
 //! gas = `gas` if speed < `speed` else 0; brake 0.
 //!
 //! The definition looks K points ahead in index order, which is the driving direction of a CCW
-//! race. In a CW race the cars drive against index order (multicar-racing spec §4), so there we
+//! race. In a CW race the cars drive against index order (docs/env.md#start-grid), so there we
 //! look at (k − K) mod T; CCW races follow the definition to the letter.
 
 use crate::geometry::{heading_to, loop_index, wrap_diff};
@@ -94,7 +94,7 @@ mod tests {
     use env::{EnvConfig, MultiCarRacing};
     use std::f64::consts::PI;
 
-    /// The issue's definition written out independently, for one car of a state.
+    /// The definition above written out independently, for one car of a state.
     fn reference(
         state: &env::RaceState,
         track: &env::Track,

@@ -1,4 +1,4 @@
-//! `racer`: a scripted agent that actually races (issue 3, item 2), built on the privileged state.
+//! `racer`: a scripted agent that actually races, built on the privileged state.
 //!
 //! At reset it plans a speed profile for the whole lap from the centreline:
 //! 1. curvature κᵢ at each point, from the turn between the chords to points i ± `w` over their
@@ -18,7 +18,7 @@ use crate::{Agent, AgentKind, Observation, RaceInfo};
 use env::{Action, Direction, Track};
 use std::sync::Arc;
 
-/// Tunable constants (spec parameters of the same names).
+/// Tunable constants (the `racer:` agent-spec parameters of the same names).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RacerParams {
     /// Top speed on straights (m/s).

@@ -1,5 +1,5 @@
-//! The one seed-derivation function of mcr-bench (protocol.md: "Seeds of everything derive from
-//! (master seed, unit, race index) by a documented function").
+//! The one seed-derivation function of mcr-bench: the seeds of everything derive from (master seed,
+//! unit, race index) through it, as documented here.
 //!
 //! `mix(&[a, b, c, …])` folds the words left to right through SplitMix64's finaliser:
 //! `h = 0x6A09E667F3BCC908` (√2 fraction, an arbitrary non-zero start); for each word `w`:

@@ -1,5 +1,5 @@
 //! Agent spec strings (`random`, `random:seed=3`, `pure-pursuit:k=6,gain=2,speed=30,gas=0.3`,
-//! `racer`, `checkpoint:PATH`) and the registry that turns them into agents (issue 3, item 1).
+//! `racer`, `checkpoint:PATH`) and the registry that turns them into agents.
 //!
 //! Grammar: `NAME[:ARG]`. For scripted agents ARG is `key=value` pairs joined by commas; a kind may
 //! instead take ARG verbatim (`checkpoint:PATH`). In a list (`--agents A,B,C`) commas separate

@@ -1,4 +1,4 @@
-//! Criterion benches of the env (issue 2): step with every observation rendered for N = 1, 2, 4 cars,
+//! Criterion benches of the env: step with every observation rendered for N = 1, 2, 4 cars,
 //! step without rendering, and reset. `cargo bench -p mcr-env`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};

@@ -1,29 +1,31 @@
-//! The gym 0.17 car (spec §3) as "Option B" (§3.6–3.7): one rigid body carrying the whole car's mass,
-//! four wheels kept as kinematic state (spin, steering joint angle, tile sets), wheel forces computed
-//! here and integrated by `crate::physics` on rapier2d.
+//! The gym 0.17 car (docs/env.md#the-car) as "Option B" (docs/env.md#option-b-recipe): one rigid
+//! body carrying the whole car's mass, four wheels kept as kinematic state (spin, steering joint
+//! angle, tile sets), wheel forces computed here and integrated by `crate::physics` on rapier2d.
 
 use std::f64::consts::PI;
 
-/// SIZE = 0.02 m per model unit (§3.1).
+/// SIZE = 0.02 m per model unit (docs/env.md#geometry-and-mass).
 pub const SIZE: f64 = 0.02;
-/// §3.2: 1e8·SIZE².
+/// 1e8·SIZE² (docs/env.md#dynamics-constants).
 pub const ENGINE_POWER: f64 = 100_000_000.0 * SIZE * SIZE;
-/// §3.2: virtual spin inertia of a wheel, 4000·SIZE².
+/// Virtual spin inertia of a wheel, 4000·SIZE² (docs/env.md#dynamics-constants).
 pub const WHEEL_MOMENT_OF_INERTIA: f64 = 4000.0 * SIZE * SIZE;
-/// §3.2: 1e6·SIZE² N.
+/// Road friction limit, 1e6·SIZE² N (docs/env.md#dynamics-constants).
 pub const FRICTION_LIMIT: f64 = 1_000_000.0 * SIZE * SIZE;
-/// §3.2: slip-force gain 205000·SIZE².
+/// Slip-force gain 205000·SIZE² (docs/env.md#dynamics-constants).
 pub const SLIP_GAIN: f64 = 205_000.0 * SIZE * SIZE;
-/// §3.4: wheel radius 27·SIZE.
+/// Wheel radius 27·SIZE (docs/env.md#dynamics-constants).
 pub const WHEEL_RAD: f64 = 27.0 * SIZE;
 /// Half extents of a wheel box (14·SIZE × 27·SIZE).
 pub const WHEEL_HALF: [f64; 2] = [14.0 * SIZE, 27.0 * SIZE];
-/// §3.2: rad/s removed per step at brake 1.
+/// Rad/s removed per step at brake 1 (docs/env.md#dynamics-constants).
 pub const BRAKE_FORCE: f64 = 15.0;
-/// Local anchors of wheels 0..3 (front-left, front-right, rear-left, rear-right), §3.1.
+/// Local anchors of wheels 0..3: front-left, front-right, rear-left, rear-right
+/// (docs/env.md#geometry-and-mass).
 pub const WHEEL_POS: [[f64; 2]; 4] = [[-1.1, 1.6], [1.1, 1.6], [-1.1, -1.64], [1.1, -1.64]];
 /// The four hull fixtures in Box2D's stored (CCW, convex-hull) vertex order, as the golden index
-/// records them (`car_model.hull_fixture_local_vertices`): this is the draw order of §7.3.
+/// records them (`car_model.hull_fixture_local_vertices`): the draw order of
+/// docs/env.md#draw-order.
 pub const HULL_POLYS: [&[[f64; 2]]; 4] = [
     &[[1.2, 2.2], [1.2, 2.6], [-1.2, 2.6], [-1.2, 2.2]],
     &[[0.4, 0.4], [0.3, 2.4], [-0.3, 2.4], [-0.4, 0.4]],
@@ -39,23 +41,27 @@ pub const HULL_POLYS: [&[[f64; 2]]; 4] = [
     ],
     &[[1.0, -2.4], [1.0, -1.8], [-1.0, -1.8], [-1.0, -2.4]],
 ];
-/// §3.7 item 1: the whole car's mass, local centre of mass and inertia about it.
+/// The whole car's mass, local centre of mass and inertia about it
+/// (docs/env.md#option-b-recipe item 1).
 pub const CAR_MASS: f64 = 7.30192;
 pub const CAR_COM: [f64; 2] = [0.0, -0.080458];
 pub const CAR_INERTIA: f64 = 19.1704;
-/// §3.7 item 3: Σ m_w·|a_i − c|² / I, the yaw kept by the wheels' straight-line position update.
+/// Σ m_w·|a_i − c|² / I, the yaw kept by the wheels' straight-line position update
+/// (docs/env.md#option-b-recipe item 3).
 pub const YAW_KEEP: f64 = 0.048434;
-/// §3.5: Box2D's max translation (2 m/step) and rotation (π/2 per step) caps at dt = 0.02.
+/// Box2D's max translation (2 m/step) and rotation (π/2 per step) caps at dt = 0.02
+/// (docs/env.md#physics-step).
 pub const MAX_SPEED: f64 = 100.0;
 pub const MAX_ANGVEL: f64 = 0.5 * PI / 0.02;
-/// Steering joint limit (§3.1) and where Box2D's position correction leaves an overshoot (§3.7 item 4).
+/// Steering joint limit (docs/env.md#geometry-and-mass) and where Box2D's position correction
+/// leaves an overshoot (docs/env.md#option-b-recipe item 4).
 pub const JOINT_LIMIT: f64 = 0.4;
 pub const JOINT_OVERSHOOT: f64 = 0.4349;
 /// Box2D's max angular correction per step, 8°.
 pub const MAX_ANGULAR_CORRECTION: f64 = 8.0 * PI / 180.0;
 
-/// Per-wheel state (§3.3–3.4). `tiles` is the set of tiles the wheel overlaps, as the contact listener
-/// maintains it (sorted, small).
+/// Per-wheel state (docs/env.md#control-mapping, docs/env.md#wheel-step). `tiles` is the set of
+/// tiles the wheel overlaps, as the contact listener maintains it (sorted, small).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Wheel {
     pub omega: f64,
@@ -80,12 +86,12 @@ pub struct WheelForce {
 pub struct Kinematics {
     /// Hull body origin.
     pub position: [f64; 2],
-    /// Unwrapped hull angle (§3.7 item 6).
+    /// Unwrapped hull angle (docs/env.md#option-b-recipe item 6).
     pub angle: f64,
     /// Velocity of the centre of mass.
     pub velocity: [f64; 2],
     pub angvel: f64,
-    /// Hull angle at the start of the previous step (§3.7 item 2).
+    /// Hull angle at the start of the previous step (docs/env.md#option-b-recipe item 2).
     pub prev_angle: f64,
 }
 
@@ -99,7 +105,7 @@ fn sign(x: f64) -> f64 {
     crate::track::np_sign(x)
 }
 
-/// The controls of §3.3 for one car: `steer(−a0)`, `gas(a1)`, `brake(a2)`.
+/// The controls of docs/env.md#control-mapping for one car: `steer(−a0)`, `gas(a1)`, `brake(a2)`.
 pub fn apply_controls(wheels: &mut [Wheel; 4], steer: f64, gas: f64, brake: f64) {
     wheels[0].steer = -steer;
     wheels[1].steer = -steer;
@@ -113,8 +119,9 @@ pub fn apply_controls(wheels: &mut [Wheel; 4], steer: f64, gas: f64, brake: f64)
     }
 }
 
-/// §3.4 for every wheel in index order, with the §3.7 item 2 lagged lever arm. Updates each wheel's
-/// spin and phase; returns the forces to integrate.
+/// docs/env.md#wheel-step for every wheel in index order, with the lagged lever arm of
+/// docs/env.md#option-b-recipe item 2. Updates each wheel's spin and phase; returns the forces to
+/// integrate.
 pub fn wheel_forces(k: &Kinematics, wheels: &mut [Wheel; 4], dt: f64) -> [WheelForce; 4] {
     let mut out = [WheelForce {
         force: [0.0; 2],
@@ -124,7 +131,8 @@ pub fn wheel_forces(k: &Kinematics, wheels: &mut [Wheel; 4], dt: f64) -> [WheelF
     for (i, w) in wheels.iter_mut().enumerate() {
         let err = w.steer - w.joint_angle;
         let motor_speed = sign(err) * (50.0 * err.abs()).min(3.0);
-        // §3.4: grass 0.6·400; on any tile max(240, 400·road_friction) = 400 (road_friction is 1).
+        // Grass 0.6·400; on any tile max(240, 400·road_friction) = 400, road_friction being 1
+        // (docs/env.md#wheel-step).
         let friction_limit = if w.tiles.is_empty() {
             FRICTION_LIMIT * 0.6
         } else {
@@ -175,8 +183,8 @@ pub fn wheel_forces(k: &Kinematics, wheels: &mut [Wheel; 4], dt: f64) -> [WheelF
     out
 }
 
-/// §3.7 items 3–4: the new COM velocity and angular velocity after this step's wheel forces, capped
-/// at Box2D's limits.
+/// The new COM velocity and angular velocity after this step's wheel forces, capped at Box2D's
+/// limits (docs/env.md#option-b-recipe item 3).
 pub fn integrate_velocity(k: &Kinematics, forces: &[WheelForce; 4], dt: f64) -> ([f64; 2], f64) {
     let com_world = add(k.position, rotate(k.angle, CAR_COM));
     let mut f = [0.0; 2];
@@ -200,7 +208,8 @@ pub fn integrate_velocity(k: &Kinematics, forces: &[WheelForce; 4], dt: f64) -> 
     (v, w)
 }
 
-/// §3.7 item 4: advance a steering joint by one step of its motor, with Box2D's limit behaviour.
+/// Advances a steering joint by one step of its motor, with Box2D's limit behaviour
+/// (docs/env.md#option-b-recipe item 4).
 pub fn advance_joint(a0: f64, motor_speed: f64, dt: f64) -> f64 {
     let d = motor_speed * dt;
     if a0 > -JOINT_LIMIT && a0 < JOINT_LIMIT {
@@ -223,7 +232,7 @@ pub fn advance_joint(a0: f64, motor_speed: f64, dt: f64) -> f64 {
     }
 }
 
-/// §3.1 spawn quirk: the reset step's joint snap rotates the hull by Δ(θ) (validated fit).
+/// The reset step's joint snap rotates the hull by Δ(θ), a fit to Box2D (docs/env.md#spawn-snap).
 pub fn spawn_snap(theta: f64) -> f64 {
     -theta.sin() * (0.0485 + 0.001 * (1.0 - theta.cos()))
 }

@@ -1,12 +1,15 @@
-//! Constructor options of MultiCarRacing-v0 (spec §6) plus the port's own, documented additions.
+//! Constructor options of MultiCarRacing-v0 (docs/env.md#spaces-and-options) plus the port's own,
+//! documented additions.
 
 use crate::error::EnvError;
 use serde::{Deserialize, Serialize};
 
-/// More cars than this is a configuration mistake, not a race (colours repeat after 8, §4).
+/// More cars than this is a configuration mistake, not a race (colours repeat after 8,
+/// docs/env.md#constants).
 pub const MAX_AGENTS: usize = 64;
 
-/// Driving direction of a race (spec §4): CCW follows the generation direction, CW faces against it.
+/// Driving direction of a race (docs/env.md#start-grid): CCW follows the generation direction, CW
+/// faces against it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Direction {
@@ -14,7 +17,7 @@ pub enum Direction {
     Cw,
 }
 
-/// How cars are assigned to start-grid slots on reset (spec §4).
+/// How cars are assigned to start-grid slots on reset (docs/env.md#start-grid).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum StartOrder {
@@ -28,24 +31,25 @@ pub enum StartOrder {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EnvConfig {
-    /// Number of cars (spec §6, default 2).
+    /// Number of cars (default 2).
     pub num_agents: usize,
     /// Used when `use_random_direction` is false.
     pub direction: Direction,
     /// Draw CW/CCW every reset (the original's default: true).
     pub use_random_direction: bool,
-    /// Draw the blue backwards triangle in the HUD (§7.4).
+    /// Draw the blue backwards triangle in the HUD (docs/env.md#hud).
     pub backwards_flag: bool,
-    /// Vertical window position of the ego car (§6, default 0.25).
+    /// Vertical window position of the ego car (docs/env.md#camera, default 0.25).
     pub h_ratio: f64,
-    /// Each view draws its own car red and all others blue (§4).
+    /// Each view draws its own car red and all others blue (docs/env.md#start-grid).
     pub use_ego_color: bool,
-    /// Port addition (§4, off by default): a seeded permutation of the car colours every reset, as the
-    /// paper's training harness did.
+    /// Port addition (docs/env.md#start-grid, off by default): a seeded permutation of the car
+    /// colours every reset, as the paper's training harness did.
     pub randomize_colors: bool,
     /// Start-grid assignment.
     pub start_order: StartOrder,
-    /// gym TimeLimit (§0: 1000). Reaching it sets `truncated`.
+    /// gym TimeLimit (default 1000). Reaching it sets `truncated`
+    /// (docs/env.md#termination-and-truncation).
     pub max_episode_steps: u32,
     /// Render the 96×96 observations. Off saves ~all of the step time for agents that read only the
     /// privileged state (scripted baselines); observations are then empty.

@@ -1,10 +1,10 @@
-//! Tile overlap (spec §5, §3.6): which tiles each wheel and hull fixture overlaps, by a separating-axis
-//! test against the tile quads near the car, found through a uniform grid. Box2D's sensor test
-//! includes each polygon's 0.01 m skin, so shapes closer than 0.02 m count as touching.
+//! Tile overlap (docs/env.md#tile-visits): which tiles each wheel and hull fixture overlaps, by a
+//! separating-axis test against the tile quads near the car, found through a uniform grid. Box2D's
+//! sensor test includes each polygon's 0.01 m skin, so shapes closer than 0.02 m count as touching.
 
 use crate::track::{Quad, Track, bbox};
 
-/// Two 0.01 m polygon skins (b2_polygonRadius), §3.1.
+/// Two 0.01 m polygon skins (b2_polygonRadius, docs/env.md#geometry-and-mass).
 const SKIN: f64 = 0.02;
 const CELL: f64 = 8.0;
 

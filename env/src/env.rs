@@ -1,5 +1,5 @@
-//! `MultiCarRacing`: reset and step with the original's event timing (spec §5–6), PettingZoo-parallel
-//! results per agent, and the privileged state scripted agents read.
+//! `MultiCarRacing`: reset and step with the original's event timing (docs/env.md#reset-and-step),
+//! PettingZoo-parallel results per agent, and the privileged state scripted agents read.
 //!
 //! Per env step: controls → wheel forces from the previous step's tile sets → tile overlaps at the
 //! pre-integration pose (rewards, tile colours) → rapier integration → observations → step rewards.
@@ -24,9 +24,9 @@ pub const OBS_W: usize = STATE_W;
 pub const OBS_H: usize = STATE_H;
 pub const OBS_C: usize = 3;
 pub const OBS_LEN: usize = OBS_W * OBS_H * OBS_C;
-/// §0: FPS 50.
+/// Steps per second (docs/env.md#constants).
 pub const FPS: f64 = 50.0;
-/// §0 CAR_COLORS, by car id mod 8.
+/// Car colours by car id mod 8 (docs/env.md#constants).
 pub const CAR_COLORS: [[f64; 3]; 8] = [
     [0.8, 0.0, 0.0],
     [0.0, 0.0, 0.8],
@@ -41,8 +41,9 @@ const EGO_COLOR: [f64; 3] = [0.8, 0.0, 0.0];
 const OTHER_COLOR: [f64; 3] = [0.0, 0.0, 0.8];
 
 /// One car's controls. Steer in [−1, 1] (+1 turns right), gas and brake in [0, 1]. Gas is clipped
-/// to [0, 1] as in the original; steer and brake are passed on unclipped (§3.3): |steer| ≳ 0.42 is
-/// full lock anyway, brake < 0 does nothing and brake ≥ 0.9 locks the wheels.
+/// to [0, 1] as in the original; steer and brake are passed on unclipped
+/// (docs/env.md#control-mapping): |steer| ≳ 0.42 is full lock anyway, brake < 0 does nothing and
+/// brake ≥ 0.9 locks the wheels.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
 pub struct Action {
     pub steer: f64,
@@ -55,7 +56,7 @@ impl Action {
         Action { steer, gas, brake }
     }
 
-    /// Splits a flat 3N vector (the original accepts one, §6) into actions.
+    /// Splits a flat 3N vector (the original accepts one, docs/env.md#step) into actions.
     pub fn from_flat(v: &[f64]) -> Result<Vec<Action>, EnvError> {
         if !v.len().is_multiple_of(3) {
             return Err(EnvError::InvalidConfig(format!(
@@ -69,7 +70,8 @@ impl Action {
     }
 }
 
-/// Per-agent action space: Box((3,), low [−1, 0, 0], high [1, 1, 1]) (§6; declared per agent here).
+/// Per-agent action space: Box((3,), low [−1, 0, 0], high [1, 1, 1]) (declared per agent here,
+/// docs/env.md#spaces-and-options).
 pub const ACTION_LOW: [f64; 3] = [-1.0, 0.0, 0.0];
 pub const ACTION_HIGH: [f64; 3] = [1.0, 1.0, 1.0];
 /// Per-agent observation space: Box(96×96×3, u8).
@@ -162,7 +164,7 @@ pub struct MultiCarRacing {
     grid: TileGrid,
     physics: Physics,
     cars: Vec<CarSim>,
-    /// Tile colour reset by any contact (§5).
+    /// Tile colour reset by any contact (docs/env.md#tile-visits).
     touched: Vec<bool>,
     /// `visited[tile * N + car]`.
     visited: Vec<bool>,
@@ -233,7 +235,7 @@ impl MultiCarRacing {
         &self.track
     }
 
-    /// Tiles whose colour a contact has reset (§5).
+    /// Tiles whose colour a contact has reset (docs/env.md#tile-visits).
     pub fn touched_tiles(&self) -> &[bool] {
         &self.touched
     }
@@ -248,7 +250,8 @@ impl MultiCarRacing {
             self.rng = ChaCha8Rng::seed_from_u64(s);
         }
         let n = self.config.num_agents;
-        // §6 draw order: direction, permutation, then the track (from its own stream).
+        // Random draws in order: direction, permutation, colours, then the track from its own
+        // stream (docs/env.md#seeding-and-rng).
         self.direction = if self.config.use_random_direction {
             if self.rng.next_u32() & 1 == 0 {
                 Direction::Cw
@@ -272,7 +275,7 @@ impl MultiCarRacing {
         Ok(self.observations())
     }
 
-    /// Spawns the cars and runs the reset step (`step(None)` of §6).
+    /// Spawns the cars and runs the reset step (the original's `step(None)`, docs/env.md#reset).
     fn start_race(
         &mut self,
         order: Vec<usize>,
@@ -312,7 +315,8 @@ impl MultiCarRacing {
                 left_playfield: false,
             });
         }
-        // The reset step's overlap test sees each wheel at its unrotated spawn offset (§5, §3.1).
+        // The reset step's overlap test sees each wheel at its unrotated spawn offset
+        // (docs/env.md#spawn-snap).
         if self.flat.is_none() {
             for c in (0..n).rev() {
                 let k = self.cars[c].kin;
@@ -329,7 +333,7 @@ impl MultiCarRacing {
             self.set_flat_surface();
         }
         // The joint snap of the reset step: the hull turns by Δ(θ) about the car's centre of mass and
-        // every joint is left at −Δ (§3.1, validated recipe).
+        // every joint is left at −Δ (docs/env.md#spawn-snap).
         for (c, car) in self.cars.iter_mut().enumerate() {
             let theta = car.kin.angle;
             let delta = car::spawn_snap(theta);
@@ -356,7 +360,7 @@ impl MultiCarRacing {
         }
     }
 
-    /// §4: grid slot → (body origin, angle), skewed offset kept.
+    /// Grid slot → (body origin, angle), skewed offset kept (docs/env.md#start-grid).
     fn grid_pose(&self, slot: usize) -> ([f64; 2], f64) {
         let n = self.track.points.len() as isize;
         let line = (slot / 2) as isize;
@@ -373,8 +377,8 @@ impl MultiCarRacing {
         (pos, theta)
     }
 
-    /// Begin/End logic of the contact listener for car `c` (§5): wheel tile sets, first-visit
-    /// rewards, tile colours. Hull fixtures only recolour tiles.
+    /// Begin/End logic of the contact listener for car `c` (docs/env.md#tile-visits): wheel tile
+    /// sets, first-visit rewards, tile colours. Hull fixtures only recolour tiles.
     fn fire_contacts(&mut self, c: usize, wheel_boxes: &[Vec<[f64; 2]>; 4]) {
         let n = self.config.num_agents;
         let n_tiles = self.track.n_tiles();
@@ -450,7 +454,8 @@ impl MultiCarRacing {
             let (v, w) = car::integrate_velocity(&car.kin, &forces, dt);
             motion.push((v, w, forces.map(|f| f.motor_speed)));
         }
-        // (3) overlaps at the pre-integration pose, highest car id first (§5).
+        // (3) overlaps at the pre-integration pose, highest car id first
+        // (docs/env.md#event-timing).
         if self.flat.is_none() {
             for c in (0..n).rev() {
                 let boxes = self.wheel_boxes(c);
@@ -542,7 +547,8 @@ impl MultiCarRacing {
         })
     }
 
-    /// §6 step 6.3: heading against the nearest centreline point's direction by more than π/2.
+    /// Heading against the nearest centreline point's direction by more than π/2
+    /// (docs/env.md#step item 6).
     fn is_backward(&self, c: usize) -> bool {
         let k = &self.cars[c].kin;
         let [vx, vy] = k.velocity;

@@ -1,22 +1,25 @@
-//! rapier2d world of the cars (spec §3.5–3.7): one dynamic body per car with the whole car's mass
-//! properties, hull and wheel colliders for real car–car contacts, Box2D's caps applied by hand.
+//! rapier2d world of the cars (docs/env.md#physics-step, docs/env.md#option-b-recipe): one dynamic
+//! body per car with the whole car's mass properties, hull and wheel colliders for real car–car
+//! contacts, Box2D's caps applied by hand.
 //!
-//! The wheel forces are integrated by us into velocities (§3.7 item 5: rapier's per-substep force
-//! integration lags the pose), then rapier's step resolves car–car contacts and moves the bodies.
-//! Tiles are not physics objects here: their overlap with wheels is a geometric test in
-//! `crate::contact` that follows Box2D's event timing (§3.6, §5).
+//! The wheel forces are integrated by us into velocities (docs/env.md#option-b-recipe item 5:
+//! rapier's per-substep force integration lags the pose), then rapier's step resolves car–car
+//! contacts and moves the bodies. Tiles are not physics objects here: their overlap with wheels is
+//! a geometric test in `crate::contact` that follows Box2D's event timing
+//! (docs/env.md#event-timing).
 
 use crate::car::{
     self, CAR_COM, CAR_INERTIA, CAR_MASS, HULL_POLYS, Kinematics, WHEEL_HALF, WHEEL_POS,
 };
 use rapier2d::prelude::*;
 
-/// Membership groups: hulls collide with hulls and wheels; wheels only with hulls (§3.1: wheel
-/// category 0x20, mask 0x1). A car's own wheels never touch its hull: they share one rigid body.
+/// Membership groups: hulls collide with hulls and wheels; wheels only with hulls (wheel category
+/// 0x20, mask 0x1: docs/env.md#geometry-and-mass). A car's own wheels never touch its hull: they
+/// share one rigid body.
 const HULL_GROUP: Group = Group::GROUP_1;
 const WHEEL_GROUP: Group = Group::GROUP_2;
 
-/// §3.1 / §3.3: car–car contacts have friction 0.2 and restitution 0.
+/// Car–car contacts have friction 0.2 and restitution 0 (docs/env.md#geometry-and-mass).
 const CAR_FRICTION: f64 = 0.2;
 
 pub struct CarBody {
@@ -40,7 +43,7 @@ impl Physics {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0);
         world.integration_parameters.dt = dt;
-        // §3.7 item 5: keep at least 4 solver iterations.
+        // At least 4 solver iterations (docs/env.md#option-b-recipe item 5).
         world.integration_parameters.num_solver_iterations = 4;
         Physics {
             world,
@@ -133,13 +136,14 @@ impl Physics {
         let b = &self.world.bodies[self.cars[car].body];
         let pos = b.translation();
         let wrapped = b.rotation().angle();
-        // §3.7 item 6: accumulate the rotation so spins do not wrap.
+        // Accumulate the rotation so spins do not wrap (docs/env.md#option-b-recipe item 6).
         let d = (wrapped - prev.angle + std::f64::consts::PI)
             .rem_euclid(2.0 * std::f64::consts::PI)
             - std::f64::consts::PI;
         let mut v = [b.linvel().x, b.linvel().y];
         let mut w = b.angvel();
-        // §3.5: Box2D caps every body at 2 m and π/2 rad per step; contacts may push past them.
+        // Box2D caps every body at 2 m and π/2 rad per step; contacts may push past them
+        // (docs/env.md#physics-step).
         let speed = (v[0] * v[0] + v[1] * v[1]).sqrt();
         if speed > car::MAX_SPEED {
             v = [v[0] * car::MAX_SPEED / speed, v[1] * car::MAX_SPEED / speed];

@@ -1,6 +1,6 @@
-//! gym 0.17 seeding (spec §1): SHA-512 of the decimal seed → MT19937 `init_by_array` → 53-bit
-//! uniforms. Only track generation draws from this stream; everything else random in the env comes
-//! from the env's own ChaCha generator (see `crate::env`).
+//! gym 0.17 seeding (docs/env.md#seeding-and-rng): SHA-512 of the decimal seed → MT19937
+//! `init_by_array` → 53-bit uniforms. Only track generation draws from this stream; everything else
+//! random in the env comes from the env's own ChaCha generator (see `crate::env`).
 
 use rand_mt::Mt;
 use sha2::{Digest, Sha512};
@@ -27,7 +27,8 @@ pub fn int_list_from_bigint(mut v: u64) -> Vec<u32> {
     words
 }
 
-/// MT19937 keys that `seeding.np_random(seed)` hands to `RandomState.seed` (spec §1 test vectors).
+/// MT19937 keys that `seeding.np_random(seed)` hands to `RandomState.seed` (check values in
+/// docs/env.md#seeding-and-rng).
 pub fn gym_keys(seed: u64) -> Vec<u32> {
     int_list_from_bigint(hash_seed(seed))
 }

@@ -1,11 +1,12 @@
-//! Track generation of gym 0.17 `_create_track` (spec §2), quirks included: the component-wise glue
-//! check, the unwrapped −2π beta jump in the kerb test, the in-place kerb propagation, the seam tile.
+//! Track generation of gym 0.17 `_create_track` (docs/env.md#track-generation), quirks included:
+//! the component-wise glue check, the unwrapped −2π beta jump in the kerb test, the in-place kerb
+//! propagation, the seam tile.
 
 use crate::seeding::GymRng;
 use serde::Serialize;
 use std::f64::consts::PI;
 
-/// §0 constants.
+/// Track constants (docs/env.md#constants).
 pub const SCALE: f64 = 6.0;
 pub const TRACK_RAD: f64 = 900.0 / SCALE;
 pub const PLAYFIELD: f64 = 2000.0 / SCALE;
@@ -36,10 +37,10 @@ impl TrackPoint {
     }
 }
 
-/// A quad in world metres, vertices in gym's order (L1, R1, R2, L2 for tiles, §2.7).
+/// A quad in world metres, vertices in gym's order (L1, R1, R2, L2 for tiles, docs/env.md#tiles).
 pub type Quad = [[f64; 2]; 4];
 
-/// A render-only kerb quad following tile `tile` in the render list (§2.7).
+/// A render-only kerb quad following tile `tile` in the render list (docs/env.md#tiles).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Kerb {
     pub tile: usize,
@@ -56,11 +57,11 @@ pub struct Track {
     pub tiles: Vec<Quad>,
     /// Bounding box [x0, y0, x1, y1] of each tile (for culling).
     pub tile_bbox: Vec<[f64; 4]>,
-    /// `border[i]` of §2.6 after propagation.
+    /// Kerb flag of each tile after the extension pass (docs/env.md#kerbs).
     pub border: Vec<bool>,
     /// Kerbs in render order (ascending tile index).
     pub kerbs: Vec<Kerb>,
-    /// How many `_create_track` attempts this reset used (§2.5).
+    /// How many `_create_track` attempts this reset used (docs/env.md#retry).
     pub attempts: u32,
 }
 
@@ -69,12 +70,14 @@ impl Track {
         self.tiles.len()
     }
 
-    /// Base colour of tile i before any contact: 0.40 / 0.41 / 0.42 (§2.7, evaluated as gym does).
+    /// Base colour of tile i before any contact: 0.40 / 0.41 / 0.42, evaluated as gym does
+    /// (docs/env.md#tiles).
     pub fn tile_base_color(i: usize) -> f64 {
         ROAD_COLOR + 0.01 * (i % 3) as f64
     }
 
-    /// Generates a track, retrying with the same stream until an attempt succeeds (§2.5).
+    /// Generates a track, retrying with the same stream until an attempt succeeds
+    /// (docs/env.md#retry).
     pub fn generate(rng: &mut GymRng) -> Track {
         let mut attempts = 0;
         loop {
@@ -85,11 +88,12 @@ impl Track {
         }
     }
 
-    /// Builds tiles and kerbs from a centreline (§2.6–2.7).
+    /// Builds tiles and kerbs from a centreline (docs/env.md#kerbs, docs/env.md#tiles).
     pub fn from_points(points: Vec<TrackPoint>, attempts: u32) -> Track {
         let n = points.len();
         let at = |i: isize| points[i.rem_euclid(n as isize) as usize];
-        // §2.6 first pass: raw (unwrapped) beta differences, four in a row, all one way.
+        // Kerb detection: raw (unwrapped) beta differences, four in a row, all one way
+        // (docs/env.md#kerbs).
         let mut border = vec![false; n];
         for (i, b) in border.iter_mut().enumerate() {
             let mut good = true;
@@ -238,10 +242,10 @@ pub fn pairwise_sum(v: &[f64]) -> f64 {
     }
 }
 
-/// One `_create_track` attempt (§2.1–2.4): exactly 24 uniform draws, then the trace, the lap cut and
-/// the glue check. `None` when the attempt fails.
+/// One `_create_track` attempt (docs/env.md#track-generation): exactly 24 uniform draws, then the
+/// trace, the lap cut and the glue check. `None` when the attempt fails.
 fn trace_attempt(rng: &mut GymRng) -> Option<Vec<TrackPoint>> {
-    // §2.1 checkpoints.
+    // Checkpoints (docs/env.md#checkpoints).
     let mut checkpoints = [(0.0f64, 0.0f64, 0.0f64); CHECKPOINTS];
     let start_alpha = 2.0 * PI * (-0.5) / CHECKPOINTS as f64;
     for (c, cp) in checkpoints.iter_mut().enumerate() {
@@ -258,7 +262,7 @@ fn trace_attempt(rng: &mut GymRng) -> Option<Vec<TrackPoint>> {
         }
         *cp = (alpha, rad * alpha.cos(), rad * alpha.sin());
     }
-    // §2.2 the pen.
+    // The pen (docs/env.md#pen-trace).
     let (mut x, mut y, mut beta) = (1.5 * TRACK_RAD, 0.0f64, 0.0f64);
     let mut dest_i = 0usize;
     let mut laps = 0;
@@ -328,7 +332,7 @@ fn trace_attempt(rng: &mut GymRng) -> Option<Vec<TrackPoint>> {
             break;
         }
     }
-    // §2.3 cut one lap.
+    // Cut one lap (docs/env.md#lap-cut).
     let (mut i1, mut i2): (Option<usize>, Option<usize>) = (None, None);
     let mut i = track.len();
     loop {
@@ -346,7 +350,7 @@ fn trace_attempt(rng: &mut GymRng) -> Option<Vec<TrackPoint>> {
     }
     let (i1, i2) = (i1?, i2?);
     let track: Vec<TrackPoint> = track[i1..i2 - 1].to_vec();
-    // §2.4 the component-wise glue "distance".
+    // The component-wise glue "distance" (docs/env.md#glue-check).
     let first = track[0];
     let last = track[track.len() - 1];
     let gx = first.beta.cos() * (first.x - last.x);

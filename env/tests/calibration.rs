@@ -1,5 +1,5 @@
-//! The car against the original's single-car traces (`dynamics.json`, variant `env_prestep`, spec
-//! §3.5, §3.7, §10 item 6): speed within max(3 %, 0.3 m/s) over the first 50 steps of each program,
+//! The car against the original's single-car traces (`dynamics.json`, variant `env_prestep`;
+//! docs/env.md#fidelity): speed within max(3 %, 0.3 m/s) over the first 50 steps of each program,
 //! the steering sequence, braking time, the 100 m/s cap.
 
 mod common;
@@ -134,7 +134,7 @@ fn grass_is_slower_than_road() {
         }
         speeds.push(env.state().cars[0].speed);
     }
-    // §3.5: 45.2 m/s on road and 27.3 on grass after 50 steps.
+    // The original: 45.2 m/s on road and 27.3 on grass after 50 steps (docs/env.md#physics-step).
     assert!(
         (speeds[0] - 45.2).abs() < 1.4 && (speeds[1] - 27.3).abs() < 0.9,
         "{speeds:?}"

@@ -62,8 +62,9 @@ fn zero_action_races_reproduce_the_golden_frames() {
                     "{}: {diff} pixels differ outside the score box",
                     file.as_str().unwrap()
                 );
-                // The car pose comes from our physics (the §3.1 snap is a validated fit, not Box2D's
-                // solver), so a pixel or two along a car edge may differ; the rest must be identical.
+                // The car pose comes from our physics (the snap of docs/env.md#spawn-snap is a
+                // fit, not Box2D's solver), so a pixel or two along a car edge may differ; the rest
+                // must be identical.
                 assert!(
                     diff <= 12,
                     "{}: {diff} pixels differ",

@@ -1,6 +1,7 @@
-//! Observations pixel-identical to the original (issue 5): every public golden frame is redrawn from
-//! its recorded state and compared with its PNG. Outside the score box (rows 84–95 × columns 0–16)
-//! every pixel must be identical; the score box is reported and must stay close.
+//! Observations pixel-identical to the original (docs/env.md#fidelity): every public golden frame
+//! is redrawn from its recorded state and compared with its PNG. Outside the score box
+//! (rows 84–95 × columns 0–16) every pixel must be identical; the score box is reported and must
+//! stay close.
 
 mod common;
 use env::render::raster::read_png;

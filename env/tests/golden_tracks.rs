@@ -1,4 +1,5 @@
-//! Tracks identical to the original (spec §1–2, §10 items 1–3) for seeds 0–9 of tracks.json.
+//! Tracks identical to the original for seeds 0–9 of tracks.json, and track invariants over many
+//! seeds (docs/env.md#track-generation, docs/env.md#fidelity).
 
 mod common;
 use env::seeding::GymRng;
@@ -93,7 +94,8 @@ fn track_invariants_over_many_seeds() {
 
 #[test]
 fn seed6_kerb_wraps_six_points_back() {
-    // §2.6: a kerb touching index 0 propagates twice through the wrap (seed 6: kerbs at 291–296).
+    // A kerb touching index 0 propagates twice through the wrap (seed 6: kerbs at 291–296;
+    // docs/env.md#kerbs).
     let t = Track::generate(&mut GymRng::new(6));
     let n = t.n_tiles();
     for i in 291..=296.min(n - 1) {

@@ -1,4 +1,4 @@
-//! Determinism, reward accounting (spec §10 items 4–5, 9) and bad input (issue 2 item 7).
+//! Determinism, reward accounting, episode ends and bad input (docs/env.md#fidelity).
 
 use env::{Action, Direction, EnvConfig, EnvError, MultiCarRacing, StartOrder};
 use proptest::prelude::*;
@@ -10,7 +10,8 @@ fn config(n: usize) -> EnvConfig {
     }
 }
 
-/// Pure pursuit on the privileged state (the issue 3 definition), to drive laps in tests.
+/// Pure pursuit on the privileged state (the `pure-pursuit` baseline's rule), to drive laps in
+/// tests.
 fn pursuit(env: &MultiCarRacing, car: usize, speed: f64, gas: f64) -> Action {
     let s = &env.state().cars[car];
     let pts = &env.track().points;
@@ -92,7 +93,8 @@ fn second_reset_changes_the_track_and_reseeding_restores_it() {
 
 #[test]
 fn start_credit_is_paid_in_step_one() {
-    // §5: seed 0, N = 2, identity order: first-step rewards [1, 2]·1000/298 − 0.1.
+    // Seed 0, N = 2, identity order: first-step rewards [1, 2]·1000/298 − 0.1
+    // (docs/env.md#start-credit).
     let mut env = MultiCarRacing::new(EnvConfig {
         use_random_direction: false,
         start_order: StartOrder::Identity,

@@ -1,7 +1,8 @@
-//! The HUD score text (spec §7.4): "%04i" of the running reward, drawn with per-cell glyph coverage
-//! sampled from the original's DejaVu Sans rendering (`font_table.rs`). The original alpha-blends a
-//! 36 pt TrueType label; any glyph the golden frames never showed at a position falls back to the
-//! same character at another position, then to a plain 3×5 pattern of the same footprint.
+//! The HUD score text (docs/env.md#score-text): "%04i" of the running reward, drawn with per-cell
+//! glyph coverage sampled from the original's DejaVu Sans rendering (`font_table.rs`). The original
+//! alpha-blends a 36 pt TrueType label; any glyph the golden frames never showed at a position
+//! falls back to the same character at another position, then to a plain 3×5 pattern of the same
+//! footprint.
 
 use super::font_table::{GLYPHS, NEG_GLYPHS};
 use super::raster::Canvas;

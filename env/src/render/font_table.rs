@@ -1,8 +1,9 @@
 //! Score glyph coverage (0-255) per (position, character): 3 columns x 5 rows (image rows 88-92),
 //! cell k at columns 2+3k..2+3k+2, sampled from the golden frames' HUD wherever the character was
-//! seen at that position (one-off script over ../shared/reference/frames). Negative scores lay out
-//! differently (DejaVu's '-' is narrower than a digit and the label re-centres), so they have their
-//! own table. Characters never seen at a position fall back as `font.rs` describes.
+//! seen at that position (a one-off script over the golden frames, env/tests/golden/frames).
+//! Negative scores lay out differently (DejaVu's '-' is narrower than a digit and the label
+//! re-centres), so they have their own table. Characters never seen at a position fall back as
+//! `font.rs` describes.
 pub const GLYPHS: &[(usize, char, [[u8; 3]; 5])] = &[
     (
         0,

@@ -1,5 +1,5 @@
-//! Rendering (spec §7): the observation renderer, shared by the env and by `harness render`, and a
-//! top-down view of the whole track for pictures and replays.
+//! Rendering (docs/env.md#observations-and-rendering): the observation renderer, shared by the env
+//! and by `harness render`, and a top-down view of the whole track for pictures and replays.
 
 pub mod font;
 mod font_table;

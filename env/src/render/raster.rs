@@ -1,8 +1,9 @@
-//! A scanline polygon filler with llvmpipe's coverage rule (spec §7.1): vertices snapped to 1/256 px,
-//! a pixel is covered when its centre is strictly inside or on a left or bottom edge. Exact integer
-//! edge arithmetic, so no pixel depends on float rounding inside the filler.
+//! A scanline polygon filler with llvmpipe's coverage rule (docs/env.md#coverage-rule): vertices
+//! snapped to 1/256 px, a pixel is covered when its centre is strictly inside or on a left or
+//! bottom edge. Exact integer edge arithmetic, so no pixel depends on float rounding inside the
+//! filler.
 
-/// Sub-pixel bits of llvmpipe's rasteriser (§7.1).
+/// Sub-pixel bits of llvmpipe's rasteriser (docs/env.md#coverage-rule).
 pub const SUBPIXEL: i64 = 256;
 const HALF: i64 = SUBPIXEL / 2;
 
@@ -17,7 +18,8 @@ pub struct Canvas {
     span_hi: Vec<i64>,
 }
 
-/// round_half_even(f32(f32(c)·255)) (§7.5): 0.3 → 76, 0.9 → 230, as Mesa does.
+/// round_half_even(f32(f32(c)·255)): 0.3 → 76, 0.9 → 230, as Mesa does
+/// (docs/env.md#colour-quantisation).
 pub fn quantize(c: f64) -> u8 {
     let v = (c as f32) * 255.0f32;
     v.clamp(0.0, 255.0).round_ties_even() as u8
@@ -145,7 +147,8 @@ impl Canvas {
         }
     }
 
-    /// Blends white over pixel (col, row) with coverage `alpha` / 255 (the score text, §7.4).
+    /// Blends white over pixel (col, row) with coverage `alpha` / 255 (the score text,
+    /// docs/env.md#score-text).
     pub fn blend_white(&mut self, col: usize, row: usize, alpha: u8) {
         if col >= self.width || row >= self.height || alpha == 0 {
             return;

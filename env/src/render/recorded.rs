@@ -56,7 +56,7 @@ pub fn from_json(scene: &Value) -> Result<RecordedFrame, String> {
     if !frame.is_object() {
         return Err(err("frame (an element of a case's frame_data)"));
     }
-    // Tracks depend only on the seed: one seed() then one reset (§1).
+    // Tracks depend only on the seed: one seed() then one reset (docs/env.md#seeding-and-rng).
     let track = Track::generate(&mut GymRng::new(seed));
     let mut touched = vec![false; track.n_tiles()];
     for t in frame["touched_tiles"]

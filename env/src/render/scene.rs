@@ -1,5 +1,6 @@
-//! What one frame draws (spec §7.3–7.4), independent of where the state came from: the env builds a
-//! `Scene` from its simulation, `harness render` from a recorded golden frame. One drawing code.
+//! What one frame draws (docs/env.md#draw-order, docs/env.md#hud), independent of where the state
+//! came from: the env builds a `Scene` from its simulation, `harness render` from a recorded golden
+//! frame. One drawing code.
 
 use super::font;
 use super::raster::{Canvas, rgb, snap};
@@ -16,7 +17,7 @@ const GRASS: [f64; 3] = [0.4, 0.9, 0.4];
 const WHEEL_COLOR: [f64; 3] = [0.0, 0.0, 0.0];
 const TREAD_COLOR: [f64; 3] = [0.3, 0.3, 0.3];
 
-/// A car as drawn: world-space polygons in draw order (§7.3).
+/// A car as drawn: world-space polygons in draw order (docs/env.md#draw-order).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CarDrawing {
     /// The four hull fixtures (4, 8, 4, 4 vertices).
@@ -62,7 +63,8 @@ impl CarDrawing {
     }
 }
 
-/// §7.3 tread stripe in wheel-local metres, or `None` when both sines are positive.
+/// The tread stripe (docs/env.md#draw-order) in wheel-local metres, or `None` when both sines are
+/// positive.
 pub fn tread_stripe(phase: f64) -> Option<[[f64; 2]; 4]> {
     let (a1, a2) = (phase, phase + 1.2);
     let (s1, s2) = (a1.sin(), a2.sin());
@@ -89,8 +91,8 @@ pub struct Camera {
 }
 
 impl Camera {
-    /// The env's camera (§7.2): zoom animated over the first second, angle following the velocity
-    /// above 0.5 m/s, ego origin at window (500, 800·h_ratio).
+    /// The env's camera (docs/env.md#camera): zoom animated over the first second, angle following
+    /// the velocity above 0.5 m/s, ego origin at window (500, 800·h_ratio).
     pub fn follow(
         t: f64,
         position: [f64; 2],
@@ -149,7 +151,7 @@ impl Camera {
     }
 }
 
-/// HUD bar values as `render_indicators` computes them (§7.4).
+/// HUD bar values as `render_indicators` computes them (docs/env.md#hud).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Hud {
     /// 0.02·|v|.
@@ -176,7 +178,7 @@ pub struct View {
 /// The shared part of a frame: track, tile colours, cars.
 pub struct Scene<'a> {
     pub track: &'a Track,
-    /// `touched[i]`: tile i's colour has been reset to 0.4 by a contact (§5).
+    /// `touched[i]`: tile i's colour has been reset to 0.4 by a contact (docs/env.md#tile-visits).
     pub touched: &'a [bool],
     pub cars: &'a [CarDrawing],
 }
@@ -285,7 +287,8 @@ impl Grow for [f64; 4] {
     }
 }
 
-/// Draws car `view`'s 96×96 observation (§7): world through the camera, then the HUD.
+/// Draws car `view`'s 96×96 observation (docs/env.md#state_pixels): world through the camera, then
+/// the HUD.
 pub fn draw_observation(canvas: &mut Canvas, scene: &Scene, view: &View) {
     debug_assert_eq!((canvas.width, canvas.height), (STATE_W, STATE_H));
     canvas.clear([0, 0, 0]);
