@@ -1,7 +1,7 @@
 //! `cargo run --release -p mcr-dlc --example vs_random -- CHECKPOINT [RACES] [STEPS]`: the checkpoint
 //! agent (evaluation mode) against `random` in two-car races on tracks 0..RACES, cars swapped on every
-//! other race; prints both mean scores and the checkpoint's win ratio. A stand-in for `harness race`
-//! until the harness registers the `checkpoint` kind.
+//! other race; prints both mean scores and the checkpoint's win ratio. A quick check without the
+//! harness (which races checkpoints as `checkpoint:DIR[@N]`).
 use baselines::{Agent, Observation, RaceInfo, RandomAgent};
 use dlc::harness_agent::{CheckpointAgent, load_policy};
 fn main() -> anyhow::Result<()> {

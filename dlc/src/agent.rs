@@ -1,5 +1,5 @@
-//! Acting (dlc.md §5): every racing car runs its own copy of the filter from its own point of view
-//! (decentralised), ego first in its joint state.
+//! Acting (`docs/dlc.md#acting`): every racing car runs its own copy of the filter from its own
+//! point of view (decentralised), ego first in its joint state.
 //!
 //! * `individual`: own image → own embedding → own RSSM.
 //! * `joint`: own image **and the opponent's true image and previous action** (privileged, by
@@ -25,7 +25,7 @@ use burn::tensor::{Device, Tensor};
 pub const ENV_SIZE: usize = 96;
 
 /// Policy space [−1, 1]³ → env action (steer, gas, brake), by the config's [`crate::config::ActionMap`]
-/// (paper: gas and brake (a + 1)/2, dlc.md §2 **[choice]**).
+/// (paper: gas and brake (a + 1)/2 **[choice]**, `docs/dlc.md#networks`).
 pub fn to_env_action(cfg: &DlcConfig, a: [f32; ACT]) -> [f32; 3] {
     cfg.action_map.to_env(a)
 }
@@ -191,7 +191,7 @@ impl Racer {
             out.push(a);
         }
         if c.method == Method::Dlc {
-            // ã^¬i: mode of the shared action model on the opponent half (dlc.md §5).
+            // ã^¬i: mode of the shared action model on the opponent half (docs/dlc.md#acting).
             let opp = to_vec(p.actor.mode(feats.narrow(0, k, k)));
             for i in 0..k {
                 self.prev[i * 2 * ACT + ACT..(i + 1) * 2 * ACT]

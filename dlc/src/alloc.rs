@@ -3,9 +3,8 @@
 //! A train step allocates and frees the same tensor sizes thousands of times (activations, their
 //! gradients, the zero-filled gradients of every `narrow`). glibc's default serves each block over its
 //! adaptive mmap threshold with a fresh `mmap` and trims the heap top on free, so the kernel zeroes
-//! new pages again and again: `clear_page_erms` was 4–8 % of a `quick` `dlc` step under perf, and the
-//! process took 228k page faults in 6 steps. With the thresholds below it took 57k, and a `quick`
-//! `individual` step was about 7 % faster (interleaved A/B, one thread).
+//! new pages again and again; the thresholds below keep that memory for reuse
+//! (`docs/experiments.md#allocator`).
 //!
 //! Only the allocator's bookkeeping changes: no number a run computes depends on it.
 
@@ -25,19 +24,16 @@ const TOP_PAD: i32 = 64 << 20;
 ///
 /// *Why:* glibc serves every block over its mmap threshold (at most 32 MiB, [`MMAP_THRESHOLD`]) with
 /// a fresh `mmap` and unmaps it on free, and a thread's arena does so for any block too large for
-/// its 64 MiB heap whatever the settings. At `paper` a train step allocates and frees about 10 GB of
-/// such blocks (activations of `[2500, 32, 31, 31]` are 307 MB), so the kernel faulted in and
-/// zeroed every page again on every step: `clear_page_erms` was 30 % of an `individual` step under
-/// perf, and the process spent a third of its CPU time in the kernel (2 min of system time in a
-/// 4-min `dlc` bench). The step reuses the same shapes every time, so a freed block is nearly always
-/// wanted again.
+/// its 64 MiB heap whatever the settings. At `paper` a train step allocates and frees gigabytes of
+/// such blocks, so the kernel would fault in and zero every page again on every step
+/// (`docs/experiments.md#allocator`). The step reuses the same shapes every time, so a freed block is
+/// nearly always wanted again.
 ///
 /// **Memory bound (large blocks):** cached plus live large blocks never exceed the largest amount
 /// of live large blocks seen so far. A request the cache cannot serve first returns the oldest
 /// cached blocks to the system until the fresh block fits under that mark. The cache gives memory
 /// back only then: after a phase of large blocks, a phase of small ones (or evaluation after
-/// training) runs beside what the cache holds. Measured at `paper`, the step's peak RSS is the plain
-/// allocator's to 1 % (sizes round up to [`CLASS`]).
+/// training) runs beside what the cache holds. Sizes round up to [`CLASS`].
 ///
 /// No system call runs under the cache's lock (a fresh block is reserved in the counters, then
 /// allocated unlocked), and a fresh zeroed block comes from `calloc` (16-byte alignment keeps std on

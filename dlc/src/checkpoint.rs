@@ -1,4 +1,4 @@
-//! Checkpoints that resume exactly (issue 4 §5), and the episode files of the replay.
+//! Checkpoints that resume exactly (`docs/dlc.md#training-loop`), and the episode files of the replay.
 //!
 //! A checkpoint holds the config, the counters, the train.csv rows so far, the names of the episode files
 //! that make up the replay, every parameter of the three groups and the three Adam states. RNG states
@@ -213,7 +213,7 @@ pub fn load_episode(path: &Path) -> Result<Episode> {
 
 // ---------------------------------------------------------------- checkpoints
 
-/// One train.csv row (issue 4 §4).
+/// One train.csv row (one per race).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RaceRow {
     pub race: usize,

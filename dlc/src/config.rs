@@ -1,12 +1,14 @@
 //! Every hyperparameter of DLC and its baselines in one struct, with named presets.
 //!
-//! `paper` is exactly `dlc.md` (the paper's appendix table, Algorithm 1, protocol stages). `quick` and
-//! `smoke` keep the same pipeline with smaller numbers; whatever preset runs, its full config is written
-//! beside the outputs (`config.json`), so a smaller preset can never claim the paper's numbers.
+//! `paper` is the paper's appendix table, Algorithm 1 and the protocol's stages (`docs/dlc.md#presets`).
+//! `quick` and `smoke` keep the same pipeline with smaller numbers; whatever preset runs, its full
+//! config is written beside the outputs (`config.json`), so a smaller preset can never claim the
+//! paper's numbers.
 
 use serde::{Deserialize, Serialize};
 
-/// Which of the three methods (dlc.md §1). One code path; this switch picks the transition and the inputs.
+/// Which of the three methods (`docs/dlc.md#the-three-methods`). One code path; this switch picks the
+/// transition and the inputs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Hash, PartialOrd, Ord)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
@@ -64,14 +66,14 @@ impl std::fmt::Display for Method {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum ActionMap {
-    /// (a + 1)/2 (dlc.md §2 **[choice]**, Dreamer's wrapper): a zero-mean policy presses both pedals
-    /// half-way, and a half-braked car barely moves.
+    /// (a + 1)/2 (**[choice]**, Dreamer's wrapper; `docs/dlc.md#networks`): a zero-mean policy presses
+    /// both pedals half-way, and a half-braked car barely moves.
     #[default]
     Affine,
     /// max(a, 0): a zero-mean policy presses each pedal only half of the time (the pedal is 0 for
     /// a ≤ 0), so the random prefill and the untrained learner brake less and the replay holds more of
-    /// the tile rewards the model must learn from. `quick` uses it: with the affine map and the same
-    /// actor warm-up the trained agent did not drive (measured, see the issue 4 note).
+    /// the tile rewards the model must learn from. `quick` uses it: with the affine map its trained
+    /// agent did not drive (`docs/experiments.md#why-quicks-actor-settings`).
     Clip,
 }
 
@@ -124,13 +126,13 @@ const fn cl(kernel: usize, stride: usize, out_pad: usize) -> ConvLayer {
 
 /// Encoder and decoder layer geometry for an image size.
 ///
-/// * 96 (paper, dlc.md §2): encoder k4 s3, k4 s2 ×3 → 31, 14, 6, 2 (2×2×8d = 1024 for d = 32); decoder
-///   1 → k5 s2 → 5 → k5 s2 → 13 → k6 s2 (+output_padding 1, dlc.md's [choice]) → 31 → k6 s3 → 96.
+/// * 96 (paper, `docs/dlc.md#networks`): encoder k4 s3, k4 s2 ×3 → 31, 14, 6, 2 (2×2×8d = 1024 for
+///   d = 32); decoder 1 → k5 s2 → 5 → k5 s2 → 13 → k6 s2 (+output_padding 1 **[choice]**: the table's
+///   31 is unreachable otherwise) → 31 → k6 s3 → 96.
 /// * 32 (`quick`, `smoke`: the env's 96×96 frame block-averaged 3×3) **[choice]**: encoder k4 s2 ×3 then
 ///   k2 s1 → 15, 6, 2, 1 (1×1×8d); decoder 1 → k2 s1 → 2 → k4 s2 → 6 → k4 s2 → 14 → k6 s2 → 32. Same
-///   number of layers as the paper so the code path is the same. Measured reason for this decoder: the
-///   first try (Dreamer's 64×64 stack 5, 13, 30 plus a k3 s1 layer to 32) cost 0.91 s fwd+bwd for
-///   1152 images at d = 8 on burn-flex; this one costs 0.33 s (5× fewer multiply-adds).
+///   number of layers as the paper so the code path is the same; this decoder costs about a third of
+///   Dreamer's 64 px stack adapted to 32 (`docs/experiments.md#the-32-px-decoder`).
 pub fn conv_geometry(image_size: usize) -> Option<([ConvLayer; 4], [ConvLayer; 4])> {
     match image_size {
         96 => Some((
@@ -145,7 +147,7 @@ pub fn conv_geometry(image_size: usize) -> Option<([ConvLayer; 4], [ConvLayer; 4
     }
 }
 
-/// All hyperparameters. Field docs give the paper value and the dlc.md section.
+/// All hyperparameters. Field docs give the paper value; `docs/dlc.md` describes what each part does.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DlcConfig {
@@ -155,7 +157,7 @@ pub struct DlcConfig {
     /// Master seed: every RNG of training derives from it (see `seeds::derive`).
     pub seed: u64,
 
-    // ---- images and networks (dlc.md §2) ----
+    // ---- images and networks (docs/dlc.md#networks) ----
     /// Side of the square image the networks see; env frames (96) are block-averaged down to it.
     pub image_size: usize,
     /// Conv depth multiplier d: encoder channels d, 2d, 4d, 8d; decoder 4d, 2d, d, 3 (paper 32).
@@ -170,10 +172,11 @@ pub struct DlcConfig {
     pub head_units: usize,
     /// Minimum std of the RSSM Gaussians: std = softplus(x) + min_std (paper 0.1).
     pub min_std: f64,
-    /// Run the joint cell in both agent orders and average (dlc.md §2 order independence).
+    /// Run the joint cell in both agent orders and average (order independence,
+    /// `docs/dlc.md#networks`).
     pub symmetrize: bool,
 
-    // ---- losses (dlc.md §3, §4) ----
+    // ---- losses (docs/dlc.md#representation-learning, docs/dlc.md#behaviour-learning) ----
     pub free_nats: f64,
     pub kl_scale: f64,
     /// Weights of the three embedding combinations (z¹,z²), (z¹,z̃²), (z̃¹,z²) for `dlc` (paper 2:1:1).
@@ -193,57 +196,44 @@ pub struct DlcConfig {
     /// Action model: initial std (Dreamer 5): std = softplus(s + softplus⁻¹(init)) + min.
     pub action_init_std: f64,
     pub action_min_std: f64,
-    /// Policy gas/brake → env pedals (paper preset: affine, dlc.md §2).
+    /// Policy gas/brake → env pedals (paper preset: affine, `docs/dlc.md#networks`).
     #[serde(default)]
     pub action_map: ActionMap,
     /// Train steps at the start of training during which the action model is not updated (the world
-    /// and value models are) **[choice]**, 0 in `paper` (dlc.md §4 updates all three from the first
-    /// step). Why it exists: at small budgets the actor, following the gradients of a world model that
-    /// has not yet learned what driving pays, saturated its tanh at a corner of the action box within a
-    /// few races, where its gradient vanishes and it stays (measured, issue 4 note).
+    /// and value models are) **[choice]**, 0 in `paper` (which updates all three from the first step).
+    /// Why: at small budgets the actor, following a world model that has not yet learned what driving
+    /// pays, saturates its tanh at a corner of the action box, where its gradient vanishes
+    /// (`docs/experiments.md#why-quicks-actor-settings`).
     #[serde(default)]
     pub actor_warmup: usize,
     /// Store the first reward of every training race without the spawn credit **[choice]** (scores
-    /// keep it). The env pays the tiles under the spawned wheels (≈ 7–10 reward, 2–3 tiles) in the first
-    /// step whatever the action (multicar-racing.md, "Initial credit"): kept, it is the largest reward
-    /// in a slow learner's replay, and the reward model may learn that a car standing on the start
-    /// grid earns it. An option for experiments, off in every preset: at the `quick` budget it did not
-    /// make seeds 0 or 1 drive (measured, issue 4 note).
+    /// keep it). The env pays the tiles under the spawned wheels in the first step whatever the action
+    /// (`docs/env.md#start-credit`), so a car standing on the start grid seems to earn
+    /// it. Off in every preset: it did not help (`docs/experiments.md#options-that-did-not-help`).
     #[serde(default)]
     pub drop_start_credit: bool,
     /// Weight of a penalty mean((m/s)²) on the action model's raw mean output m (s =
-    /// `action_mean_scale`) added to the actor loss **[choice]**, 0 in `paper`. Why: Adam moves a
-    /// parameter by about the learning rate per step whatever the gradient's size, so a consistent
-    /// early gradient drives m far past the point where s·tanh(m/s) saturates; there the world
-    /// model's gradient vanishes (measured: 100 actor steps moved a saturated mode by 0.003 while the
-    /// model predicted a better return for the opposite pedal) and only this penalty pulls m back.
-    /// Measured with 0.01: the mean stayed unsaturated and moved (30 actor steps took the steering
-    /// mode from −0.87 to −0.56), but the trained agents still did not drive at the `quick` budget, so
-    /// no preset uses it.
+    /// `action_mean_scale`) added to the actor loss **[choice]**, 0 in every preset. Why: Adam can drive
+    /// m far past where s·tanh(m/s) saturates and the world model's gradient vanishes; this pulls m
+    /// back. It did not help (`docs/experiments.md#options-that-did-not-help`).
     #[serde(default)]
     pub action_mean_reg: f64,
     /// Weight η of an entropy bonus −η·H(π) on the actor loss **[choice]**, 0 in every preset (Dreamer
     /// v1 has none; Dreamer v2 uses 1e-4 for continuous actions). H is the one-sample estimate
-    /// `ActorModel::sample_entropy`, whose tanh term keeps a gradient where the mean saturates: an
-    /// option for experiments on the saturation described at `actor_warmup`. Measured on `quick`
-    /// `individual` (`vs_random`, 20 races of 1000 steps, race 60): η = 0.01 made seed 1 drive a
-    /// little (−24, 16/20 against `random`; it stood without), left seed 2 weak (−66, 8/20) and
-    /// spoiled seed 0 (−53, 9/20; +424, 20/20 without); η = 0.001 left seed 1 circling. No preset
-    /// uses it.
+    /// `ActorModel::sample_entropy`, whose tanh term keeps a gradient where the mean saturates (see
+    /// `actor_warmup`). It did not help (`docs/experiments.md#options-that-did-not-help`).
     #[serde(default)]
     pub actor_entropy: f64,
     /// Bootstrap the λ-returns from a slow copy of the value model, refreshed every this many train
     /// steps **[choice]**, 0 (off) in `paper`: Dreamer v1, which the paper follows, bootstraps from
     /// the current value model. Dreamer v2's slow target critic (refreshed every 100 steps there).
-    /// Why it exists: with the live critic as its own target, the critic can chase its own
-    /// extrapolation; in the `quick` reference computed without it, the four weakest of nine runs
-    /// were the four whose value loss blew up (to 467–24,498 within a race or two, races 10–20),
-    /// and no run that learned had a value loss above 24. Must divide `train_steps`, so every
-    /// checkpoint (taken between races) falls on a refresh and the copy needs no storage.
+    /// Why: with the live critic as its own target, the critic can chase its own extrapolation
+    /// (`docs/experiments.md#the-slow-value-copy`). Must divide `train_steps`, so every checkpoint
+    /// (taken between races) falls on a refresh and the copy needs no storage.
     #[serde(default)]
     pub value_target_every: usize,
 
-    // ---- data and loop (dlc.md §6, protocol.md) ----
+    // ---- data and loop (docs/dlc.md#training-loop, docs/protocol.md) ----
     /// Sequences per batch (paper 50).
     pub batch: usize,
     /// Data-parallel shards of every train batch **[choice]** (computation, not algorithm): the B
@@ -252,9 +242,9 @@ pub struct DlcConfig {
     /// maths is the whole batch's: every loss is a mean over sequences, weighted by shard size, and
     /// the free-nats clamp is decided on the whole batch's KL (`Trainer::gradients`). What the shard
     /// count changes is which noise a sequence draws and the float rounding; the thread count changes
-    /// nothing (tested on 1 and 2 threads). Why: burn-flex splits a single op across
-    /// threads only above a size the small networks never reach, so a second core did not speed up
-    /// a train step at all (measured, dlc/README.md); shards give each core a whole half-batch.
+    /// nothing (tested on 1 and 2 threads). Why: burn-flex splits a single op across threads only
+    /// above a size the small networks never reach, so shards give each core a whole half-batch
+    /// (`docs/experiments.md#data-parallel-shards`).
     /// Absent from configs written before it existed, which is what they ran: 1.
     #[serde(default = "one")]
     pub grad_shards: usize,
@@ -263,10 +253,9 @@ pub struct DlcConfig {
     /// the composition's bit for bit (tested), but burn runs a backward pass deepest node first, and a
     /// shorter chain changes the order in which some gradient sums accumulate: training is as
     /// deterministic and thread-independent as before, with curves that differ from `false` from the
-    /// float rounding on. It saves 4–7 % of a `quick` step (measured, dlc/README.md). On in every
-    /// preset since the `quick` reference was regenerated with it (`false` gives the curves of
-    /// directories trained before). ELU is fused always: that changes no bit.
-    /// Absent from configs written before it existed, which is what they ran: `false`.
+    /// float rounding on. On in every preset, for speed
+    /// (`docs/experiments.md#fused-elu-and-gru-gates`). ELU is fused always: that changes
+    /// no bit. Absent from configs written before it existed, which is what they ran: `false`.
     #[serde(default)]
     pub fused_gru: bool,
     /// The encoder's and decoder's conv layers as im2col / col2im + one GEMM per chunk of images
@@ -274,8 +263,8 @@ pub struct DlcConfig {
     /// a conv over swapped axes **[choice]** (computation, not algorithm). The same sums to float
     /// rounding (tested against burn's on every layer geometry the networks use), in another order:
     /// training is as deterministic and thread-independent as before, with curves that differ from
-    /// `false` from the rounding on. It saves 10–15 % of a `quick` step (measured, dlc/README.md).
-    /// On in every preset since the `quick` reference was regenerated with it.
+    /// `false` from the rounding on. On in every preset, for speed
+    /// (`docs/experiments.md#gemm-convs`).
     /// Absent from configs written before it existed, which is what they ran: `false`.
     #[serde(default)]
     pub gemm_convs: bool,
@@ -294,9 +283,9 @@ pub struct DlcConfig {
     /// Exploration noise std added to the sampled action while training (Dreamer 0.3, clipped).
     pub expl_noise: f64,
     /// Keep at most this many races in replay (oldest dropped) **[choice]**: the paper's 500 races of
-    /// 96×96 frames (27 GB) do not fit the 24 GB machine, so `paper` keeps the newest 200 (11 GB).
+    /// 96×96 frames (27 GB) do not fit a 24 GB machine, so `paper` keeps the newest 200 (11 GB).
     pub replay_races: usize,
-    /// Checkpoint stages, in races trained (protocol.md: 0, 50, …, 500).
+    /// Checkpoint stages, in races trained (`docs/protocol.md`: 0, 50, …, 500).
     pub checkpoint_every: usize,
     /// A resumable checkpoint is also written after every `resume_every` races (kill -9 loses at most
     /// that many races of work; 1 = every race).
@@ -304,7 +293,7 @@ pub struct DlcConfig {
 }
 
 impl DlcConfig {
-    /// Exactly dlc.md and protocol.md.
+    /// The paper's numbers and the protocol's stages (`docs/dlc.md#presets`, `docs/protocol.md`).
     pub fn paper(method: Method, seed: u64) -> Self {
         Self {
             preset: "paper".into(),
@@ -355,35 +344,23 @@ impl DlcConfig {
         }
     }
 
-    /// Minutes per method on 2 cores (`reproduce --preset quick`, one training at a time, on the
-    /// Xeon of earlier sessions: `individual` 5.3–5.4 min, `joint` 7.9–8.3, `dlc` 12.9–13.1; on the
-    /// 2-core AMD EPYC that computed the committed reference, beside a `nice`d build, 8.6–9.4,
-    /// 11.6–13.0 and 18.7–20.1): 32×32 images, small networks, 400-step races with action repeat 2,
-    /// 60 train steps per race, 60 races (3,600 updates; `paper` has 100,000). At this budget
-    /// Dreamer's actor as `paper` configures it never learned to drive: within a few races it locked
-    /// its tanh-normal mean at a corner of the action box (a standing or circling car) and stayed
-    /// there. Six **[choice]**s, each measured (issue 4 notes):
-    /// * `action_init_std` 1 instead of 5: with 5 the first 20 races' training scores got worse (mean
-    ///   −22 → −26 per race, seed 0) as the mode saturated; with 1 they improved (−13 → −9);
-    /// * `action_map` clip: a zero-mean policy releases each pedal half of the time, so the prefill and
-    ///   the untrained learner move and the replay holds the tile rewards the model must learn from;
-    /// * `actor_warmup` 240 (4 races of 60 train steps) and `actor_lr` 4e-4: the actor waits until
-    ///   the world model has learned that driving pays, then moves fast enough to follow it within
-    ///   the budget;
-    /// * 60 races: with 30 steps per race, `dlc` seeds 2 and 3 did not drive at race 24 and learned
-    ///   after it (on 20 held-out 1000-step tracks against `random`: −94 and no win at stage 0, +233
-    ///   and +590 and 20 of 20 won at race 60);
-    /// * `train_steps` 60 instead of 30: with 30, two of the nine runs of `reproduce --preset quick`
-    ///   beat `random` clearly at race 60, and no `dlc` run; with 60, 3 to 8 of the nine (depending
-    ///   only on float rounding: three references of the same config computed with other kernels);
-    /// * `value_target_every` 60 (the λ-returns bootstrap from the value model as it was at the start
-    ///   of the race's train steps, Dreamer v2's slow critic): without it, the four weakest race-60
-    ///   checkpoints of the last reference (0–65 % won against `random`) were the four runs whose
-    ///   value loss blew up (467 to 24,498, races 10–20), and 3 of 9 won 95–100 %; with it no run's
-    ///   value loss passed 16, and all nine runs of the same seeds won 95–100 % (README table).
+    /// A real training on 2 cores in minutes per run (`docs/experiments.md#training-minutes`): 32×32
+    /// images, small networks, 400-step races with action repeat 2, 60 train steps per race, 60 races
+    /// (3,600 updates; `paper` has 100,000). At this budget Dreamer's actor as `paper` configures it
+    /// locked its tanh-normal mean at a corner of the action box within a few races and never drove.
+    /// Six **[choice]**s, each measured (`docs/experiments.md#why-quicks-actor-settings`):
+    /// * `action_init_std` 1 instead of 5: with 5 the mode saturated and early scores got worse;
+    /// * `action_map` clip: the prefill and the untrained learner move, so the replay holds the tile
+    ///   rewards the model must learn from;
+    /// * `actor_warmup` 240 (4 races) and `actor_lr` 4e-4: the actor waits until the world model has
+    ///   learned that driving pays, then follows it fast enough;
+    /// * 60 races: some seeds only started to drive after race 24;
+    /// * `train_steps` 60 instead of 30: with 30, few runs beat `random` clearly at race 60;
+    /// * `value_target_every` 60 (Dreamer v2's slow critic, refreshed once per race): without it the
+    ///   weakest runs were those whose value loss blew up (`docs/experiments.md#the-slow-value-copy`).
     ///
     /// `action_mean_reg`, `actor_entropy` and `drop_start_credit` did not make learning less
-    /// seed-dependent (measured: their doc comments).
+    /// seed-dependent (`docs/experiments.md#options-that-did-not-help`).
     pub fn quick(method: Method, seed: u64) -> Self {
         Self {
             preset: "quick".into(),

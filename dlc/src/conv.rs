@@ -3,15 +3,12 @@
 //! channel count.
 //!
 //! *Why:* burn-flex 0.22 sends a conv with ≤ 4 input channels down a direct "small-channel" loop
-//! (`conv_plane_accumulate`) and runs a strided transposed conv's backward as a dilated conv, and on
-//! the encoder's 3 → d stride-2 conv and the decoder's d → 3 stride-2 transposed conv these were the
-//! two largest items in the train step's profile (the transposed conv alone about 30 % of a `quick`
-//! `dlc` step). Folding the stride into channels makes both a stride-1 conv with s²·3 channels, which
-//! burn-flex runs as im2col + gemm. Measured on one core, forward + backward (`convbench` example,
-//! `quick` shapes): encoder layer 1 at B·L = 384 images of 32×32, 33 → 21 ms; decoder last layer at
-//! 1,152 images (`dlc`: 2 agents × 3 combinations × B·L), 180–200 → 115–135 ms. A `quick` train step
-//! got 10–15 % faster. Only these two layers are rearranged: on the inner layers (≥ 8 channels) the
-//! rearranged form measured slower than burn's own.
+//! (`conv_plane_accumulate`) and runs a strided transposed conv's backward as a dilated conv; on the
+//! encoder's 3 → d conv and the decoder's d → 3 transposed conv these were the two largest items in
+//! the train step's profile. Folding the stride into channels makes both a stride-1 conv with s²·3
+//! channels, which burn-flex runs as im2col + gemm. Only these two layers are rearranged: on the inner
+//! layers (≥ 8 channels) the rearranged form is slower
+//! (`docs/experiments.md#space-to-depth-and-sub-pixel-convs`).
 //!
 //! Parameters keep burn's `Conv2d` / `ConvTranspose2d` layout, so checkpoints and initialisation are
 //! unchanged; the outputs and gradients equal burn's own ops up to float rounding (tests below).

@@ -5,18 +5,18 @@
 //! whose column count is that image's output positions (1, 4 or 36 on the inner layers of `quick`).
 //! And burn computes both kernel gradients as another conv with batch and channels swapped and the
 //! stride as dilation (`burn-backend` `conv2d_weight_grad_no_groups`): an im2col of `N·Ho·Wo` columns
-//! per input channel and a GEMM with `kh·kw` (16) output columns. In a `quick` `dlc` step the convs
-//! were about half the time (perf, 1 thread). Here every image-side product is the textbook form
-//! over a chunk of images at once:
+//! per input channel and a GEMM with `kh·kw` (16) output columns; in a `quick` step the convs were
+//! about half the time (`docs/experiments.md#gemm-convs`). Here every image-side product
+//! is the textbook form over a chunk of images at once:
 //! * a conv's forward and a transposed conv's input gradient: `im2col(a)` as `[C·kh·kw, n·Ho·Wo]`, one
 //!   GEMM with the kernel ([`conv_forward`]);
 //! * a transposed conv's forward and a conv's input gradient: one GEMM of the kernel with the chunk's
 //!   input as `[C, n·H·W]` into columns, then a col2im ([`conv_transpose_forward`]);
 //! * both kernel gradients: `im2col(a)`, transposed (`[n·Ho·Wo, C·kh·kw]`: the GEMM then packs
-//!   contiguous runs; about 3 % of a 1-thread `quick` `dlc` step, no change at `paper`, and the same
-//!   bits: gemm's arithmetic does not depend on operand strides), and the output gradient as `[Q, n·Ho·Wo]`, one GEMM
-//!   accumulated over the chunks ([`kernel_grad`]). The forward's im2col stays untransposed: there
-//!   the transposed form measured slower.
+//!   contiguous runs, with the same bits, since gemm's arithmetic does not depend on operand
+//!   strides), and the output gradient as `[Q, n·Ho·Wo]`, one GEMM accumulated over the chunks
+//!   ([`kernel_grad`]). The forward's im2col stays untransposed: there the transposed form is slower
+//!   (`docs/experiments.md#train-step-speed`).
 //!
 //! The bias gradient stays burn's (its default, a sum per channel). The rest are burn's sums in
 //! another order: the same to float rounding (tested on every layer geometry the networks use),
@@ -154,10 +154,10 @@ const MIN_CHUNKS: usize = 8;
 
 thread_local! {
     /// Each thread's two scratch buffers (im2col columns, gathered inputs, GEMM outputs), kept
-    /// between calls. *Why:* allocating them zeroed per chunk was about 4 % of a `quick` `dlc` step
-    /// (perf, 1 thread: the memset of `vec![0; n]`). Every kernel writes the whole of the part it
-    /// then reads (im2col, gather and a non-accumulating GEMM each overwrite their output), so a
-    /// stale value never reaches a result.
+    /// between calls. *Why:* allocating them zeroed per chunk cost a memset per chunk
+    /// (`docs/experiments.md#train-step-speed`). Every kernel writes the whole of the part it then
+    /// reads (im2col, gather and a non-accumulating GEMM each overwrite their output), so a stale
+    /// value never reaches a result.
     static SCRATCH: RefCell<[Vec<f32>; 2]> = const { RefCell::new([Vec::new(), Vec::new()]) };
 }
 
@@ -365,7 +365,7 @@ impl Geometry {
             "im2col_transposed walks a position-major table"
         );
         // Position-major, so each column is written in one contiguous run (rows of 500+ values at
-        // `paper`, where a tap-major loop writing at stride `rows` measured slower).
+        // `paper`, where a tap-major loop writing at stride `rows` is slower).
         for (l, img) in cols.chunks_exact_mut(op * rows).enumerate() {
             let image = &a[(n0 + l) * c * plane..][..c * plane];
             for (col, index) in img

@@ -1,13 +1,15 @@
 //! A trained checkpoint as a harness agent: `checkpoint:DIR` (newest stage checkpoint of a `harness
 //! train` output directory), `checkpoint:DIR@N` (the one taken after N races) or `checkpoint:FILE`.
 //!
-//! Evaluation mode (dlc.md §5): action mode and posterior mean, so the agent is deterministic and needs
-//! no seed. Loaded policies are cached by path (the registry builds one agent per race, in parallel).
+//! Evaluation mode (`docs/dlc.md#acting`): action mode and posterior mean, so the agent is
+//! deterministic and needs no seed. Loaded policies are cached by path (the registry builds one agent
+//! per race, in parallel).
 //!
-//! `joint` is privileged (dlc.md §5): it reads the opponent's true frame (`obs.all_pixels`) and the
-//! action the opponent took at the previous step (`obs.prev_actions`). With more than two cars the
-//! opponent is the next car index (cyclically) **[choice]**; racing alone it sees its own frame and a
-//! zero action in the opponent slot **[choice]**. `individual` and `dlc` read only `obs.pixels`.
+//! `joint` is privileged (`docs/dlc.md#acting`): it reads the opponent's true frame
+//! (`obs.all_pixels`) and the action the opponent took at the previous step (`obs.prev_actions`).
+//! With more than two cars the opponent is the next car index (cyclically) **[choice]**; racing alone
+//! it sees its own frame and a zero action in the opponent slot **[choice]**. `individual` and `dlc`
+//! read only `obs.pixels`.
 
 use crate::agent::{Policy, Racer, View, to_env_action};
 use crate::checkpoint;

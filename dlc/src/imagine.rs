@@ -1,6 +1,7 @@
-//! The paper's open-loop prediction figure (issue 4 §6): a race on a given track with both cars driven
-//! by the checkpoint's policy; the world model filters the first `context` frames from car 1's point of
-//! view and then imagines `horizon` steps open loop (prior only) with the recorded actions of both cars.
+//! The paper's open-loop prediction figure (`harness imagine`): a race on a given track with both
+//! cars driven by the checkpoint's policy; the world model filters the first `context` frames from car
+//! 1's point of view and then imagines `horizon` steps open loop (prior only) with the recorded
+//! actions of both cars.
 //!
 //! Rows of the returned image, left to right in time: (1) car 1's true frames, (2) car 1's
 //! reconstruction (posterior during the context, open-loop prediction after), (3) car 2's true frames,

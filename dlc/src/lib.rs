@@ -2,8 +2,8 @@
 //!
 //! DLC is Dreamer v1 extended to two agents: a world model learned from both cars' pixels (a joint
 //! RSSM, with an observer head that predicts the opponent's embedding from the ego image), and an
-//! action model learned by imagined self-play through that model. `../shared/spec/dlc.md` is the
-//! specification; its section numbers are cited throughout, and every choice it leaves open is marked
+//! action model learned by imagined self-play through that model. `docs/dlc.md` describes what is
+//! implemented (its sections are cited throughout), and every choice the paper leaves open is marked
 //! **[choice]** where the code makes it.
 //!
 //! Map: [`config`] (hyperparameters and presets) → [`nets`], [`rssm`], [`model`] (networks) →
@@ -38,8 +38,8 @@ pub use config::{ActionMap, DlcConfig, Method};
 
 use burn::tensor::Device;
 
-/// The compute device: burn's pure-Rust `flex` CPU backend with autodiff (issue 4). With the `gpu`
-/// feature and `MCR_DLC_DEVICE=wgpu`, burn's wgpu backend instead.
+/// The compute device: burn's pure-Rust `flex` CPU backend with autodiff. With the `gpu` feature and
+/// `MCR_DLC_DEVICE=wgpu`, burn's wgpu backend instead.
 pub fn default_device() -> Device {
     #[cfg(feature = "gpu")]
     if std::env::var("MCR_DLC_DEVICE").as_deref() == Ok("wgpu") {

@@ -1,6 +1,7 @@
-//! The three parameter groups (dlc.md §2, §4): the world model (encoder, observer head for `dlc`, RSSM,
-//! decoder, reward), the value model and the action model. Each group is one burn `Module` with its own
-//! Adam, so "three optimizers with disjoint parameters" holds by construction.
+//! The three parameter groups (`docs/dlc.md#networks`, `docs/dlc.md#behaviour-learning`): the world
+//! model (encoder, observer head for `dlc`, RSSM, decoder, reward), the value model and the action
+//! model. Each group is one burn `Module` with its own Adam, so "three optimizers with disjoint
+//! parameters" holds by construction.
 
 use crate::config::{DlcConfig, Method, conv_geometry};
 use crate::nets::{Decoder, Encoder, GlorotInit, Mlp};

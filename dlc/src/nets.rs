@@ -1,5 +1,6 @@
-//! Building blocks (dlc.md §2): dense stacks, a one-step GRU cell, the conv encoder, the deconv decoder,
-//! Gaussian helpers, and the module mappers that initialise, freeze and read parameters.
+//! Building blocks (`docs/dlc.md#networks`): dense stacks, a one-step GRU cell, the conv encoder,
+//! the deconv decoder, Gaussian helpers, and the module mappers that initialise, freeze and read
+//! parameters.
 //!
 //! Tensors are `burn::Tensor<D>` on whatever device the model was built on (flex CPU by default).
 
@@ -14,9 +15,9 @@ use burn::tensor::{Device, Tensor, TensorData};
 /// ELU (α = 1) as relu(x) + exp(min(x, 0)) − 1, which never evaluates `exp` of a positive number.
 /// burn's `activation::elu` computes exp(x) everywhere and selects with `mask_where`: once a
 /// pre-activation passes ~88, exp overflows to inf and the backward pass multiplies the masked-out
-/// branch's zero gradient by it, 0·inf = NaN. That turned a `quick` run with a larger actor learning
-/// rate into NaN actions after 6 races (measured); this form has the same values and gradients and is
-/// finite for every finite input. On burn-flex with autodiff it runs as one fused graph node
+/// branch's zero gradient by it, 0·inf = NaN (seen in training:
+/// `docs/experiments.md#failures-found-by-measurement`); this form has the same values and gradients
+/// and is finite for every finite input. On burn-flex with autodiff it runs as one fused graph node
 /// (`fused::elu`, same bits).
 pub fn elu<const D: usize>(x: Tensor<D>) -> Tensor<D> {
     crate::fused::elu(x)
@@ -101,7 +102,7 @@ pub fn deconv_out_side(mut side: usize, layers: &[ConvLayer]) -> usize {
     side
 }
 
-/// Conv encoder: 4 layers, channels d, 2d, 4d, 8d, ReLU after each, flattened (dlc.md §2).
+/// Conv encoder: 4 layers, channels d, 2d, 4d, 8d, ReLU after each, flattened (`docs/dlc.md#networks`).
 #[derive(Module, Debug)]
 pub struct Encoder {
     pub convs: Vec<Conv2d>,
@@ -137,7 +138,7 @@ impl Encoder {
 }
 
 /// Observation model: Dense(feat → 32d) → 1×1×32d → 4 transposed convs (ReLU between, none at the end).
-/// The output is the mean of a unit-variance Gaussian over pixels (dlc.md §2).
+/// The output is the mean of a unit-variance Gaussian over pixels (`docs/dlc.md#networks`).
 #[derive(Module, Debug)]
 pub struct Decoder {
     pub fc: Linear,
@@ -184,7 +185,8 @@ impl Decoder {
     }
 }
 
-/// Splits [N, 2k] into (mean [N, k], std [N, k]) with std = softplus(x) + min_std (dlc.md §2).
+/// Splits [N, 2k] into (mean [N, k], std [N, k]) with std = softplus(x) + min_std
+/// (`docs/dlc.md#networks`).
 pub fn mean_std(x: Tensor<2>, k: usize, min_std: f64) -> (Tensor<2>, Tensor<2>) {
     let m = x.clone().narrow(1, 0, k);
     let s = softplus(x.narrow(1, k, k), 1.0).add_scalar(min_std);
@@ -257,7 +259,8 @@ impl ModuleMapper for GlorotInit<'_> {
 }
 
 /// A copy whose parameters are constants: the graph still flows *through* ops that use them (so the
-/// actor's gradient passes through the dynamics, dlc.md §4) but no gradient is recorded *for* them.
+/// actor's gradient passes through the dynamics, `docs/dlc.md#behaviour-learning`) but no gradient is
+/// recorded *for* them.
 pub struct Freeze;
 
 impl ModuleMapper for Freeze {
@@ -304,9 +307,8 @@ impl ModuleMapper for WithoutAutodiff {
 
 /// A copy for inference only (acting). Why not [`frozen`]: the autodiff backend registers every op
 /// of an autodiff tensor with its graph server, tracked or not, and frees those records only when a
-/// backward pass runs. A process that only races (tournaments, evaluations) never runs one: acting
-/// with frozen autodiff copies grew a `quick` tournament by about 300 MB/s until the OOM killer
-/// stopped `reproduce` at 24 GB (measured).
+/// backward pass runs. A process that only races (tournaments, evaluations) never runs one, so frozen
+/// autodiff copies leak memory there (`docs/experiments.md#failures-found-by-measurement`).
 pub fn inference<M: Module>(m: &M) -> M {
     m.clone().map(&mut WithoutAutodiff)
 }

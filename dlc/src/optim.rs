@@ -1,4 +1,5 @@
-//! Adam with global-norm gradient clipping, one instance per parameter group (dlc.md §4).
+//! Adam with global-norm gradient clipping, one instance per parameter group
+//! (`docs/dlc.md#behaviour-learning`).
 //!
 //! Written here rather than using burn's `Adam` for two reasons: burn's clipping is per tensor (the paper
 //! clips the global norm to 100), and the moment estimates must go into our checkpoints exactly; keyed

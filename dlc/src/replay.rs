@@ -1,5 +1,6 @@
-//! Replay of both cars' transitions (dlc.md §1: training is centralised, the replay holds both cars'
-//! images, actions and rewards) and seeded sampling of B sequences of length L.
+//! Replay of both cars' transitions (`docs/dlc.md#the-three-methods`: training is centralised, the
+//! replay holds both cars' images, actions and rewards) and seeded sampling of B sequences of length
+//! L.
 //!
 //! Convention (Dreamer's): index t of an episode holds the observation o_t, the action a_{t−1} that led
 //! to it and the reward r_t received for that action; index 0 holds the reset frame, a zero action and a

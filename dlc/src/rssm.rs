@@ -1,6 +1,6 @@
-//! The recurrent state-space model (dlc.md §2): one cell that is either *joint* (both agents' latent
-//! states in one GRU, `joint` and `dlc`) or *individual* (one agent per cell; the two cars are two rows
-//! of the batch and never interact).
+//! The recurrent state-space model (`docs/dlc.md#networks`): one cell that is either *joint* (both
+//! agents' latent states in one GRU, `joint` and `dlc`) or *individual* (one agent per cell; the two
+//! cars are two rows of the batch and never interact).
 //!
 //! Layouts. A cell holds `n = method.cell_agents()` agents; a state is `deter [M, n·deter]`,
 //! `stoch [M, n·stoch]` with agent halves side by side (agent 1 first). For the heads every agent's
@@ -121,8 +121,8 @@ impl Rssm {
         }
     }
 
-    /// Runs `f` in both agent orders and averages (dlc.md §2): inputs are stacked with their halves
-    /// swapped along the batch, one cell call of 2M rows, the second half swapped back.
+    /// Runs `f` in both agent orders and averages (`docs/dlc.md#networks`): inputs are stacked with
+    /// their halves swapped along the batch, one cell call of 2M rows, the second half swapped back.
     fn symmetric<const K: usize>(
         &self,
         inputs: [Tensor<2>; K],
@@ -141,7 +141,7 @@ impl Rssm {
 
     /// Concatenates `a` (width `ka` per agent) and `b` (width `kb` per agent) keeping each agent's
     /// parts together, [a¹ b¹ a² b²], so that swapping the agents' halves of the inputs swaps the
-    /// agents (order independence, dlc.md §2). One agent: [a b].
+    /// agents (order independence, `docs/dlc.md#networks`). One agent: [a b].
     fn per_agent_concat(&self, a: Tensor<2>, ka: usize, b: Tensor<2>, kb: usize) -> Tensor<2> {
         if self.agents == 2 {
             Tensor::cat(
@@ -249,8 +249,8 @@ impl Rssm {
         Tensor::cat(vec![x.clone().narrow(0, 0, j), x.narrow(0, j, j)], 1)
     }
 
-    /// KL(post‖prior) summed over the cell's stochastic dims: [M] (dlc.md §3: the 60 joint dims for the
-    /// joint cell, the 30 of one agent for `individual`).
+    /// KL(post‖prior) summed over the cell's stochastic dims: [M] (`docs/dlc.md#representation-learning`:
+    /// the 60 joint dims for the joint cell, the 30 of one agent for `individual`).
     pub fn kl(&self, post: &State, prior: &State) -> Tensor<1> {
         let m = post.rows();
         kl_diag(

@@ -1,6 +1,6 @@
 //! Seeds and random numbers. No global RNG: every stream is a ChaCha8 generator whose seed derives from
 //! (master seed, purpose, index) by [`derive`], so any race or train step can be recomputed anywhere
-//! (protocol.md "Seeds of everything derive from (master seed, unit, race index)").
+//! (`docs/protocol.md`: the seeds of everything derive from (master seed, unit, race index)).
 //!
 //! Because every stream is re-derived at race boundaries, and checkpoints are taken only at race
 //! boundaries, a checkpoint's RNG state is exactly (master seed, race index): nothing else to store.

@@ -1,5 +1,6 @@
-//! One train step (dlc.md §3–4): representation learning on a replay batch, then behaviour learning by
-//! imagined self-play from every posterior state, with three Adam optimizers.
+//! One train step (`docs/dlc.md#representation-learning`, `docs/dlc.md#behaviour-learning`):
+//! representation learning on a replay batch, then behaviour learning by imagined self-play from every
+//! posterior state, with three Adam optimizers.
 //!
 //! One forward pass builds all three losses and one backward pass computes every gradient. The groups
 //! stay disjoint because imagination runs through *frozen* copies of the RSSM, reward and value models
@@ -112,7 +113,8 @@ impl Trainer {
         self.value_target = (self.cfg.value_target_every > 0).then(|| frozen(&self.nets.value));
     }
 
-    /// Embedding combinations filtered for this method (dlc.md §3) and their weights.
+    /// Embedding combinations filtered for this method (`docs/dlc.md#representation-learning`) and
+    /// their weights.
     pub fn combos(&self) -> Vec<f64> {
         match self.cfg.method {
             Method::Dlc => self.cfg.combo_weights.to_vec(),
@@ -454,8 +456,8 @@ impl Trainer {
         }
     }
 
-    /// One train step on `batch`: model update, then behaviour update (dlc.md §6 step 3), on the
-    /// gradients of [`Trainer::gradients`].
+    /// One train step on `batch`: model update, then behaviour update (`docs/dlc.md#training-loop`),
+    /// on the gradients of [`Trainer::gradients`].
     pub fn train_step(&mut self, batch: &Batch, rng: &mut Rng) -> StepMetrics {
         let every = self.cfg.value_target_every as u64;
         if every > 0 && self.steps.is_multiple_of(every) {
@@ -563,7 +565,8 @@ impl Trainer {
         if k == 1 {
             *rng = passes[0].1.clone();
         }
-        // Free nats on the whole batch (dlc.md §3): a group's KL is the shard-weighted mean.
+        // Free nats on the whole batch (docs/dlc.md#representation-learning): a group's KL is the
+        // shard-weighted mean.
         let mut kl_groups = vec![];
         for (p, _) in &passes {
             let v = crate::nets::to_vec(p.rep.kl_groups.clone());

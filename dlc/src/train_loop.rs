@@ -1,4 +1,4 @@
-//! The training loop (paper Algorithm 1, dlc.md §6):
+//! The training loop (paper Algorithm 1, `docs/dlc.md#training-loop`):
 //!
 //! 1. fill the replay with `prefill_races` random-action races;
 //! 2. for each of K races: a self-play race with both cars driven by the current learner (each car its
@@ -32,13 +32,13 @@ pub trait RaceEnv {
     /// One env step with env-space actions (steer, gas, brake); frames, rewards, race over.
     fn step(&mut self, actions: [[f32; 3]; 2]) -> Result<([Vec<u8>; 2], [f64; 2], bool)>;
     /// Reward each car earned inside `reset` that the first `step` pays out whatever the action: the
-    /// tiles under the spawned wheels (multicar-racing.md, "Initial credit"). Envs without one: 0.
+    /// tiles under the spawned wheels (`docs/env.md#start-credit`). Envs without one: 0.
     fn start_credit(&self) -> [f64; 2] {
         [0.0; 2]
     }
 }
 
-/// The real env, configured as the paper's training races (dlc.md §6).
+/// The real env, configured as the paper's training races (`docs/dlc.md#training-loop`).
 #[cfg(feature = "env")]
 pub struct McrEnv(pub env::MultiCarRacing);
 
@@ -321,7 +321,7 @@ pub fn train(
             adam_t: [0; 3],
             adam_has: Default::default(),
         };
-        // Stage 0: the untrained agent (protocol.md stages start at 0 races).
+        // Stage 0: the untrained agent (docs/protocol.md: stages start at 0 races).
         checkpoint::save_checkpoint(&ck_dir.join(checkpoint::stage_name(0)), &meta, &tr)?;
         checkpoint::save_checkpoint(&resume_path, &meta, &tr)?;
         (tr, meta, replay)

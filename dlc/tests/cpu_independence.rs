@@ -5,7 +5,7 @@
 //! * gemm's k blocks, which decide where a product's sum is split, have the same depth whatever
 //!   L1 cache the machine reports.
 
-/// Without the vendored copy this reads `V4` on any AVX-512 machine (this repository's included).
+/// Without the vendored copy this reads `V4` on any AVX-512 machine.
 #[test]
 fn burn_flex_simd_never_dispatches_to_avx512() {
     let arch = format!("{:?}", macerator::Arch::detect());
@@ -16,8 +16,8 @@ fn burn_flex_simd_never_dispatches_to_avx512() {
 }
 
 /// The depth `kc` gemm-common gives a large product, for the register blocks of gemm's f32 kernels.
-/// Upstream sized it from the detected L1: a 48 KiB 12-way L1 (this repository's machine) gave
-/// 1024 for `mr` = 16 where a 32 KiB 8-way one gives 512. The vendored copy always uses the fixed
+/// Upstream sized it from the detected L1: a 48 KiB 12-way L1 gave 1024 for `mr` = 16 where a
+/// 32 KiB 8-way one gives 512. The vendored copy always uses the fixed
 /// 32 KiB 8-way geometry, so these are the same numbers on every machine.
 #[test]
 fn gemm_k_blocks_do_not_depend_on_the_detected_cache() {

@@ -1,5 +1,5 @@
-//! The tests dlc.md §7 asks for, on tiny configs (the whole file runs in well under a minute on 2 cores
-//! in release; a few minutes in the test profile).
+//! The tests `docs/dlc.md#what-is-tested` lists, on tiny configs (the whole file runs in well under
+//! a minute on 2 cores in release; a few minutes in the test profile).
 
 use burn::module::Module;
 use burn::optim::GradientsParams;
@@ -483,8 +483,8 @@ fn racer_actions(policy: Policy) -> Vec<Vec<u32>> {
 }
 
 /// Acting runs off the autodiff backend (a process that only races never runs a backward pass, so
-/// autodiff records of its ops were never freed: a leak of ~300 MB/s in tournaments), with the
-/// same actions as frozen autodiff copies.
+/// autodiff records of its ops would never be freed), with the same actions as frozen autodiff
+/// copies.
 #[test]
 fn acting_runs_without_autodiff_and_acts_as_the_autodiff_copies() {
     for method in Method::ALL {
