@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# The protocol's round robin (protocol.md: 100 races per pairing, 50 tracks × both start orders,
-# 1000 steps) of the three methods' checkpoints taken after one stage of a finished reproduce, one
-# tournament per seed. `reproduce --preset quick` races smaller round robins (20 races per pairing);
-# this reruns a stage at the paper's size, on the same checkpoints.
+# The protocol's round robin (docs/protocol.md#the-round-robin: 100 races per pairing, 50 tracks ×
+# both start orders, 1000 steps) of the three methods' checkpoints taken after one stage of a
+# finished reproduce, one tournament per seed. `reproduce --preset quick` races smaller round robins
+# (20 races per pairing); this reruns a stage at the paper's size, on the same checkpoints.
 #
 #   scripts/protocol_tournament.sh --run results/runs/quick --stage 60 --out DIR [--seeds N]
 #                                  [--races 100] [--agent SPEC ...] [--harness PATH]

@@ -1,6 +1,6 @@
-//! Single-agent evaluation (protocol.md, "Units of work": single): the agent alone on the track
-//! (num_agents = 1), one race per track, tracks [`crate::race::track_seed`]`(seed, r)` — the same
-//! tracks a tournament with that seed uses, so driving skill and competing are measured on one set.
+//! Single-agent evaluation (docs/protocol.md#single-agent-evaluations): the agent alone on the
+//! track (num_agents = 1), one race per track, tracks [`crate::race::track_seed`]`(seed, r)` — the
+//! tracks a tournament with the same seed races, so both can be measured on one set.
 //! Writes `scores.csv` (one row per race) and, via `report`, `eval_summary.csv`.
 
 use crate::tournament::{self, AgentEntry, RunConfig, RunKind, RunOutcome};

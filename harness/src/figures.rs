@@ -1,5 +1,5 @@
-//! The paper's figures (Figure "competition_combined", panels A–D; protocol.md, "Figures") plus the
-//! tournament's win-matrix heatmap and ratings chart, drawn with plotters into PNG and SVG.
+//! The paper's figures (Figure "competition_combined", panels A–D; docs/protocol.md#figures) plus
+//! the tournament's win-matrix heatmap and ratings chart, drawn with plotters into PNG and SVG.
 //!
 //! This is the one implementation of the figures: `report`, `tournament` and `reproduce` all call
 //! it, so what a quick run shows is what the paper-scale run will show.
@@ -118,7 +118,7 @@ impl StagePanel {
     }
 }
 
-/// Mean and IQM over seeds with 95 % stratified-bootstrap CIs (protocol.md, "Confidence bands").
+/// Mean and IQM over seeds with 95 % stratified-bootstrap CIs (docs/protocol.md#figures).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct StageSummary {
     pub method: String,

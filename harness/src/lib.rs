@@ -3,7 +3,7 @@
 
 pub mod commands;
 pub mod io;
-// issue 3: races, tournaments, evaluations, statistics, figures.
+// Races, tournaments, evaluations, statistics, figures and the experiment.
 pub mod eval;
 pub mod figures;
 pub mod race;

@@ -44,8 +44,8 @@ enum Command {
     Reproduce(commands::reproduce::Args),
 }
 
-/// Reuses freed tensor blocks of 32 MiB and more instead of unmapping them (dlc::alloc): a third
-/// of a `paper` train step was the kernel zeroing fresh pages.
+/// Reuses freed tensor blocks of 32 MiB and more instead of unmapping them (dlc::alloc), so the
+/// kernel does not zero fresh pages on every train step (docs/experiments.md#allocator).
 #[global_allocator]
 static ALLOC: dlc::alloc::CachingAllocator = dlc::alloc::CachingAllocator;
 

@@ -1,4 +1,4 @@
-//! One race between agents, its outcome (protocol.md, "Outcome of a race"), the seed derivation
+//! One race between agents, its outcome (docs/protocol.md#outcome-of-a-race), the seed derivation
 //! every unit of work uses, and the GIF replay of `harness race --gif`.
 
 use anyhow::{Context, Result, bail};
@@ -17,8 +17,8 @@ pub const TAG_STATS: u64 = 0x7374_6174_7300_0003; // "stats"
 /// Track seed of track `t` under master seed `master`: `mix(&[TAG_TRACK, master, t]) >> 33`.
 ///
 /// It depends on neither the pairing nor the stage, so every pairing (and every stage of one seed)
-/// races the same tracks: protocol.md's paired design. The shift keeps seeds below 2³¹, valid for
-/// the original Python env too.
+/// races the same tracks: the paired design of docs/protocol.md#seeds. The shift keeps seeds
+/// below 2³¹, valid for the original Python env too.
 pub fn track_seed(master: u64, t: u64) -> u64 {
     mix(&[TAG_TRACK, master, t]) >> 33
 }
@@ -46,11 +46,11 @@ pub enum StartChoice {
     Random,
 }
 
-/// The agent kinds the command line knows: the scripted baselines. The DLC crate's
-/// `checkpoint:PATH` is to be registered here (`Registry::register`) once it exists.
+/// The agent kinds the command line knows: the baselines crate's (`random`, `pure-pursuit`,
+/// `racer`, `external:COMMAND`) and `checkpoint:DIR[@N]`, a trained `individual`, `joint` or `dlc`
+/// agent.
 pub fn default_registry() -> Registry {
     let mut r = Registry::builtin();
-    // Trained DLC-crate methods race as `checkpoint:DIR[@N]` (issue 4).
     r.register(dlc::harness_agent::checkpoint_kind());
     r
 }
@@ -95,7 +95,8 @@ pub struct RaceResult {
     pub cars: Vec<CarResult>,
 }
 
-/// The winner by protocol.md: the highest score; a draw if the best two are within 1e-9.
+/// The winner (docs/protocol.md#outcome-of-a-race): the highest score; a draw if the best two are
+/// within 1e-9.
 pub fn winner(scores: &[f64]) -> Option<usize> {
     let mut order: Vec<usize> = (0..scores.len()).collect();
     order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]).then(a.cmp(&b)));

@@ -10,7 +10,7 @@
 //!   bootstrap CIs over races.
 //! - Any other directory is searched (recursively, in sorted order) for run directories; each is
 //!   rebuilt, and runs whose `meta` carries `stage` and `replicate` (reproduce's tournaments and
-//!   single-agent evals) are combined into panels A–D (protocol.md, "Figures"):
+//!   single-agent evals) are combined into panels A–D (docs/protocol.md#figures):
 //!   `stage_summary.csv`, `panel_{A,B,C,D}.{png,svg}` and `competition_combined.{png,svg}`, plus
 //!   `checkpoint_ratings.csv` (every checkpoint's Bradley–Terry rating within its tournament).
 //!   Units that are missing or incomplete are listed in `missing.txt` and returned.

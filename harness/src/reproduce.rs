@@ -1,4 +1,4 @@
-//! `harness reproduce`: the paper's experiment (protocol.md) as a list of independent units —
+//! `harness reproduce`: the paper's experiment (docs/protocol.md) as a list of independent units —
 //! train(method, seed), tournament(seed, stage), single(method, seed, stage), report — each writing its
 //! own run directory, each resumable, each runnable anywhere (`--unit ID`, e.g. as a Slurm array task:
 //! `scripts/slurm/reproduce.sh`) in any order once its inputs exist.
@@ -21,7 +21,8 @@ const TAG_TRAIN: u64 = 0x7472_6169_6e00_0001;
 const TAG_TOURNAMENT: u64 = 0x746f_7572_6e00_0002;
 const TAG_SINGLE: u64 = 0x7369_6e67_6c00_0003;
 
-/// The experiment's scale. `paper` is protocol.md exactly; smaller presets keep the pipeline.
+/// The experiment's scale (docs/protocol.md#presets). `paper` is the protocol exactly; smaller
+/// presets keep the pipeline.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReproduceConfig {
@@ -31,7 +32,7 @@ pub struct ReproduceConfig {
     pub seeds: u64,
     /// Races per pairing of a tournament (paper 100: 50 tracks × 2 start orders).
     pub races_per_pairing: usize,
-    /// Single-agent races per (method, seed, stage) (protocol 10).
+    /// Single-agent races per (method, seed, stage) (paper 10).
     pub single_races: usize,
     /// Env steps per evaluation race (paper 1000).
     pub max_steps: u32,
@@ -43,12 +44,10 @@ impl ReproduceConfig {
     pub fn preset(name: &str, master_seed: u64) -> Result<Self> {
         let (seeds, races_per_pairing, single_races, max_steps) = match name {
             "paper" => (5, 100, 10, 1000),
-            // *Why* `quick` races the protocol's 1000 steps: 300-step races (its setting until
-            // 2026-12-17) end before a trained car is far from the start, and they put the three
-            // methods level at race 60 (win ratios 0.43–0.55), while the same nine checkpoints in
-            // the protocol's 1000-step round robin gave `dlc` 0.68–0.98 in every seed
-            // (`results/reference/quick-r60-protocol/`). 20 races per pairing (10 tracks, both start
-            // orders) and the protocol's 10 single-agent races keep the evaluations to minutes.
+            // `quick` races the protocol's 1000 steps: shorter races end before a trained car is
+            // far from the start and hide the methods' differences
+            // (docs/experiments.md#quick-evaluation-races). 20 races per pairing (10 tracks, both
+            // start orders) and 10 single-agent races keep the evaluations to minutes.
             "quick" => (3, 20, 10, 1000),
             "smoke" => (2, 2, 2, 120),
             other => bail!("unknown preset `{other}`; presets are: paper, quick, smoke"),
@@ -65,7 +64,8 @@ impl ReproduceConfig {
         })
     }
 
-    /// Training stages at which checkpoints are evaluated (protocol: 0, 50, …, 500 in `paper`).
+    /// Training stages at which checkpoints are evaluated (`paper`: 0, 50, …, 500;
+    /// docs/protocol.md#stages).
     pub fn stages(&self) -> Vec<usize> {
         let every = self.train.checkpoint_every.max(1);
         (0..=self.train.races).step_by(every).collect()
@@ -239,8 +239,7 @@ pub fn open(root: &Path, cfg: &ReproduceConfig) -> Result<()> {
         let old: ReproduceConfig = serde_json::from_slice(&std::fs::read(&manifest)?)
             .with_context(|| format!("{}: not a reproduce manifest", manifest.display()))?;
         if old != *cfg {
-            // Same trainings, other evaluations or seed count (e.g. a directory from before
-            // `quick`'s evaluations moved to 1000-step races): say how to keep the hours of
+            // Same trainings, other evaluations or seed count: say how to keep the hours of
             // training. A training's config is `train` with a seed derived from the master seed.
             let keep = if old.train == cfg.train && old.master_seed == cfg.master_seed {
                 format!(

@@ -1,6 +1,6 @@
-//! The statistics the report uses, as `../shared/spec/statistics.md` defines them (rliable 1.2.0
-//! conventions): IQM / mean / median aggregates, stratified-bootstrap percentile CIs, probability of
-//! improvement, performance profiles and batch Bradley–Terry ratings on the Elo scale.
+//! The statistics the report uses, as docs/statistics.md defines them (rliable 1.2.0 conventions):
+//! IQM / mean / median aggregates, stratified-bootstrap percentile CIs, probability of improvement,
+//! performance profiles and batch Bradley–Terry ratings on the Elo scale.
 //!
 //! # Data model
 //! A [`Scores`] value is one method's `runs × tasks` score matrix, stored task-major
@@ -15,18 +15,18 @@
 //! multiply-shift method on `next_u64`, which is documented and stable, unlike `rand`'s
 //! distribution internals. numpy's `RandomState` stream is not reproduced, so bootstrap bounds
 //! differ from rliable's golden values by Monte-Carlo error (≈ ±0.005 at 50,000 replicates); point
-//! estimates and P(X > Y) are exact (statistics.md, "Golden values").
+//! estimates and P(X > Y) are exact (docs/statistics.md#checks-against-rliable).
 
 use anyhow::{Result, bail, ensure};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 use rayon::prelude::*;
 
-/// Default number of bootstrap replicates (statistics.md: 50,000).
+/// Default number of bootstrap replicates (docs/statistics.md#stratified-bootstrap-cis).
 pub const DEFAULT_REPS: usize = 50_000;
 /// Replicates per RNG stream; fixed so results do not depend on the thread count.
 pub const CHUNK: usize = 512;
-/// Two scores closer than this are tied (protocol.md, "Outcome of a race": draws to 1e-9).
+/// Two scores closer than this are tied (docs/protocol.md#outcome-of-a-race).
 pub const TIE_EPS: f64 = 1e-9;
 
 /// A point estimate with its 95 % percentile bootstrap interval.
@@ -69,7 +69,7 @@ impl Scores {
     }
 }
 
-/// The aggregates of statistics.md.
+/// The aggregates of docs/statistics.md (#iqm, #mean-and-median).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Aggregate {
     Iqm,
@@ -114,7 +114,7 @@ pub fn mean(x: &[f64]) -> f64 {
 }
 
 /// IQM of a flat sample: scipy's `trim_mean(x, 0.25)`, i.e. drop `floor(0.25 n)` values from each end
-/// and average the rest (statistics.md, "IQM").
+/// and average the rest (docs/statistics.md#iqm).
 pub fn iqm(x: &[f64]) -> f64 {
     iqm_in_place(&mut x.to_vec())
 }
@@ -216,7 +216,7 @@ where
 }
 
 /// Overwrites `dst` (same shape as `src`) with a stratified resample of `src`: within each task,
-/// runs drawn with replacement (statistics.md, "Stratified bootstrap CI").
+/// runs drawn with replacement (docs/statistics.md#stratified-bootstrap-cis).
 #[inline]
 pub fn resample_into(rng: &mut impl RngCore, src: &[Vec<f64>], dst: &mut [Vec<f64>]) {
     for (s, d) in src.iter().zip(dst.iter_mut()) {
@@ -297,8 +297,9 @@ pub fn aggregate_estimates(
         .collect())
 }
 
-/// Mann–Whitney U/(n·m) of one task: P(X > Y) with ties counted ½ (statistics.md). O((n+m) log)
-/// by sorting, so large run counts stay cheap.
+/// Mann–Whitney U/(n·m) of one task: P(X > Y) with ties counted ½
+/// (docs/statistics.md#probability-of-improvement). O((n+m) log) by sorting, so large run counts
+/// stay cheap.
 pub fn mann_whitney(x: &[f64], y: &[f64], scratch: &mut Vec<f64>) -> f64 {
     scratch.clear();
     scratch.extend_from_slice(y);
@@ -370,7 +371,7 @@ pub fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 pub struct Game {
     pub a: usize,
     pub b: usize,
-    /// 1 = a won, 0 = b won, 0.5 = draw (statistics.md: draws count half).
+    /// 1 = a won, 0 = b won, 0.5 = draw (docs/statistics.md#bradley-terry-ratings).
     pub score_a: f64,
 }
 
@@ -442,7 +443,7 @@ impl PairTable {
 }
 
 /// Batch Bradley–Terry by Hunter's (2004) MM iteration, returned on the Elo scale: rating_i =
-/// 400·log10(γ_i), shifted so the mean rating is 1000 (statistics.md, "Tournament ratings").
+/// 400·log10(γ_i), shifted so the mean rating is 1000 (docs/statistics.md#bradley-terry-ratings).
 pub fn bradley_terry(table: &PairTable, opts: &BtOptions) -> Result<Vec<f64>> {
     bradley_terry_from(table, opts, None)
 }
@@ -607,8 +608,9 @@ mod tests {
     }
 
     /// Bootstrap bounds: our stream is not numpy's, so the golden bounds are matched within 0.005
-    /// (Monte-Carlo error at 50,000 replicates is ≈ 0.002–0.005; statistics.md allows ±0.005 for a
-    /// port; with this seed the percentiles land on the same lattice values as numpy).
+    /// (Monte-Carlo error at 50,000 replicates is ≈ 0.002–0.005, see
+    /// docs/statistics.md#checks-against-rliable; with this seed the percentiles land on the same
+    /// lattice values as numpy).
     const CI_TOL: f64 = 0.005;
 
     fn close(a: f64, b: f64, tol: f64) -> bool {

@@ -1,7 +1,7 @@
-//! Round-robin tournaments (protocol.md, "Units of work": tournament) and the run-directory engine
-//! they share with single-agent evaluations (`eval.rs`).
+//! Round-robin tournaments (docs/protocol.md#the-round-robin) and the run-directory engine they
+//! share with single-agent evaluations (`eval.rs`).
 //!
-//! # Design (protocol.md)
+//! # Design
 //! Pairings are the agent pairs (a, b), a < b in the order given, numbered in that order. Race r
 //! (0-based) of a pairing is on track ⌊r/2⌋; even races put a in car 0, odd races swap the start
 //! slots (b in car 0). Track seeds are [`race::track_seed`]`(seed, track)`, the same for every pairing,

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""PyTorch reference of one DLC train step: the same networks and losses as `dlc/` (dlc.md §2-4), to time
-the Rust/burn train step against PyTorch on the same CPU and thread count. Run by hand, not by CI:
+"""PyTorch reference of one DLC train step: the same networks and losses as `dlc/` (docs/dlc.md, sections
+networks, representation learning and behaviour learning), to time the Rust/burn train step against
+PyTorch on the same CPU and thread count. Run by hand, not by CI:
 
     pip install torch --index-url <a CPU wheel index>   # or any torch >= 2.0
     python3 scripts/reference/torch_train_step.py --method dlc --preset quick --threads 2 --steps 5

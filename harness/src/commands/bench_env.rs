@@ -8,13 +8,16 @@ use std::time::Instant;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
+    /// Number of cars.
     #[arg(long, default_value_t = 2)]
     pub agents: usize,
+    /// Env steps timed (a race that ends is reset and the count goes on).
     #[arg(long, default_value_t = 20000)]
     pub steps: u64,
     /// Skip rendering observations (privileged-state agents).
     #[arg(long)]
     pub no_render: bool,
+    /// Print the result as indented JSON (otherwise as one line of JSON).
     #[arg(long)]
     pub json: bool,
 }

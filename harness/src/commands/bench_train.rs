@@ -5,13 +5,16 @@ use anyhow::Result;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
+    /// individual, joint or dlc.
     #[arg(long, default_value = "dlc")]
     pub method: String,
+    /// paper, quick or smoke: the network sizes, batch and sequence length timed.
     #[arg(long, default_value = "quick")]
     pub preset: String,
     /// Train steps timed (after one warm-up step).
     #[arg(long, default_value_t = 5)]
     pub steps: usize,
+    /// Print the result as one line of JSON (otherwise as a sentence).
     #[arg(long)]
     pub json: bool,
     /// Override one config field, e.g. `--set batch=8` (repeatable; the keys are `config.json`'s).

@@ -10,12 +10,16 @@ pub struct Args {
     /// A checkpoint: DIR (newest stage), DIR@N (after N races) or a .ckpt file.
     #[arg(long)]
     pub checkpoint: String,
+    /// Track seed of the race; the checkpoint's policy drives both cars.
     #[arg(long, default_value_t = 0)]
     pub track_seed: u64,
+    /// Steps the world model observes (filters) before it predicts.
     #[arg(long, default_value_t = 5)]
     pub context: usize,
+    /// Steps it then predicts open loop, from the recorded actions alone.
     #[arg(long, default_value_t = 25)]
     pub horizon: usize,
+    /// The figure's PNG.
     #[arg(long)]
     pub png: PathBuf,
 }

@@ -3,13 +3,13 @@ pub mod bench_env;
 pub mod render;
 pub mod trace;
 pub mod track;
-// issue 3: race, tournament, eval, stats, report.
+// Races and their evaluation: race, tournament, eval, stats, report.
 pub mod eval;
 pub mod race;
 pub mod report;
 pub mod stats;
 pub mod tournament;
-// issue 4 (the dlc crate): train, imagine, bench-train; and the whole experiment.
+// The dlc crate's methods: train, imagine, bench-train; and the whole experiment.
 pub mod bench_train;
 pub mod imagine;
 pub mod reproduce;

@@ -1,4 +1,4 @@
-//! `harness race`: one race, printed as JSON, optionally replayed as a GIF (issue 3, item 3).
+//! `harness race`: one race, printed as JSON, optionally replayed as a GIF.
 
 use crate::race::{self, DirectionChoice, GifRecorder, RaceSetup, StartChoice};
 use anyhow::{Result, ensure};
@@ -13,8 +13,12 @@ pub struct Args {
     /// Comma-separated agent specs, one per car, e.g. `racer,pure-pursuit:k=6,gain=2`.
     #[arg(long)]
     pub agents: String,
+    /// Driving direction: ccw, cw, or random (drawn by the env from --track-seed, the original's
+    /// default).
     #[arg(long, value_enum, default_value_t = DirectionChoice::Random)]
     pub direction: DirectionChoice,
+    /// Start grid: random (the env shuffles the slots from --track-seed, the original's behaviour)
+    /// or identity (car i in grid slot i).
     #[arg(long, value_enum, default_value_t = StartChoice::Random)]
     pub start_order: StartChoice,
     /// Master seed of the agents' own randomness (agent seed of car c = agent_seed(seed, 0, 0, c)).

@@ -17,12 +17,16 @@ pub struct Args {
     /// A golden index.json to take the scene from (with --case and --frame).
     #[arg(long, requires_all = ["case", "frame"])]
     pub index: Option<PathBuf>,
+    /// The case of the index to take the scene from (with --index).
     #[arg(long)]
     pub case: Option<String>,
+    /// The step of that case whose recorded frame is drawn (with --index).
     #[arg(long)]
     pub frame: Option<u64>,
+    /// The car whose 96x96 observation is drawn.
     #[arg(long, default_value_t = 0)]
     pub car: usize,
+    /// Output PNG.
     #[arg(long)]
     pub png: PathBuf,
     /// Integer upscale for viewing (nearest neighbour).

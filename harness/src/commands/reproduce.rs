@@ -1,8 +1,9 @@
 //! `harness reproduce --preset smoke|quick|paper --out DIR [--seed S] [--plan | --unit ID | --phase K]`:
-//! the paper's experiment end to end (protocol.md). Without `--unit` every unit runs here in order;
-//! `--plan` lists the units (one id per line, with its phase) for a scheduler; `--unit ID` runs one
-//! (what each Slurm array task does, see scripts/slurm/reproduce.sh). Every unit resumes where an
-//! interrupted run stopped and skips finished work, so rerunning the same command is always safe.
+//! the paper's experiment end to end (docs/protocol.md). Without `--unit` every unit runs here in
+//! order; `--plan` lists the units (one id per line, with its phase) for a scheduler; `--unit ID`
+//! runs one (what each Slurm array task does, see scripts/slurm/reproduce.sh). Every unit resumes
+//! where an interrupted run stopped and skips finished work, so rerunning the same command is
+//! always safe.
 
 use crate::reproduce::{self, ReproduceConfig, Unit};
 use anyhow::{Result, bail};

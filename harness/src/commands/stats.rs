@@ -1,4 +1,4 @@
-//! `harness stats`: rliable-style aggregates of any score CSV (issue 3, item 3; statistics.md).
+//! `harness stats`: rliable-style aggregates of any score CSV (docs/statistics.md).
 //!
 //! Rows are grouped by `--group` (the method); within a group, by `--task` (one task if absent) and
 //! `--run` (the seed). A run's score is the mean of its rows, so a CSV with several rows per
@@ -17,6 +17,7 @@ use std::path::PathBuf;
 
 #[derive(ClapArgs, Debug)]
 pub struct Args {
+    /// The score CSV (a header row, then one row per score).
     #[arg(long)]
     pub input: PathBuf,
     /// Column holding the score.
@@ -31,8 +32,10 @@ pub struct Args {
     /// Column naming the task (default: one task).
     #[arg(long)]
     pub task: Option<String>,
+    /// Bootstrap replicates per confidence interval.
     #[arg(long, default_value_t = stats::DEFAULT_REPS)]
     pub reps: usize,
+    /// Seed of the bootstrap resampler (the output is a function of the CSV and this seed).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Print JSON (otherwise a table).

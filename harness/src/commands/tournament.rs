@@ -1,4 +1,5 @@
-//! `harness tournament`: a round-robin tournament into a run directory (issue 3, item 3).
+//! `harness tournament`: a round-robin tournament into a run directory
+//! (docs/protocol.md#the-round-robin).
 
 use crate::race::{self, DirectionChoice, StartChoice};
 use crate::tournament::{self, RunConfig};
@@ -14,15 +15,22 @@ pub struct Args {
     /// Races per pairing: even, each track raced twice with the start slots swapped.
     #[arg(long)]
     pub races_per_pairing: usize,
+    /// Master seed: the track seeds (the same tracks for every pairing) and the agents' reset seeds
+    /// derive from it.
     #[arg(long)]
     pub seed: u64,
     /// Run directory (created; an existing one must hold the same run, which then resumes).
     #[arg(long)]
     pub out: PathBuf,
+    /// Driving direction: ccw, cw, or random (drawn by the env from each track's seed, the
+    /// original's default).
     #[arg(long, value_enum, default_value_t = DirectionChoice::Random)]
     pub direction: DirectionChoice,
+    /// Start grid: identity (car 0, the first agent of the pairing or, in the swapped race, the
+    /// second, takes grid slot 0) or random (the env shuffles the slots from the track's seed).
     #[arg(long, value_enum, default_value_t = StartChoice::Identity)]
     pub start_order: StartChoice,
+    /// Env steps per race (gym's TimeLimit; the original's is 1000).
     #[arg(long, default_value_t = 1000)]
     pub max_steps: u32,
     /// Labels recorded in run.json and used by reports, `key=value` (repeatable), e.g. preset=tiny.

@@ -9,8 +9,11 @@ use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
+    /// Track seed (gym-0.17 seeding), passed to the env's reset.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Number of cars, a count: unlike the --agents of race and tournament (agent specs), the cars
+    /// here are driven by the rows of --actions.
     #[arg(long, default_value_t = 1)]
     pub agents: usize,
     /// CSV of actions: `car,steer,gas,brake` (one row per car per step) or `steer,gas,brake` (one car).
@@ -22,14 +25,18 @@ pub struct Args {
     /// Append `obs_hash` (SHA-256 of the car's 96×96×3 observation) to each row.
     #[arg(long)]
     pub observations_hash: bool,
-    /// Replace the track by an unbounded road or grass surface, one car at the origin (dynamics.json).
+    /// Replace the track by an unbounded road or grass surface, one car at the origin (as
+    /// env/tests/golden/dynamics.json was recorded).
     #[arg(long, value_parser = ["road", "grass"])]
     pub flat: Option<String>,
     /// Write every observation as step{K}_car{C}.png (K = 0 is the reset observation).
     #[arg(long)]
     pub observations_dir: Option<PathBuf>,
+    /// Driving direction (fixed: a trace never draws it).
     #[arg(long, value_parser = ["ccw", "cw"], default_value = "ccw")]
     pub direction: String,
+    /// Start grid: identity (car i in grid slot i) or random (the env shuffles the slots from
+    /// --seed).
     #[arg(long, value_parser = ["identity", "random"], default_value = "identity")]
     pub start_order: String,
 }

@@ -15,8 +15,11 @@ pub struct Args {
     /// paper, quick or smoke (the full config is written to DIR/config.json).
     #[arg(long, default_value = "quick")]
     pub preset: String,
+    /// Training seed: every random draw of the run (weights, tracks, noise, minibatches) derives
+    /// from it.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Output directory: config.json, train.csv, checkpoints/, episodes/ (an existing one resumes).
     #[arg(long)]
     pub out: PathBuf,
     /// One log line per race on stderr instead of the progress bar.
