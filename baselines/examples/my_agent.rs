@@ -17,7 +17,11 @@ struct MyAgent {
 impl Agent for MyAgent {
     fn reset(&mut self, _seed: u64, race: &RaceInfo<'_>) {
         // A CW race drives against the centreline's index order.
-        self.ahead = if race.direction == Direction::Cw { -6 } else { 6 };
+        self.ahead = if race.direction == Direction::Cw {
+            -6
+        } else {
+            6
+        };
     }
     fn act(&mut self, obs: &Observation<'_>) -> Action {
         let car = &obs.state.expect("uses_state() is true").cars[obs.car];

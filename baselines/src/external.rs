@@ -13,6 +13,8 @@
 //! error (a crash, malformed JSON, a non-finite action) ends the race with an error naming the command.
 
 use crate::{Agent, AgentError, AgentKind, Observation, RaceInfo};
+use base64::Engine;
+use base64::engine::general_purpose::STANDARD as BASE64;
 use env::Action;
 use serde_json::{Value, json};
 use std::io::{BufRead, BufReader, Write};
@@ -26,24 +28,6 @@ pub struct ExternalAgent {
     stdout: BufReader<ChildStdout>,
     uses_pixels: bool,
     uses_state: bool,
-}
-
-fn base64(bytes: &[u8]) -> String {
-    const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
-    for c in bytes.chunks(3) {
-        let n = (c[0] as u32) << 16
-            | (*c.get(1).unwrap_or(&0) as u32) << 8
-            | *c.get(2).unwrap_or(&0) as u32;
-        for k in 0..4 {
-            if k <= c.len() {
-                out.push(T[(n >> (18 - 6 * k) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
 }
 
 impl ExternalAgent {
@@ -128,7 +112,7 @@ impl Agent for ExternalAgent {
     fn act(&mut self, obs: &Observation<'_>) -> Action {
         let mut msg = json!({"type": "act", "car": obs.car});
         if self.uses_pixels {
-            msg["pixels"] = Value::String(base64(obs.pixels));
+            msg["pixels"] = Value::String(BASE64.encode(obs.pixels));
         }
         if let (true, Some(s)) = (self.uses_state, obs.state) {
             msg["state"] = serde_json::to_value(s).unwrap_or(Value::Null);
@@ -174,19 +158,5 @@ pub fn kind() -> AgentKind {
                 })?;
             Ok(Box::new(ExternalAgent::spawn(cmd)?))
         }),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn base64_matches_rfc4648() {
-        assert_eq!(base64(b""), "");
-        assert_eq!(base64(b"f"), "Zg==");
-        assert_eq!(base64(b"fo"), "Zm8=");
-        assert_eq!(base64(b"foo"), "Zm9v");
-        assert_eq!(base64(b"foobar"), "Zm9vYmFy");
     }
 }

@@ -17,4 +17,7 @@ pub use agent::{Agent, Observation, RaceInfo};
 pub use pure_pursuit::PurePursuit;
 pub use racer::Racer;
 pub use random::RandomAgent;
-pub use spec::{AgentError, AgentKind, AgentSpec, Params, Registry, parse_agent_list};
+pub use spec::{
+    AgentError, AgentKind, AgentSpec, LabeledSpec, Params, Registry, parse_agent_list,
+    parse_labeled_list,
+};

@@ -16,6 +16,14 @@ pub fn splitmix64(z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// FNV-1a (64-bit) of a byte string: turns a purpose name into a seed word, and checksums
+/// checkpoint files.
+pub fn fnv1a(data: &[u8]) -> u64 {
+    data.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
 /// Derives a seed from a sequence of words (see the module docs).
 pub fn mix(words: &[u64]) -> u64 {
     words
@@ -40,5 +48,8 @@ mod tests {
         assert_ne!(mix(&[0]), mix(&[0, 0]));
         assert_eq!(mix(&[7, 8, 9]), mix(&[7, 8, 9]));
         assert!(unit_f64(u64::MAX) < 1.0);
+        // FNV-1a's published test vectors.
+        assert_eq!(fnv1a(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
     }
 }

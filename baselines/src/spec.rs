@@ -96,6 +96,68 @@ impl fmt::Display for AgentSpec {
     }
 }
 
+// A spec is stored (run.json) as the string it was written as.
+impl serde::Serialize for AgentSpec {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for AgentSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        AgentSpec::parse(&s).map_err(serde::de::Error::custom)
+    }
+}
+
+/// An agent as a run names it: a label (its name in reports, unique in a run) and its spec.
+/// Written `SPEC` (labelled by the spec itself) or `LABEL@SPEC`, e.g. `dlc@checkpoint:runs/x@60`;
+/// an `@` after a `:` belongs to the spec (`checkpoint:DIR@N`).
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct LabeledSpec {
+    pub label: String,
+    pub spec: AgentSpec,
+}
+
+impl LabeledSpec {
+    /// An agent labelled by its own spec string.
+    pub fn unlabeled(spec: AgentSpec) -> Self {
+        Self {
+            label: spec.to_string(),
+            spec,
+        }
+    }
+
+    /// Parses one entry, `SPEC` or `LABEL@SPEC`.
+    pub fn parse(entry: &str) -> Result<Self, AgentError> {
+        let entry = entry.trim();
+        match entry.split_once('@') {
+            Some((label, spec)) if !label.contains(':') => {
+                let (label, spec) = (label.trim(), spec.trim());
+                if label.is_empty() || spec.is_empty() {
+                    return Err(AgentError(format!(
+                        "agent entry {entry:?}: write LABEL@SPEC (e.g. mine@racer)"
+                    )));
+                }
+                Ok(Self {
+                    label: label.to_string(),
+                    spec: AgentSpec::parse(spec)?,
+                })
+            }
+            _ => Ok(Self::unlabeled(AgentSpec::parse(entry)?)),
+        }
+    }
+}
+
+/// Splits `--agents A,B,…` into labelled entries (each `SPEC` or `LABEL@SPEC`; the comma rule of
+/// the module docs).
+pub fn parse_labeled_list(s: &str) -> Result<Vec<LabeledSpec>, AgentError> {
+    parse_agent_list(s)?
+        .iter()
+        .map(|spec| LabeledSpec::parse(&spec.to_string()))
+        .collect()
+}
+
 /// Splits `--agents A,B,…` into specs (see the module docs for the comma rule).
 pub fn parse_agent_list(s: &str) -> Result<Vec<AgentSpec>, AgentError> {
     let mut out: Vec<String> = Vec::new();
@@ -242,6 +304,11 @@ impl Registry {
         self.build(&s)?;
         Ok(s)
     }
+
+    /// Builds an already parsed spec once, so a bad one fails before any race starts.
+    pub fn check_spec(&self, spec: &AgentSpec) -> Result<(), AgentError> {
+        self.build(spec).map(drop)
+    }
 }
 
 #[cfg(test)]
@@ -270,6 +337,33 @@ mod tests {
         );
         assert!(parse_agent_list("seed=3,random").is_err());
         assert!(parse_agent_list("random,,racer").is_err());
+    }
+
+    #[test]
+    fn labels_and_specs_parse_once_and_round_trip() {
+        let e = parse_labeled_list("dlc@racer:vmax=50,lat=100,pure-pursuit,joint@random:seed=2")
+            .unwrap();
+        let got: Vec<(String, String)> = e
+            .iter()
+            .map(|l| (l.label.clone(), l.spec.to_string()))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                ("dlc".into(), "racer:vmax=50,lat=100".into()),
+                ("pure-pursuit".into(), "pure-pursuit".into()),
+                ("joint".into(), "random:seed=2".into()),
+            ]
+        );
+        // An `@` after the kind's colon is the spec's own (a checkpoint's stage).
+        let c = LabeledSpec::parse("checkpoint:runs/a@60").unwrap();
+        assert_eq!(c.label, "checkpoint:runs/a@60");
+        assert_eq!(c.spec.arg.as_deref(), Some("runs/a@60"));
+        assert!(parse_labeled_list("@racer").is_err());
+        assert!(LabeledSpec::parse("mine@").is_err());
+        let json = serde_json::to_string(&e[0]).unwrap();
+        assert_eq!(json, r#"{"label":"dlc","spec":"racer:vmax=50,lat=100"}"#);
+        assert_eq!(serde_json::from_str::<LabeledSpec>(&json).unwrap(), e[0]);
     }
 
     #[test]

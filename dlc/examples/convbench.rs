@@ -1,15 +1,15 @@
-//! Micro-benchmark behind `dlc::conv`: burn's own conv layers against the rearranged forms the
+//! Micro-benchmark behind `dlc::kernels::conv`: burn's own conv layers against the rearranged forms the
 //! encoder and decoder use, forward + backward, with the largest output difference.
 //!
 //! `convbench N C_IN SIDE C_OUT K S`: a transposed conv (the decoder's last layer in `quick` `dlc`:
 //! `1152 8 14 3 6 2`). `convbench conv N C_IN SIDE C_OUT K S`: a conv (the encoder's first layer in
 //! `quick`: `conv 384 3 32 8 4 2`). `gemm N C_IN SIDE C_OUT K S [PAD]` and `gemm-t N C_IN SIDE C_OUT K S`:
-//! a conv or transposed conv by `dlc::conv_gemm`'s kernels against burn's (config `gemm_convs`). Run with `RAYON_NUM_THREADS=1` to compare on one core.
+//! a conv or transposed conv by `dlc::kernels::conv_gemm`'s kernels against burn's (config `gemm_convs`). Run with `RAYON_NUM_THREADS=1` to compare on one core.
 use burn::nn::conv::{Conv2dConfig, ConvTranspose2dConfig};
 use burn::tensor::ops::{ConvOptions, ConvTransposeOptions};
 use burn::tensor::{Distribution, Tensor};
-use dlc::conv::{space_to_depth_conv, subpixel_deconv};
-use dlc::conv_gemm::{conv_transpose2d, conv2d};
+use dlc::kernels::conv::{space_to_depth_conv, subpixel_deconv};
+use dlc::kernels::conv_gemm::{conv_transpose2d, conv2d};
 use std::time::Instant;
 
 /// Times `f` (forward, loss against a fixed random gradient, backward) four times.

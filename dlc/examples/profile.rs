@@ -1,6 +1,6 @@
 //! Section timings of one train step (forward parts, backward, optimizer): for profiling only.
 use burn::optim::GradientsParams;
-use dlc::bench::synthetic_replay;
+use dlc::harness_api::bench::synthetic_replay;
 use dlc::seeds::Rng;
 use dlc::train::Trainer;
 use std::time::Instant;

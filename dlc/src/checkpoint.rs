@@ -12,54 +12,18 @@
 //! rename, fsync of the directory.
 
 use crate::config::DlcConfig;
+use crate::files::write_atomic;
 use crate::optim::AdamState;
 use crate::replay::Episode;
 use crate::rssm::ACT;
-use crate::train::Trainer;
+use crate::train::{Losses, Trainer};
 use anyhow::{Context, Result, anyhow, bail};
+use baselines::seed::fnv1a;
 use serde::{Deserialize, Serialize};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 const CKPT_MAGIC: &[u8] = b"MCRDLC-CKPT-1\n";
 const EPIS_MAGIC: &[u8] = b"MCRDLC-EPIS-1\n";
-
-fn fnv1a(data: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in data {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
-/// Writes `bytes` to `path` atomically: `path.tmp`, fsync, rename, fsync the directory.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension(format!(
-        "{}.tmp",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("")
-    ));
-    {
-        let mut f =
-            std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        f.write_all(bytes)
-            .with_context(|| format!("writing {}", tmp.display()))?;
-        f.sync_all()
-            .with_context(|| format!("syncing {}", tmp.display()))?;
-    }
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
-    if let Some(dir) = path.parent()
-        && let Ok(d) = std::fs::File::open(if dir.as_os_str().is_empty() {
-            Path::new(".")
-        } else {
-            dir
-        })
-    {
-        let _ = d.sync_all();
-    }
-    Ok(())
-}
 
 fn encode(magic: &[u8], header: &[u8], payload: &[u8]) -> Vec<u8> {
     let mut out = Vec::with_capacity(magic.len() + header.len() + payload.len() + 24);
@@ -219,14 +183,9 @@ pub struct RaceRow {
     pub race: usize,
     pub env_steps: u64,
     pub train_steps: u64,
-    pub model_loss: f64,
-    pub image_loss: f64,
-    pub reward_loss: f64,
-    pub kl: f64,
-    pub image_loss_pred: f64,
-    pub actor_loss: f64,
-    pub value_loss: f64,
-    pub imag_reward: f64,
+    /// The race's train steps' mean losses.
+    #[serde(flatten)]
+    pub losses: Losses,
     pub score_car1: f64,
     pub score_car2: f64,
     /// Wall-clock seconds since training started (the only column that differs after a resume).
@@ -234,26 +193,28 @@ pub struct RaceRow {
 }
 
 impl RaceRow {
-    pub const HEADER: &'static str = "race,env_steps,train_steps,model_loss,image_loss,reward_loss,kl,image_loss_pred,actor_loss,value_loss,imag_reward,score_car1,score_car2,wall_s";
+    /// train.csv's header line.
+    pub fn header() -> String {
+        ["race", "env_steps", "train_steps"]
+            .into_iter()
+            .chain(Losses::NAMES)
+            .chain(["score_car1", "score_car2", "wall_s"])
+            .collect::<Vec<_>>()
+            .join(",")
+    }
 
+    /// The row as a train.csv line: floats in Rust's shortest round-trip form, `wall_s` to ms.
     pub fn csv(&self) -> String {
-        format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{:.3}",
-            self.race,
-            self.env_steps,
-            self.train_steps,
-            self.model_loss,
-            self.image_loss,
-            self.reward_loss,
-            self.kl,
-            self.image_loss_pred,
-            self.actor_loss,
-            self.value_loss,
-            self.imag_reward,
-            self.score_car1,
-            self.score_car2,
-            self.wall_s
-        )
+        let mut cells = vec![
+            self.race.to_string(),
+            self.env_steps.to_string(),
+            self.train_steps.to_string(),
+        ];
+        cells.extend(self.losses.values().iter().map(f64::to_string));
+        cells.push(self.score_car1.to_string());
+        cells.push(self.score_car2.to_string());
+        cells.push(format!("{:.3}", self.wall_s));
+        cells.join(",")
     }
 }
 

@@ -8,29 +8,24 @@
 //!
 //! Map: [`config`] (hyperparameters and presets) → [`nets`], [`rssm`], [`model`] (networks) →
 //! [`train`] (losses and one train step) with [`optim`] (Adam, global-norm clipping) and [`replay`] →
-//! [`agent`] (acting) → [`train_loop`] (Algorithm 1) with [`checkpoint`] (exact resume) and
-//! [`bench`] (timings).
+//! [`agent`] (acting) → [`train_loop`] (Algorithm 1) with [`checkpoint`] (exact resume).
+//! [`kernels`] holds the faster CPU forms of burn ops (same maths); [`harness_api`] what the
+//! harness calls (subcommands, the `checkpoint:` agent, benchmarks, the imagination figure).
 
 pub mod agent;
 pub mod alloc;
-pub mod bench;
 pub mod checkpoint;
-#[cfg(feature = "env")]
-pub mod cli;
 pub mod config;
-pub mod conv;
-pub mod conv_gemm;
-pub mod fused;
-#[cfg(feature = "env")]
-pub mod harness_agent;
-#[cfg(feature = "env")]
-pub mod imagine;
+pub mod files;
+pub mod harness_api;
+pub mod kernels;
 pub mod model;
 pub mod nets;
 pub mod optim;
 pub mod replay;
 pub mod rssm;
 pub mod seeds;
+pub mod shards;
 pub mod train;
 pub mod train_loop;
 

@@ -20,7 +20,7 @@ use burn::tensor::{Device, Tensor, TensorData};
 /// and is finite for every finite input. On burn-flex with autodiff it runs as one fused graph node
 /// (`fused::elu`, same bits).
 pub fn elu<const D: usize>(x: Tensor<D>) -> Tensor<D> {
-    crate::fused::elu(x)
+    crate::kernels::fused::elu(x)
 }
 
 /// Dense layers with ELU between them (Dreamer v1's `act=tf.nn.elu`); the last layer is linear
@@ -79,9 +79,9 @@ impl GruCell {
         let gx = self.input.forward(x);
         let gh = self.hidden.forward(h.clone());
         if self.fused {
-            crate::fused::gru_gates(gx, gh, h, n)
+            crate::kernels::fused::gru_gates(gx, gh, h, n)
         } else {
-            crate::fused::gru_gates_composed(gx, gh, h, n)
+            crate::kernels::fused::gru_gates_composed(gx, gh, h, n)
         }
     }
 }
@@ -124,13 +124,13 @@ impl Encoder {
     }
 
     /// [N, 3, S, S] (pixels/255 − 0.5) → [N, embed]. The first layer runs as a space-to-depth conv
-    /// (same maths, faster on burn-flex: `crate::conv`).
+    /// (same maths, faster on burn-flex: `crate::kernels::conv`).
     pub fn forward(&self, mut x: Tensor<4>) -> Tensor<2> {
         for (i, c) in self.convs.iter().enumerate() {
             x = relu(if i == 0 {
-                crate::conv::space_to_depth_conv(c, x, self.gemm)
+                crate::kernels::conv::space_to_depth_conv(c, x, self.gemm)
             } else {
-                crate::conv_gemm::conv_layer(c, x, self.gemm)
+                crate::kernels::conv_gemm::conv_layer(c, x, self.gemm)
             });
         }
         x.flatten(1, 3)
@@ -169,16 +169,16 @@ impl Decoder {
     }
 
     /// [N, feat] → [N, 3, S, S]. The last layer runs as a sub-pixel conv (same maths, faster on
-    /// burn-flex: `crate::conv`).
+    /// burn-flex: `crate::kernels::conv`).
     pub fn forward(&self, feat: Tensor<2>) -> Tensor<4> {
         let n = feat.dims()[0];
         let mut y: Tensor<4> = self.fc.forward(feat).reshape([n, self.width, 1, 1]);
         let last = self.deconvs.len() - 1;
         for (i, dc) in self.deconvs.iter().enumerate() {
             if i < last {
-                y = relu(crate::conv_gemm::deconv_layer(dc, y, self.gemm));
+                y = relu(crate::kernels::conv_gemm::deconv_layer(dc, y, self.gemm));
             } else {
-                y = crate::conv::subpixel_deconv(dc, y, self.gemm);
+                y = crate::kernels::conv::subpixel_deconv(dc, y, self.gemm);
             }
         }
         y

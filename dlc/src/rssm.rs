@@ -217,6 +217,29 @@ impl Rssm {
         }
     }
 
+    /// One filtering step ("observe"): the prior's parameters from `prev` and the action, then the
+    /// posterior from the embedding, sampled with `eps`. Returns the posterior and the prior's
+    /// mean and std (for the KL term).
+    pub fn observe_step(
+        &self,
+        prev: &State,
+        act: Tensor<2>,
+        emb: Tensor<2>,
+        eps: Tensor<2>,
+    ) -> (State, Tensor<2>, Tensor<2>) {
+        let (deter, prior_mean, prior_std) =
+            self.prior_params(prev.stoch.clone(), act, prev.deter.clone());
+        let (mean, std) = self.post_params(deter.clone(), emb);
+        let stoch = mean.clone() + std.clone() * eps;
+        let post = State {
+            deter,
+            stoch,
+            mean,
+            std,
+        };
+        (post, prior_mean, prior_std)
+    }
+
     /// Per-agent features [2J, deter + stoch], agent-major (see the module doc).
     pub fn agent_feats(&self, s: &State) -> Tensor<2> {
         if self.agents == 1 {

@@ -5,29 +5,17 @@
 //! Because every stream is re-derived at race boundaries, and checkpoints are taken only at race
 //! boundaries, a checkpoint's RNG state is exactly (master seed, race index): nothing else to store.
 
+use baselines::seed::{fnv1a, splitmix64};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 
-/// SplitMix64 finaliser: a bijective 64-bit mixer.
-pub fn mix64(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
 /// The documented seed function: `derive(master, purpose, index)`
-/// = mix64(mix64(mix64(master) ^ fnv1a(purpose)) ^ index). Purposes used by the trainer:
+/// = splitmix64(splitmix64(splitmix64(master) ^ fnv1a(purpose)) ^ index). Purposes used by the trainer:
 /// `"init"` (weights), `"track"` (env reset seed of race k), `"explore"` (acting noise of race k),
 /// `"sample"` (replay sampling after race k), `"noise"` (reparameterisation noise after race k),
 /// `"prefill"` (random actions of prefill race k).
 pub fn derive(master: u64, purpose: &str, index: u64) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in purpose.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    mix64(mix64(mix64(master) ^ h) ^ index)
+    splitmix64(splitmix64(splitmix64(master) ^ fnv1a(purpose.as_bytes())) ^ index)
 }
 
 /// A seeded stream with the samplers the agent needs.

@@ -11,18 +11,18 @@
 
 use crate::config::{DlcConfig, Method};
 use crate::model::{ActorModel, Nets, ValueModel, WorldModel};
-use crate::nets::{frozen, scalar, tensor3, tensor4};
+use crate::nets::{frozen, tensor3, tensor4};
 use crate::optim::Adam;
 use crate::replay::Batch;
 use crate::rssm::{ACT, State};
 use crate::seeds::Rng;
-use burn::optim::GradientsParams;
+use crate::shards::StepGrads;
 use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
-/// Scalars of one train step (the train.csv columns are per-race means of these).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct StepMetrics {
+/// The losses train.csv reports: one train step's, or a race's mean over its steps.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Losses {
     /// Total world-model loss (weighted over embedding combinations).
     pub model_loss: f64,
     /// ½·Σ pixel squared error per image, summed over the two agents; weighted mean over combinations.
@@ -37,6 +37,76 @@ pub struct StepMetrics {
     pub value_loss: f64,
     /// Mean imagined reward per agent step (diagnostic).
     pub imag_reward: f64,
+}
+
+impl Losses {
+    /// The fields' names, which are train.csv's column names, in its order.
+    pub const NAMES: [&'static str; 8] = [
+        "model_loss",
+        "image_loss",
+        "reward_loss",
+        "kl",
+        "image_loss_pred",
+        "actor_loss",
+        "value_loss",
+        "imag_reward",
+    ];
+
+    /// The fields in [`Self::NAMES`]' order.
+    pub fn values(&self) -> [f64; 8] {
+        [
+            self.model_loss,
+            self.image_loss,
+            self.reward_loss,
+            self.kl,
+            self.image_loss_pred,
+            self.actor_loss,
+            self.value_loss,
+            self.imag_reward,
+        ]
+    }
+
+    fn from_values(v: [f64; 8]) -> Self {
+        let [
+            model_loss,
+            image_loss,
+            reward_loss,
+            kl,
+            image_loss_pred,
+            actor_loss,
+            value_loss,
+            imag_reward,
+        ] = v;
+        Self {
+            model_loss,
+            image_loss,
+            reward_loss,
+            kl,
+            image_loss_pred,
+            actor_loss,
+            value_loss,
+            imag_reward,
+        }
+    }
+
+    /// Each field's mean over `all`, summed in `all`'s order as x₁/n + x₂/n + ….
+    pub fn mean<'a>(all: impl ExactSizeIterator<Item = &'a Losses>) -> Self {
+        let n = all.len().max(1) as f64;
+        let mut sum = [0.0; 8];
+        for x in all {
+            for (s, v) in sum.iter_mut().zip(x.values()) {
+                *s += v / n;
+            }
+        }
+        Self::from_values(sum)
+    }
+}
+
+/// Scalars of one train step: its losses and the three optimizers' gradient norms.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StepMetrics {
+    #[serde(flatten)]
+    pub losses: Losses,
     pub model_grad_norm: f64,
     pub actor_grad_norm: f64,
     pub value_grad_norm: f64,
@@ -169,34 +239,18 @@ impl Trainer {
         let ks = n * c.stoch;
         let eps = tensor3(rng.normals(l * m * ks), [l, m, ks], d);
         let mut state = rssm.initial(m, d);
-        let (mut hs, mut ss, mut qms, mut qss, mut pms, mut pss) =
-            (vec![], vec![], vec![], vec![], vec![], vec![]);
+        let (mut posts, mut pms, mut pss) = (vec![], vec![], vec![]);
         for t in 0..l {
             let a_t: Tensor<2> = cell_act.clone().narrow(0, t, 1).reshape([m, n * ACT]);
             let e_t: Tensor<2> = cell_emb.clone().narrow(0, t, 1).reshape([m, n * e]);
             let eps_t: Tensor<2> = eps.clone().narrow(0, t, 1).reshape([m, ks]);
-            let (h, pm, ps) = rssm.prior_params(state.stoch, a_t, state.deter);
-            let (qm, qs) = rssm.post_params(h.clone(), e_t);
-            let st = qm.clone() + qs.clone() * eps_t;
-            hs.push(h.clone());
-            ss.push(st.clone());
-            qms.push(qm.clone());
-            qss.push(qs.clone());
+            let (post_t, pm, ps) = rssm.observe_step(&state, a_t, e_t, eps_t);
+            posts.push(post_t.clone());
             pms.push(pm);
             pss.push(ps);
-            state = State {
-                deter: h,
-                stoch: st,
-                mean: qm,
-                std: qs,
-            };
+            state = post_t;
         }
-        let post = State {
-            deter: Tensor::cat(hs, 0),
-            stoch: Tensor::cat(ss, 0),
-            mean: Tensor::cat(qms, 0),
-            std: Tensor::cat(qss, 0),
-        };
+        let post = State::cat(posts);
         let prior_mean = Tensor::cat(pms, 0);
         let prior_std = Tensor::cat(pss, 0);
         let kl_rows =
@@ -463,13 +517,14 @@ impl Trainer {
         if every > 0 && self.steps.is_multiple_of(every) {
             self.refresh_value_target();
         }
+        let grads = self.gradients(batch, rng);
+        let losses = grads.losses(self);
         let StepGrads {
             world: g_world,
             value: g_value,
             actor: g_actor,
-            parts,
-            kl_groups,
-        } = self.gradients(batch, rng);
+            ..
+        } = grads;
         let (world, gw) = self.opt_model.step(self.nets.world.clone(), g_world);
         let (value, gv) = self.opt_value.step(self.nets.value.clone(), g_value);
         let (actor, ga) = if self.steps < self.cfg.actor_warmup as u64 {
@@ -488,197 +543,11 @@ impl Trainer {
             actor,
         };
         self.steps += 1;
-        let mean = |f: fn(&ShardScalars) -> f64| parts.iter().map(|p| p.frac * f(p)).sum::<f64>();
         StepMetrics {
-            // One shard: the plain step's own f32 loss, so train.csv is what it was before shards.
-            model_loss: match parts.as_slice() {
-                [one] => one.model_loss,
-                _ => self.model_loss_value(&parts, &kl_groups),
-            },
-            image_loss: mean(|p| p.image_loss),
-            reward_loss: mean(|p| p.reward_loss),
-            kl: mean(|p| p.kl),
-            image_loss_pred: mean(|p| p.image_loss_pred),
-            actor_loss: mean(|p| p.actor_loss),
-            value_loss: mean(|p| p.value_loss),
-            imag_reward: mean(|p| p.imag_reward),
+            losses,
             model_grad_norm: gw,
             actor_grad_norm: ga,
             value_grad_norm: gv,
-        }
-    }
-
-    /// The gradients of one train step's objective on `batch` (what [`Trainer::train_step`]
-    /// applies), the batch split into `grad_shards` data-parallel shards.
-    ///
-    /// Each shard runs the forward pass of its sequences on its own parameter leaves (shard 0 the live
-    /// ones, the others fresh copies with the same values: burn merges autodiff graphs that share a
-    /// node and holds a graph's lock through its whole backward pass, so shared leaves would
-    /// serialise the shards). The free-nats clamp is then decided on the whole batch's KL per group,
-    /// each shard's loss is weighted by its share of the sequences, the backward passes run, and the
-    /// gradients are summed in shard order (deterministic whatever the threads). With one shard this
-    /// is the plain step, drawing its noise from `rng` itself; with k shards, shard i draws from a
-    /// stream seeded by the i-th draw of `rng`.
-    pub fn gradients(&self, batch: &Batch, rng: &mut Rng) -> StepGrads {
-        use rayon::prelude::*;
-        let k = self.cfg.grad_shards.clamp(1, batch.b);
-        let rngs: Vec<Rng> = if k == 1 {
-            vec![rng.clone()]
-        } else {
-            (0..k).map(|_| Rng::new(rng.next_u64())).collect()
-        };
-        let jobs: Vec<(usize, (Batch, Rng))> =
-            batch.shards(k).into_iter().zip(rngs).enumerate().collect();
-        let total_b = batch.b as f64;
-        let passes: Vec<(ShardPass, Rng)> = jobs
-            .into_par_iter()
-            .map(|(i, (shard, mut r))| {
-                let nets = if i == 0 {
-                    self.nets.clone()
-                } else {
-                    Nets {
-                        world: crate::nets::fresh_leaves(&self.nets.world),
-                        value: crate::nets::fresh_leaves(&self.nets.value),
-                        actor: crate::nets::fresh_leaves(&self.nets.actor),
-                    }
-                };
-                let rep = self.representation(&nets.world, &shard, &mut r);
-                let beh = self.behaviour(
-                    &nets.world,
-                    &nets.value,
-                    &nets.actor,
-                    rep.starts.clone(),
-                    &mut r,
-                );
-                let frac = shard.b as f64 / total_b;
-                (
-                    ShardPass {
-                        nets,
-                        rep,
-                        beh,
-                        frac,
-                    },
-                    r,
-                )
-            })
-            .collect();
-        if k == 1 {
-            *rng = passes[0].1.clone();
-        }
-        // Free nats on the whole batch (docs/dlc.md#representation-learning): a group's KL is the
-        // shard-weighted mean.
-        let mut kl_groups = vec![];
-        for (p, _) in &passes {
-            let v = crate::nets::to_vec(p.rep.kl_groups.clone());
-            kl_groups.resize(v.len(), 0.0);
-            for (acc, x) in kl_groups.iter_mut().zip(v) {
-                *acc += p.frac * x as f64;
-            }
-        }
-        let active: Vec<bool> = kl_groups.iter().map(|&v| v > self.cfg.free_nats).collect();
-        let outs: Vec<([GradientsParams; 3], ShardScalars)> = passes
-            .into_par_iter()
-            .map(|(p, _)| {
-                let mut total = self.masked_model_loss(&p.rep, &active)
-                    + p.beh.actor_loss.clone()
-                    + p.beh.value_loss.clone();
-                if k > 1 {
-                    total = total.mul_scalar(p.frac);
-                }
-                let mut g = total.backward();
-                let grads = [
-                    GradientsParams::from_module(&mut g, &p.nets.world),
-                    GradientsParams::from_module(&mut g, &p.nets.value),
-                    GradientsParams::from_module(&mut g, &p.nets.actor),
-                ];
-                (grads, ShardScalars::read(p))
-            })
-            .collect();
-        let mut outs = outs.into_iter();
-        let ([mut world, mut value, mut actor], first) = outs.next().expect("one shard");
-        let mut parts = vec![first];
-        for ([gw, gv, ga], sc) in outs {
-            crate::optim::add_grads(&self.nets.world, &mut world, gw);
-            crate::optim::add_grads(&self.nets.value, &mut value, gv);
-            crate::optim::add_grads(&self.nets.actor, &mut actor, ga);
-            parts.push(sc);
-        }
-        StepGrads {
-            world,
-            value,
-            actor,
-            parts,
-            kl_groups,
-        }
-    }
-    /// The whole batch's model loss from the shards' parts: Σ_c w_c·(image_c + reward_c +
-    /// kl_scale·max(KL_c, free_nats)), each part the shard-weighted mean.
-    fn model_loss_value(&self, parts: &[ShardScalars], kl_groups: &[f64]) -> f64 {
-        let c = &self.cfg;
-        let part =
-            |f: &dyn Fn(&ShardScalars) -> f64| parts.iter().map(|p| p.frac * f(p)).sum::<f64>();
-        let kl_term = |g: usize| c.kl_scale * kl_groups[g].max(c.free_nats);
-        if self.nets.world.rssm.agents == 2 {
-            self.combos()
-                .iter()
-                .enumerate()
-                .map(|(ci, &w)| w * (part(&|p| p.recs[ci] + p.rews[ci]) + kl_term(ci)))
-                .sum()
-        } else {
-            part(&|p| p.recs[0] + p.rews[0]) + (0..kl_groups.len()).map(kl_term).sum::<f64>()
-        }
-    }
-}
-
-/// A train step's summed gradients per optimizer group, and the shards' scalars for its metrics.
-pub struct StepGrads {
-    pub world: GradientsParams,
-    pub value: GradientsParams,
-    pub actor: GradientsParams,
-    parts: Vec<ShardScalars>,
-    kl_groups: Vec<f64>,
-}
-
-/// One shard's forward pass, kept for its backward pass.
-struct ShardPass {
-    nets: Nets,
-    rep: Representation,
-    beh: Behaviour,
-    /// Share of the batch's sequences.
-    frac: f64,
-}
-
-/// One shard's reported scalars (each a mean over the shard's sequences).
-struct ShardScalars {
-    frac: f64,
-    /// The shard's own `model_loss` (its free-nats clamp on its own KL).
-    model_loss: f64,
-    image_loss: f64,
-    reward_loss: f64,
-    kl: f64,
-    image_loss_pred: f64,
-    actor_loss: f64,
-    value_loss: f64,
-    imag_reward: f64,
-    recs: Vec<f64>,
-    rews: Vec<f64>,
-}
-
-impl ShardScalars {
-    fn read(p: ShardPass) -> Self {
-        let (rep, beh) = (p.rep, p.beh);
-        Self {
-            frac: p.frac,
-            model_loss: scalar(rep.model_loss),
-            image_loss: scalar(rep.image_loss),
-            reward_loss: scalar(rep.reward_loss),
-            kl: scalar(rep.kl),
-            image_loss_pred: rep.image_loss_pred.map(scalar).unwrap_or(0.0),
-            actor_loss: scalar(beh.actor_loss),
-            value_loss: scalar(beh.value_loss),
-            imag_reward: scalar(beh.imag_reward),
-            recs: rep.recs.into_iter().map(scalar).collect(),
-            rews: rep.rews.into_iter().map(scalar).collect(),
         }
     }
 }

@@ -17,10 +17,11 @@
 use crate::agent::{Policy, Racer, View, to_env_action};
 use crate::checkpoint::{self, CheckpointMeta, RESUME, RaceRow};
 use crate::config::DlcConfig;
+use crate::files;
 use crate::replay::{Episode, Replay, downsample};
 use crate::rssm::ACT;
 use crate::seeds::{Rng, derive};
-use crate::train::{StepMetrics, Trainer};
+use crate::train::{Losses, Trainer};
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -39,10 +40,8 @@ pub trait RaceEnv {
 }
 
 /// The real env, configured as the paper's training races (`docs/dlc.md#training-loop`).
-#[cfg(feature = "env")]
 pub struct McrEnv(pub env::MultiCarRacing);
 
-#[cfg(feature = "env")]
 impl McrEnv {
     pub fn training(race_steps: u32) -> Result<Self> {
         let cfg = env::EnvConfig {
@@ -58,13 +57,11 @@ impl McrEnv {
     }
 }
 
-#[cfg(feature = "env")]
 fn two(v: Vec<Vec<u8>>) -> Result<[Vec<u8>; 2]> {
     let n = v.len();
     <[Vec<u8>; 2]>::try_from(v).map_err(|_| anyhow::anyhow!("expected 2 observations, got {n}"))
 }
 
-#[cfg(feature = "env")]
 impl RaceEnv for McrEnv {
     fn reset(&mut self, seed: u64) -> Result<[Vec<u8>; 2]> {
         two(self
@@ -173,25 +170,6 @@ pub fn run_race(
     Ok((ep, scores, env_steps))
 }
 
-fn mean_metrics(v: &[StepMetrics]) -> StepMetrics {
-    let n = v.len().max(1) as f64;
-    let mut m = StepMetrics::default();
-    for x in v {
-        m.model_loss += x.model_loss / n;
-        m.image_loss += x.image_loss / n;
-        m.reward_loss += x.reward_loss / n;
-        m.kl += x.kl / n;
-        m.image_loss_pred += x.image_loss_pred / n;
-        m.actor_loss += x.actor_loss / n;
-        m.value_loss += x.value_loss / n;
-        m.imag_reward += x.imag_reward / n;
-        m.model_grad_norm += x.model_grad_norm / n;
-        m.actor_grad_norm += x.actor_grad_norm / n;
-        m.value_grad_norm += x.value_grad_norm / n;
-    }
-    m
-}
-
 /// Progress callback: a finished race's row and the total number of races.
 pub type OnRace = Box<dyn FnMut(&RaceRow, usize)>;
 
@@ -221,30 +199,27 @@ impl TrainOptions {
 #[derive(Debug, Clone)]
 pub struct TrainSummary {
     pub races_done: usize,
+    /// Races trained by this call (0: the directory was already done).
+    pub races_run: usize,
     pub env_steps: u64,
     pub train_steps: u64,
     pub rows: Vec<RaceRow>,
 }
 
 fn write_csv(path: &Path, rows: &[RaceRow]) -> Result<()> {
-    let mut s = String::from(RaceRow::HEADER);
+    let mut s = RaceRow::header();
     s.push('\n');
     for r in rows {
         s.push_str(&r.csv());
         s.push('\n');
     }
-    checkpoint::write_atomic(path, s.as_bytes())
+    files::write_atomic(path, s.as_bytes())
 }
 
-/// Runs (or resumes) Algorithm 1 in `opts.out` with `env_factory` building the race env.
-pub fn train(
-    cfg: &DlcConfig,
-    opts: &mut TrainOptions,
-    env_factory: &mut dyn FnMut() -> Result<Box<dyn RaceEnv>>,
-) -> Result<TrainSummary> {
-    cfg.validate()
-        .map_err(|e| anyhow::anyhow!("invalid config: {e}"))?;
-    let out = &opts.out;
+/// Prepares a training directory for `cfg`: its `checkpoints/` and `episodes/` folders, and
+/// `config.json`, which must hold `cfg` or a config that `cfg` extends (more races). Returns the
+/// checkpoint folder.
+fn open_run_dir(out: &Path, cfg: &DlcConfig) -> Result<PathBuf> {
     let ck_dir = out.join("checkpoints");
     let ep_dir = out.join("episodes");
     std::fs::create_dir_all(&ck_dir).with_context(|| format!("creating {}", ck_dir.display()))?;
@@ -265,11 +240,24 @@ pub fn train(
         }
         if old != *cfg {
             // Training longer: config.json records the new race count.
-            checkpoint::write_atomic(&cfg_path, cfg.to_json().as_bytes())?;
+            files::write_atomic(&cfg_path, cfg.to_json().as_bytes())?;
         }
     } else {
-        checkpoint::write_atomic(&cfg_path, cfg.to_json().as_bytes())?;
+        files::write_atomic(&cfg_path, cfg.to_json().as_bytes())?;
     }
+    Ok(ck_dir)
+}
+
+/// Runs (or resumes) Algorithm 1 in `opts.out` with `env_factory` building the race env.
+pub fn train(
+    cfg: &DlcConfig,
+    opts: &mut TrainOptions,
+    env_factory: &mut dyn FnMut() -> Result<Box<dyn RaceEnv>>,
+) -> Result<TrainSummary> {
+    cfg.validate()
+        .map_err(|e| anyhow::anyhow!("invalid config: {e}"))?;
+    let out = &opts.out;
+    let ck_dir = open_run_dir(out, cfg)?;
     let device = crate::default_device();
     let mut envr = env_factory()?;
     let resume_path = ck_dir.join(RESUME);
@@ -280,7 +268,13 @@ pub fn train(
         for name in &meta.episodes {
             replay.add(checkpoint::load_episode(&out.join(name))?);
         }
-        if opts.progress {
+        if opts.progress && meta.races_done >= cfg.races {
+            eprintln!(
+                "{}: already done ({} races)",
+                out.display(),
+                meta.races_done
+            );
+        } else if opts.progress {
             eprintln!(
                 "resuming {} after {} races from {}",
                 out.display(),
@@ -358,9 +352,9 @@ pub fn train(
             let batch = replay.sample(cfg.batch, cfg.seq_len, &mut sample_rng);
             let m = tr.train_step(&batch, &mut noise_rng);
             let losses = [
-                ("model", m.model_loss),
-                ("actor", m.actor_loss),
-                ("value", m.value_loss),
+                ("model", m.losses.model_loss),
+                ("actor", m.losses.actor_loss),
+                ("value", m.losses.value_loss),
             ];
             if let Some((name, v)) = losses.iter().find(|(_, v)| !v.is_finite()) {
                 bail!(
@@ -375,19 +369,12 @@ pub fn train(
         meta.train_steps = tr.steps;
         meta.races_done += 1;
         meta.wall_s = wall0 + t_start.elapsed().as_secs_f64();
-        let m = mean_metrics(&ms);
+        let losses = Losses::mean(ms.iter().map(|m| &m.losses));
         let row = RaceRow {
             race: meta.races_done,
             env_steps: meta.env_steps,
             train_steps: meta.train_steps,
-            model_loss: m.model_loss,
-            image_loss: m.image_loss,
-            reward_loss: m.reward_loss,
-            kl: m.kl,
-            image_loss_pred: m.image_loss_pred,
-            actor_loss: m.actor_loss,
-            value_loss: m.value_loss,
-            imag_reward: m.imag_reward,
+            losses,
             score_car1: scores[0],
             score_car2: scores[1],
             wall_s: meta.wall_s,
@@ -401,12 +388,12 @@ pub fn train(
                 cfg.races,
                 row.score_car1,
                 row.score_car2,
-                row.model_loss,
-                row.image_loss,
-                row.reward_loss,
-                row.kl,
-                row.actor_loss,
-                row.value_loss,
+                row.losses.model_loss,
+                row.losses.image_loss,
+                row.losses.reward_loss,
+                row.losses.kl,
+                row.losses.actor_loss,
+                row.losses.value_loss,
                 row.wall_s
             );
         }
@@ -429,6 +416,7 @@ pub fn train(
     }
     Ok(TrainSummary {
         races_done: meta.races_done,
+        races_run: this_call,
         env_steps: meta.env_steps,
         train_steps: meta.train_steps,
         rows: meta.rows,

@@ -5,9 +5,9 @@ use burn::module::Module;
 use burn::optim::GradientsParams;
 use burn::tensor::{Distribution, Tensor};
 use dlc::agent::{Policy, Racer, View};
-use dlc::bench::synthetic_replay;
 use dlc::checkpoint::{self, CheckpointMeta};
 use dlc::config::{DlcConfig, Method, conv_geometry};
+use dlc::harness_api::bench::synthetic_replay;
 use dlc::nets::{frozen, read_params, swap_halves, write_params};
 use dlc::replay::{Batch, Episode, Replay};
 use dlc::rssm::Rssm;
@@ -414,16 +414,16 @@ fn tiny_model_overfits_a_fixed_batch() {
         last = tr.train_step(&batch, &mut rng);
     }
     assert!(
-        last.image_loss < first.image_loss / 5.0,
+        last.losses.image_loss < first.losses.image_loss / 5.0,
         "image loss {} → {}",
-        first.image_loss,
-        last.image_loss
+        first.losses.image_loss,
+        last.losses.image_loss
     );
     assert!(
-        last.model_loss < first.model_loss / 4.0,
+        last.losses.model_loss < first.losses.model_loss / 4.0,
         "model loss {} → {}",
-        first.model_loss,
-        last.model_loss
+        first.losses.model_loss,
+        last.losses.model_loss
     );
 }
 

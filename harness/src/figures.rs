@@ -75,7 +75,7 @@ pub fn save<F: Figure>(fig: &F, base: &Path) -> Result<[PathBuf; 2]> {
         let mut wr = enc.write_header().context("encoding PNG")?;
         wr.write_image_data(&rgb).context("encoding PNG")?;
     }
-    crate::io::write_atomic(&png_path, &png_bytes)?;
+    dlc::files::write_atomic(&png_path, &png_bytes)?;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
@@ -83,7 +83,7 @@ pub fn save<F: Figure>(fig: &F, base: &Path) -> Result<[PathBuf; 2]> {
         fig.draw(&root)?;
         root.present().map_err(pe)?;
     }
-    crate::io::write_atomic(&svg_path, svg.as_bytes())?;
+    dlc::files::write_atomic(&svg_path, svg.as_bytes())?;
     Ok([png_path, svg_path])
 }
 
@@ -416,6 +416,16 @@ fn diverging(v: f64) -> RGBColor {
     RGBColor(l(a.0, b.0), l(a.1, b.1), l(a.2, b.2))
 }
 
+/// Text colour that reads on `fill`: white on dark cells, black on light ones (by luma).
+fn ink_on(fill: RGBColor) -> (RGBColor, RGBColor) {
+    let luma = 0.299 * fill.0 as f64 + 0.587 * fill.1 as f64 + 0.114 * fill.2 as f64;
+    if luma < 140.0 {
+        (WHITE, RGBColor(235, 235, 235))
+    } else {
+        (BLACK, RGBColor(50, 50, 50))
+    }
+}
+
 fn centered(size: u32, color: RGBColor) -> TextStyle<'static> {
     use plotters::style::text_anchor::{HPos, Pos, VPos};
     (FONT, size)
@@ -495,7 +505,8 @@ impl Figure for WinMatrixFigure<'_> {
                     )))
                     .map_err(pe)?;
                 let c = chart.backend_coord(&(x + 0.5, y + 0.5));
-                main.draw(&Text::new(text, (c.0, c.1 - 6), centered(20, BLACK)))
+                let (ink, faint) = ink_on(fill);
+                main.draw(&Text::new(text, (c.0, c.1 - 6), centered(20, ink)))
                     .map_err(pe)?;
                 let n = self
                     .races
@@ -507,7 +518,7 @@ impl Figure for WinMatrixFigure<'_> {
                     main.draw(&Text::new(
                         format!("n = {n}"),
                         (c.0, c.1 + 16),
-                        centered(13, RGBColor(50, 50, 50)),
+                        centered(13, faint),
                     ))
                     .map_err(pe)?;
                 }
@@ -716,6 +727,14 @@ mod tests {
         let svg = std::fs::read_to_string(&svg_p).unwrap();
         assert!(svg.contains("win ratio") && svg.contains("[test]"));
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn cell_text_reads_on_dark_and_light_cells() {
+        assert_eq!(ink_on(diverging(0.0)).0, WHITE);
+        assert_eq!(ink_on(diverging(1.0)).0, WHITE);
+        assert_eq!(ink_on(diverging(0.5)).0, BLACK);
+        assert_eq!(ink_on(RGBColor(225, 225, 225)).0, BLACK);
     }
 
     #[test]

@@ -2,12 +2,15 @@
 //! Each subcommand lives in `commands/<name>.rs` with its clap `Args` and a `run` function.
 
 pub mod commands;
-pub mod io;
 // Races, tournaments, evaluations, statistics, figures and the experiment.
 pub mod eval;
 pub mod figures;
+pub mod progress;
 pub mod race;
 pub mod report;
 pub mod reproduce;
+pub mod run_dir;
+pub mod score_stats;
 pub mod stats;
+pub mod table;
 pub mod tournament;

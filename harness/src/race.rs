@@ -51,7 +51,7 @@ pub enum StartChoice {
 /// agent.
 pub fn default_registry() -> Registry {
     let mut r = Registry::builtin();
-    r.register(dlc::harness_agent::checkpoint_kind());
+    r.register(dlc::harness_api::checkpoint_agent::checkpoint_kind());
     r
 }
 
@@ -275,7 +275,7 @@ impl GifRecorder {
                 enc.write_frame(&f).context("encoding GIF")?;
             }
         }
-        crate::io::write_atomic(path, &bytes)
+        dlc::files::write_atomic(path, &bytes)
     }
 }
 

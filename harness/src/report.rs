@@ -20,77 +20,17 @@
 
 use crate::figures::{self, StagePanel};
 use crate::race::{TAG_STATS, mix};
+use crate::run_dir::{self, MANIFEST, RACES_CSV, RunConfig, RunKind, SCORES_CSV};
 use crate::stats::{self, BtOptions, Estimate, Game, Scores};
-use crate::tournament::{self, MANIFEST, RACES_CSV, RunConfig, RunKind, SCORES_CSV};
+use crate::table::Table;
 use anyhow::{Context, Result, bail, ensure};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// Bootstrap replicates for ratings CIs (each replicate is one Bradley–Terry fit).
 pub const RATING_REPS: usize = 10_000;
 /// Bootstrap replicates for the CIs of eval summaries and panels.
 pub const SUMMARY_REPS: usize = stats::DEFAULT_REPS;
-
-/// A CSV held in memory with named columns.
-#[derive(Debug, Clone)]
-pub struct Table {
-    pub path: PathBuf,
-    pub header: Vec<String>,
-    pub rows: Vec<Vec<String>>,
-}
-
-impl Table {
-    pub fn read(path: &Path) -> Result<Self> {
-        let mut rd = csv::ReaderBuilder::new()
-            .has_headers(true)
-            .from_path(path)
-            .with_context(|| format!("reading {}", path.display()))?;
-        let header: Vec<String> = rd.headers()?.iter().map(|s| s.trim().to_string()).collect();
-        let mut rows = Vec::new();
-        for (i, rec) in rd.records().enumerate() {
-            let rec =
-                rec.with_context(|| format!("{}: malformed row {}", path.display(), i + 2))?;
-            rows.push(rec.iter().map(String::from).collect());
-        }
-        Ok(Self {
-            path: path.to_path_buf(),
-            header,
-            rows,
-        })
-    }
-
-    /// Index of column `name`; the error lists the columns there are.
-    pub fn col(&self, name: &str) -> Result<usize> {
-        self.header.iter().position(|h| h == name).with_context(|| {
-            format!(
-                "{} has no column `{name}`; its columns are: {}",
-                self.path.display(),
-                self.header.join(", ")
-            )
-        })
-    }
-
-    /// Column `c` of row `r` as a finite number.
-    pub fn num(&self, r: usize, c: usize) -> Result<f64> {
-        let v = &self.rows[r][c];
-        let x: f64 = v.trim().parse().with_context(|| {
-            format!(
-                "{} row {}: column `{}` is {v:?}, not a number",
-                self.path.display(),
-                r + 2,
-                self.header[c]
-            )
-        })?;
-        ensure!(
-            x.is_finite(),
-            "{} row {}: column `{}` is not finite",
-            self.path.display(),
-            r + 2,
-            self.header[c]
-        );
-        Ok(x)
-    }
-}
 
 fn write_csv(path: &Path, header: &[String], rows: &[Vec<String>]) -> Result<()> {
     let mut w = csv::Writer::from_writer(Vec::new());
@@ -99,7 +39,7 @@ fn write_csv(path: &Path, header: &[String], rows: &[Vec<String>]) -> Result<()>
         w.write_record(r)?;
     }
     let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))?;
-    crate::io::write_atomic(path, &bytes)
+    dlc::files::write_atomic(path, &bytes)
 }
 
 fn f(x: f64) -> String {
@@ -142,7 +82,7 @@ impl TournamentSummary {
 
 /// Reads and summarises a tournament directory (no files written).
 pub fn summarize_tournament(dir: &Path) -> Result<TournamentSummary> {
-    let config = tournament::read_config(dir)?;
+    let config = run_dir::read_config(dir)?;
     ensure!(
         config.kind == RunKind::Tournament,
         "{} is not a tournament run",
@@ -260,6 +200,15 @@ pub fn summarize_tournament(dir: &Path) -> Result<TournamentSummary> {
     })
 }
 
+/// How a figure names a run's seed: the experiment's seed index (`replicate` meta, e.g. `s0`) when
+/// it has one, not the 64-bit seed derived from it; else the seed the run was given.
+fn seed_label(cfg: &RunConfig) -> String {
+    match cfg.meta.get("replicate") {
+        Some(r) => format!("seed {r}"),
+        None => format!("seed {}", cfg.seed),
+    }
+}
+
 fn preset_of(cfg: &RunConfig) -> String {
     cfg.meta
         .get("preset")
@@ -372,8 +321,8 @@ pub fn write_tournament(dir: &Path, s: &TournamentSummary) -> Result<Vec<PathBuf
             ratio: &ratio,
             races: &s.games,
             title: format!(
-                "Win matrix — {total_races} races, seed {} [{preset}]",
-                s.config.seed
+                "Win matrix — {total_races} races, {} [{preset}]",
+                seed_label(&s.config)
             ),
         },
         &dir.join("win_matrix"),
@@ -383,8 +332,8 @@ pub fn write_tournament(dir: &Path, s: &TournamentSummary) -> Result<Vec<PathBuf
             labels: &s.labels,
             ratings: &s.ratings,
             title: format!(
-                "Bradley–Terry ratings — {total_races} races, seed {} [{preset}]",
-                s.config.seed
+                "Bradley–Terry ratings — {total_races} races, {} [{preset}]",
+                seed_label(&s.config)
             ),
             note: sweeps(s),
         },
@@ -429,7 +378,7 @@ pub struct EvalSummary {
 }
 
 pub fn summarize_eval(dir: &Path) -> Result<(RunConfig, EvalSummary, Vec<f64>)> {
-    let config = tournament::read_config(dir)?;
+    let config = run_dir::read_config(dir)?;
     ensure!(
         config.kind == RunKind::Eval,
         "{} is not an eval run",
@@ -499,7 +448,7 @@ fn write_eval(dir: &Path, s: &EvalSummary) -> Result<Vec<PathBuf>> {
 
 /// Rebuilds one run directory's summaries and figures.
 pub fn rebuild_run(dir: &Path) -> Result<Vec<PathBuf>> {
-    let cfg = tournament::read_config(dir)?;
+    let cfg = run_dir::read_config(dir)?;
     match cfg.kind {
         RunKind::Tournament => write_tournament(dir, &summarize_tournament(dir)?),
         RunKind::Eval => write_eval(dir, &summarize_eval(dir)?.1),
@@ -552,48 +501,80 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
         dir.display()
     );
     let mut out = ReportOutcome::default();
-    // Stage data: (panel, method) → stage → replicate → value.
-    type Cells = BTreeMap<(char, String), BTreeMap<u64, BTreeMap<String, f64>>>;
-    let mut cells: Cells = BTreeMap::new();
+    let order = legend_order(&runs)?;
+    let grid = stage_grid(dir, &runs, &mut out)?;
+    out.missing.extend(missing_units(&grid.units));
+    if !grid.checkpoint_ratings.is_empty() {
+        out.files
+            .push(write_checkpoint_ratings(dir, &grid.checkpoint_ratings)?);
+    }
+    if !grid.cells.is_empty() {
+        let preset = grid.preset.unwrap_or_else(|| "custom".into());
+        out.files
+            .extend(write_panels(dir, &grid.cells, &order, &preset)?);
+    }
+    if out.missing.is_empty() {
+        // A stale list from an earlier report would now be wrong.
+        let _ = std::fs::remove_file(dir.join("missing.txt"));
+    } else {
+        let p = dir.join("missing.txt");
+        dlc::files::write_atomic(&p, (out.missing.join("\n") + "\n").as_bytes())?;
+        out.files.push(p);
+    }
+    Ok(out)
+}
+
+/// Legend and colour order: tournament agents in their given order, then any eval-only agents.
+fn legend_order(runs: &[PathBuf]) -> Result<Vec<String>> {
     let mut order: Vec<String> = Vec::new();
-    // Every checkpoint's rating within its own tournament (checkpoints of different replicates or
-    // stages never meet, so there is no common scale across tournaments to fit jointly).
-    let mut checkpoint_ratings: Vec<Vec<String>> = Vec::new();
-    // (unit kind, replicate, stage, agent for single-agent units) → completed.
-    let mut units: BTreeMap<(&'static str, String, u64, String), bool> = BTreeMap::new();
-    let mut preset = None;
-    let note_method = |m: &str, order: &mut Vec<String>| {
-        if !order.iter().any(|o| o == m) {
-            order.push(m.to_string());
-        }
-    };
-    // Legend / colour order: tournament agents in their given order, then any eval-only agents.
     for want in [RunKind::Tournament, RunKind::Eval] {
-        for run in &runs {
-            let cfg = tournament::read_config(run)?;
+        for run in runs {
+            let cfg = run_dir::read_config(run)?;
             if cfg.kind == want {
                 for a in &cfg.agents {
-                    note_method(&a.label, &mut order);
+                    if !order.iter().any(|o| *o == a.label) {
+                        order.push(a.label.clone());
+                    }
                 }
             }
         }
     }
-    for run in &runs {
-        let cfg = tournament::read_config(run)?;
+    Ok(order)
+}
+
+/// (unit kind, replicate, stage, agent for single-agent units) → completed.
+type UnitMap = BTreeMap<(&'static str, String, u64, String), bool>;
+
+/// What the runs of a stage layout (meta `stage` and `replicate`) contribute to the panels.
+#[derive(Default)]
+struct StageGrid {
+    /// (panel, method) → stage → replicate → value.
+    cells: PanelCells,
+    /// Every checkpoint's rating within its own tournament (checkpoints of different replicates
+    /// or stages never meet, so there is no common scale across tournaments to fit jointly).
+    checkpoint_ratings: Vec<Vec<String>>,
+    units: UnitMap,
+    preset: Option<String>,
+}
+
+/// Rebuilds every run's own summaries (into `out`) and collects the stage grid from them; a run
+/// that fails to summarise is reported in `out.missing`.
+fn stage_grid(dir: &Path, runs: &[PathBuf], out: &mut ReportOutcome) -> Result<StageGrid> {
+    let mut grid = StageGrid::default();
+    for run in runs {
+        let cfg = run_dir::read_config(run)?;
         let stage = cfg.meta.get("stage").and_then(|s| s.parse::<u64>().ok());
         let rep = cfg.meta.get("replicate").cloned();
         let (kind_name, who) = match cfg.kind {
             RunKind::Tournament => ("tournament", String::new()),
             RunKind::Eval => ("single", cfg.agents[0].label.clone()),
         };
-        let key = |kind: &'static str| {
-            (
-                kind,
-                rep.clone().unwrap_or_default(),
-                stage.unwrap_or(0),
-                who.clone(),
-            )
-        };
+        let key = (
+            kind_name,
+            rep.clone().unwrap_or_default(),
+            stage.unwrap_or(0),
+            who,
+        );
         let result = match cfg.kind {
             RunKind::Tournament => summarize_tournament(run).and_then(|s| {
                 out.files.extend(write_tournament(run, &s)?);
@@ -602,12 +583,7 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
             RunKind::Eval => summarize_eval(run).and_then(|(_, s, _)| {
                 out.files.extend(write_eval(run, &s)?);
                 if let (Some(st), Some(r)) = (stage, &rep) {
-                    cells
-                        .entry(('D', s.agent.clone()))
-                        .or_default()
-                        .entry(st)
-                        .or_default()
-                        .insert(r.clone(), s.mean.point);
+                    put(&mut grid.cells, 'D', &s.agent, st, r, s.mean.point);
                 }
                 Ok(None)
             }),
@@ -616,85 +592,94 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
             Ok(s) => {
                 out.runs.push(run.clone());
                 if stage.is_some() && rep.is_some() {
-                    units.entry(key(kind_name)).or_insert(true);
+                    grid.units.entry(key).or_insert(true);
                 }
                 s
             }
             Err(e) => {
                 if stage.is_some() && rep.is_some() {
-                    units.insert(key(kind_name), false);
+                    grid.units.insert(key, false);
                 }
                 out.missing.push(format!("{}: {e:#}", run.display()));
                 continue;
             }
         };
-        if preset.is_none() && stage.is_some() {
-            preset = cfg.meta.get("preset").cloned();
+        if grid.preset.is_none() && stage.is_some() {
+            grid.preset = cfg.meta.get("preset").cloned();
         }
         if let (Some(s), Some(st), Some(r)) = (summary, stage, &rep) {
-            let baseline = cfg
-                .meta
-                .get("baseline")
-                .cloned()
-                .filter(|b| s.labels.contains(b))
-                .or_else(|| s.labels.iter().find(|l| *l == "individual").cloned())
-                .unwrap_or_else(|| s.labels[0].clone());
-            let b = s.labels.iter().position(|l| *l == baseline).unwrap();
-            for (i, a) in s.agents.iter().enumerate() {
-                checkpoint_ratings.push(vec![
-                    r.clone(),
-                    st.to_string(),
-                    a.agent.clone(),
-                    f(s.ratings[i].point),
-                    f(s.ratings[i].ci[0]),
-                    f(s.ratings[i].ci[1]),
-                    f(a.win_ratio),
-                    // Relative to the report root, so the same experiment reports the same bytes anywhere.
-                    run.strip_prefix(dir).unwrap_or(run).display().to_string(),
-                ]);
-                cells
-                    .entry(('A', a.agent.clone()))
-                    .or_default()
-                    .entry(st)
-                    .or_default()
-                    .insert(r.clone(), a.win_ratio);
-                cells
-                    .entry(('C', a.agent.clone()))
-                    .or_default()
-                    .entry(st)
-                    .or_default()
-                    .insert(r.clone(), a.mean_score);
-                if let Some(w) = (i != b).then(|| s.win_ratio(i, b)).flatten() {
-                    cells
-                        .entry(('B', a.agent.clone()))
-                        .or_default()
-                        .entry(st)
-                        .or_default()
-                        .insert(r.clone(), w);
-                }
-            }
+            // Relative to the report root, so the same experiment reports the same bytes anywhere.
+            let rel = run.strip_prefix(dir).unwrap_or(run).display().to_string();
+            add_tournament(&mut grid, &cfg, &s, st, r, &rel);
         }
     }
-    // Units missing from the stage grid: every replicate × stage (× agent, for single-agent units)
-    // seen anywhere should exist.
-    let reps: std::collections::BTreeSet<String> = units.keys().map(|k| k.1.clone()).collect();
-    let stages: std::collections::BTreeSet<u64> = units.keys().map(|k| k.2).collect();
+    Ok(grid)
+}
+
+fn put(cells: &mut PanelCells, panel: char, method: &str, stage: u64, rep: &str, value: f64) {
+    cells
+        .entry((panel, method.to_string()))
+        .or_default()
+        .entry(stage)
+        .or_default()
+        .insert(rep.to_string(), value);
+}
+
+/// A stage tournament's panels A–C cells and its checkpoints' ratings. B compares every method
+/// with the run's `baseline` meta value (default `individual`, else the first agent).
+fn add_tournament(
+    grid: &mut StageGrid,
+    cfg: &RunConfig,
+    s: &TournamentSummary,
+    stage: u64,
+    rep: &str,
+    run: &str,
+) {
+    let baseline = cfg
+        .meta
+        .get("baseline")
+        .cloned()
+        .filter(|b| s.labels.contains(b))
+        .or_else(|| s.labels.iter().find(|l| *l == "individual").cloned())
+        .unwrap_or_else(|| s.labels[0].clone());
+    let b = s.labels.iter().position(|l| *l == baseline).unwrap();
+    for (i, a) in s.agents.iter().enumerate() {
+        grid.checkpoint_ratings.push(vec![
+            rep.to_string(),
+            stage.to_string(),
+            a.agent.clone(),
+            f(s.ratings[i].point),
+            f(s.ratings[i].ci[0]),
+            f(s.ratings[i].ci[1]),
+            f(a.win_ratio),
+            run.to_string(),
+        ]);
+        put(&mut grid.cells, 'A', &a.agent, stage, rep, a.win_ratio);
+        put(&mut grid.cells, 'C', &a.agent, stage, rep, a.mean_score);
+        if let Some(w) = (i != b).then(|| s.win_ratio(i, b)).flatten() {
+            put(&mut grid.cells, 'B', &a.agent, stage, rep, w);
+        }
+    }
+}
+
+/// Units missing from the stage grid: every replicate × stage (× agent, for single-agent units)
+/// seen anywhere should exist.
+fn missing_units(units: &UnitMap) -> Vec<String> {
+    let reps: BTreeSet<&String> = units.keys().map(|k| &k.1).collect();
+    let stages: BTreeSet<u64> = units.keys().map(|k| k.2).collect();
+    let mut missing = Vec::new();
     for kind in ["tournament", "single"] {
-        let whos: std::collections::BTreeSet<String> = units
-            .keys()
-            .filter(|k| k.0 == kind)
-            .map(|k| k.3.clone())
-            .collect();
+        let whos: BTreeSet<&String> = units.keys().filter(|k| k.0 == kind).map(|k| &k.3).collect();
         for r in &reps {
             for &s in &stages {
                 for w in &whos {
-                    if !units.contains_key(&(kind, r.clone(), s, w.clone())) {
+                    if !units.contains_key(&(kind, (*r).clone(), s, (*w).clone())) {
                         let who = if w.is_empty() {
                             String::new()
                         } else {
                             format!(" agent {w}")
                         };
-                        out.missing.push(format!(
+                        missing.push(format!(
                             "{kind} replicate {r} stage {s}{who}: no run directory"
                         ));
                     }
@@ -702,38 +687,26 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
             }
         }
     }
-    if !checkpoint_ratings.is_empty() {
-        let header: Vec<String> = [
-            "replicate",
-            "stage",
-            "method",
-            "rating",
-            "ci_low",
-            "ci_high",
-            "win_ratio",
-            "run",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-        let p = dir.join("checkpoint_ratings.csv");
-        write_csv(&p, &header, &checkpoint_ratings)?;
-        out.files.push(p);
-    }
-    if !cells.is_empty() {
-        let preset = preset.unwrap_or_else(|| "custom".into());
-        out.files
-            .extend(write_panels(dir, &cells, &order, &preset)?);
-    }
-    if out.missing.is_empty() {
-        // A stale list from an earlier report would now be wrong.
-        let _ = std::fs::remove_file(dir.join("missing.txt"));
-    } else {
-        let p = dir.join("missing.txt");
-        crate::io::write_atomic(&p, (out.missing.join("\n") + "\n").as_bytes())?;
-        out.files.push(p);
-    }
-    Ok(out)
+    missing
+}
+
+fn write_checkpoint_ratings(dir: &Path, rows: &[Vec<String>]) -> Result<PathBuf> {
+    let header: Vec<String> = [
+        "replicate",
+        "stage",
+        "method",
+        "rating",
+        "ci_low",
+        "ci_high",
+        "win_ratio",
+        "run",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let p = dir.join("checkpoint_ratings.csv");
+    write_csv(&p, &header, rows)?;
+    Ok(p)
 }
 
 type PanelCells = BTreeMap<(char, String), BTreeMap<u64, BTreeMap<String, f64>>>;
@@ -858,8 +831,9 @@ fn write_panels(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::tournament::{AgentEntry, RunConfig, entries_from_list, execute};
-    use baselines::Registry;
+    use crate::run_dir::RunConfig;
+    use crate::{eval, tournament};
+    use baselines::{Registry, parse_labeled_list as entries_from_list};
 
     /// A reproduce-shaped tree: 2 replicates × 2 stages of tournaments and evals, scripted agents
     /// standing in for the methods; one unit left out on purpose.
@@ -882,7 +856,7 @@ mod tests {
                 let mut t = RunConfig::tournament(agents.clone(), 2, rep);
                 t.max_steps = 80;
                 t.meta = meta.clone();
-                execute(
+                tournament::run(
                     &t,
                     &root.join(format!("t/seed-{rep}/stage-{stage}")),
                     &reg,
@@ -893,17 +867,10 @@ mod tests {
                     if rep == 1 && stage == 50 && a.label == "joint" {
                         continue; // a missing single-agent unit
                     }
-                    let mut e = RunConfig::eval(
-                        AgentEntry {
-                            label: a.label.clone(),
-                            spec: a.spec.clone(),
-                        },
-                        2,
-                        rep,
-                    );
+                    let mut e = RunConfig::eval(a.clone(), 2, rep);
                     e.max_steps = 80;
                     e.meta = meta.clone();
-                    execute(
+                    eval::run(
                         &e,
                         &root.join(format!("s/seed-{rep}/stage-{stage}/{}", a.label)),
                         &reg,

@@ -7,15 +7,16 @@
 //! `reproduce.json` (preset and full config) · `train/<method>-s<k>/` (dlc training runs) ·
 //! `tournament/s<k>/stage-<N>/` · `single/<method>/s<k>/stage-<N>/` · `report/` (figures, CSVs).
 
-use crate::tournament::{self, AgentEntry, RunConfig};
+use crate::run_dir::RunConfig;
+use crate::{eval, report, tournament};
 use anyhow::{Context, Result, bail};
 use baselines::Registry;
 use baselines::seed::mix;
+use baselines::{AgentSpec, LabeledSpec};
 use dlc::config::{DlcConfig, Method};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-pub const METHODS: [Method; 3] = [Method::Individual, Method::Joint, Method::Dlc];
 /// Domain tags of `mix` for the seeds this module derives.
 const TAG_TRAIN: u64 = 0x7472_6169_6e00_0001;
 const TAG_TOURNAMENT: u64 = 0x746f_7572_6e00_0002;
@@ -160,14 +161,14 @@ impl Unit {
 pub fn plan(cfg: &ReproduceConfig) -> Vec<Unit> {
     let mut units = Vec::new();
     for replicate in 0..cfg.seeds {
-        for method in METHODS {
+        for method in Method::ALL {
             units.push(Unit::Train { method, replicate });
         }
     }
     for replicate in 0..cfg.seeds {
         for &stage in &cfg.stages() {
             units.push(Unit::Tournament { replicate, stage });
-            for method in METHODS {
+            for method in Method::ALL {
                 units.push(Unit::Single {
                     method,
                     replicate,
@@ -186,13 +187,16 @@ fn train_dir(root: &Path, method: Method, replicate: u64) -> PathBuf {
 }
 
 /// A method's checkpoint after `stage` training races, as a harness agent labelled by the method.
-fn checkpoint_agent(root: &Path, method: Method, replicate: u64, stage: usize) -> AgentEntry {
-    AgentEntry {
+fn checkpoint_agent(root: &Path, method: Method, replicate: u64, stage: usize) -> LabeledSpec {
+    LabeledSpec {
         label: method.name().into(),
-        spec: format!(
-            "checkpoint:{}@{stage}",
-            train_dir(root, method, replicate).display()
-        ),
+        spec: AgentSpec {
+            name: "checkpoint".into(),
+            arg: Some(format!(
+                "{}@{stage}",
+                train_dir(root, method, replicate).display()
+            )),
+        },
     }
 }
 
@@ -262,7 +266,7 @@ pub fn open(root: &Path, cfg: &ReproduceConfig) -> Result<()> {
         return Ok(());
     }
     std::fs::create_dir_all(root).with_context(|| format!("creating {}", root.display()))?;
-    crate::io::write_atomic(&manifest, serde_json::to_string_pretty(cfg)?.as_bytes())
+    dlc::files::write_atomic(&manifest, serde_json::to_string_pretty(cfg)?.as_bytes())
 }
 
 /// The fields where two configs differ, as dotted paths (`train.races`), in alphabetical order.
@@ -326,18 +330,22 @@ pub fn run_unit(
             let out = unit_dir(root, unit).expect("a train unit has a directory");
             let mut opts = dlc::train_loop::TrainOptions::new(&out);
             opts.progress = progress;
-            let s = dlc::cli::train_command(&tc, &mut opts)
+            let s = dlc::harness_api::cli::train_command(&tc, &mut opts)
                 .with_context(|| format!("unit {}", unit.id()))?;
-            eprintln!(
-                "{}: {} races, {} env steps, {} train steps",
-                unit.id(),
-                s.races_done,
-                s.env_steps,
-                s.train_steps
-            );
+            if s.races_run == 0 {
+                eprintln!("{}: already done ({} races)", unit.id(), s.races_done);
+            } else {
+                eprintln!(
+                    "{}: {} races, {} env steps, {} train steps",
+                    unit.id(),
+                    s.races_done,
+                    s.env_steps,
+                    s.train_steps
+                );
+            }
         }
         Unit::Tournament { replicate, stage } => {
-            let agents = METHODS
+            let agents = Method::ALL
                 .iter()
                 .map(|m| checkpoint_agent(root, *m, *replicate, *stage))
                 .collect();
@@ -348,6 +356,7 @@ pub fn run_unit(
             rc.meta = meta(cfg, *replicate, *stage);
             let dir = unit_dir(root, unit).expect("a tournament unit has a directory");
             tournament::run(&rc, &dir, registry, progress)
+                .and_then(|_| report::rebuild_run(&dir))
                 .with_context(|| format!("unit {}", unit.id()))?;
         }
         Unit::Single {
@@ -361,11 +370,12 @@ pub fn run_unit(
             rc.max_steps = cfg.max_steps;
             rc.meta = meta(cfg, *replicate, *stage);
             let dir = unit_dir(root, unit).expect("a single-agent unit has a directory");
-            crate::eval::run(&rc, &dir, registry, progress)
+            eval::run(&rc, &dir, registry, progress)
+                .and_then(|_| report::rebuild_run(&dir))
                 .with_context(|| format!("unit {}", unit.id()))?;
         }
         Unit::Report => {
-            let outcome = crate::report::rebuild(root)?;
+            let outcome = report::rebuild(root)?;
             eprintln!(
                 "report: {} run(s) summarised, {} file(s) written",
                 outcome.runs.len(),
@@ -383,7 +393,7 @@ pub fn run_unit(
                 );
                 let mut lines = outcome.missing.clone();
                 lines.extend(pending.iter().map(|u| format!("{u}: not run yet")));
-                crate::io::write_atomic(
+                dlc::files::write_atomic(
                     &root.join("missing.txt"),
                     (lines.join("\n") + "\n").as_bytes(),
                 )?;
@@ -391,6 +401,86 @@ pub fn run_unit(
         }
     }
     Ok(())
+}
+
+/// Runs `units` in order: consecutive training units `jobs` at a time, everything else one by one
+/// (tournaments and single-agent runs already spread their races over every core). `announce(i,
+/// unit)` is called as unit i starts.
+pub fn run_units(
+    out: &Path,
+    cfg: &ReproduceConfig,
+    units: &[Unit],
+    jobs: usize,
+    log: bool,
+    announce: &(dyn Fn(usize, &Unit) + Sync),
+) -> Result<()> {
+    let registry = crate::race::default_registry();
+    let mut i = 0;
+    while i < units.len() {
+        let batch = if jobs > 1 && units[i].phase() == 0 {
+            units[i..].iter().take_while(|u| u.phase() == 0).count()
+        } else {
+            1
+        };
+        if batch == 1 {
+            announce(i, &units[i]);
+            run_unit(out, cfg, &units[i], &registry, log)?;
+        } else {
+            run_parallel(out, cfg, &units[i..i + batch], i, jobs, log, announce)?;
+        }
+        i += batch;
+    }
+    Ok(())
+}
+
+/// Runs `units` on `jobs` worker threads, each with its own rayon pool of cores/jobs threads (burn's
+/// and the env's parallel loops then stay inside that pool). The first error stops new units from
+/// starting and is returned once the running ones finish; finished units are never redone.
+fn run_parallel(
+    out: &std::path::Path,
+    cfg: &ReproduceConfig,
+    units: &[Unit],
+    first: usize,
+    jobs: usize,
+    log: bool,
+    announce: &(dyn Fn(usize, &Unit) + Sync),
+) -> Result<()> {
+    use std::sync::Mutex;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = (cores / jobs).max(1);
+    let next = AtomicUsize::new(0);
+    let failure: Mutex<Option<anyhow::Error>> = Mutex::new(None);
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.min(units.len()) {
+            scope.spawn(|| {
+                let registry = crate::race::default_registry();
+                let pool = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+                    Ok(p) => p,
+                    Err(e) => {
+                        failure.lock().unwrap().get_or_insert(e.into());
+                        return;
+                    }
+                };
+                loop {
+                    if failure.lock().unwrap().is_some() {
+                        return;
+                    }
+                    let k = next.fetch_add(1, Ordering::SeqCst);
+                    let Some(u) = units.get(k) else { return };
+                    announce(first + k, u);
+                    if let Err(e) = pool.install(|| run_unit(out, cfg, u, &registry, log)) {
+                        failure.lock().unwrap().get_or_insert(e);
+                        return;
+                    }
+                }
+            });
+        }
+    });
+    match failure.into_inner().unwrap() {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
 }
 
 #[cfg(test)]

@@ -89,7 +89,8 @@ fn first_race_of_the_quick_reference_reruns_to_the_last_digit() {
 /// fails here on every CPU, before anyone compares their rerun with stale files.
 #[test]
 fn the_reference_was_made_with_this_versions_quick_preset() {
-    use harness::reproduce::{METHODS, ReproduceConfig};
+    use dlc::Method;
+    use harness::reproduce::ReproduceConfig;
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../results/reference/quick");
     let manifest = root.join("reproduce.json");
     let committed: ReproduceConfig = read_json(&manifest);
@@ -101,7 +102,7 @@ fn the_reference_was_made_with_this_versions_quick_preset() {
         manifest.display()
     );
     for replicate in 0..now.seeds {
-        for method in METHODS {
+        for method in Method::ALL {
             let p = reference_run(&format!("{}-s{replicate}", method.name())).join("config.json");
             let cfg: dlc::config::DlcConfig = read_json(&p);
             assert_eq!(cfg, now.train_config(method, replicate), "{}", p.display());

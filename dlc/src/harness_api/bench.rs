@@ -91,8 +91,11 @@ pub fn bench_train(cfg: &DlcConfig, steps: usize) -> BenchResult {
         let t0 = Instant::now();
         let m = tr.train_step(&batch, &mut rng);
         let dt = t0.elapsed().as_secs_f64();
-        eprintln!("bench step {i}: {dt:.3}s model_loss {:.2}", m.model_loss);
-        final_model_loss = m.model_loss;
+        eprintln!(
+            "bench step {i}: {dt:.3}s model_loss {:.2}",
+            m.losses.model_loss
+        );
+        final_model_loss = m.losses.model_loss;
         if i > 0 {
             times.push(dt);
         }

@@ -13,7 +13,7 @@
 //! Parameters keep burn's `Conv2d` / `ConvTranspose2d` layout, so checkpoints and initialisation are
 //! unchanged; the outputs and gradients equal burn's own ops up to float rounding (tests below).
 
-use crate::conv_gemm::conv2d;
+use crate::kernels::conv_gemm::conv2d;
 use burn::nn::conv::{Conv2d, ConvTranspose2d};
 use burn::tensor::Tensor;
 use burn::tensor::ops::ConvOptions;

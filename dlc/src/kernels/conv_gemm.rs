@@ -27,7 +27,7 @@
 //! same kernels, so a policy acts on what it was trained on, to rounding (bit for bit where the
 //! batch is the same: gemm picks its kernel by shape).
 
-use crate::fused::{AdFlex, contiguous, flex, is_ad_flex, is_flex, primitive, values};
+use crate::kernels::fused::{AdFlex, contiguous, flex, is_ad_flex, is_flex, primitive, values};
 use burn::backend::Flex;
 use burn::backend::autodiff::{
     checkpoint::{base::Checkpointer, strategy::NoCheckpointing},

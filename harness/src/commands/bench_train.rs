@@ -23,8 +23,8 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let cfg = dlc::cli::config(&a.method, &a.preset, 0, &a.sets)?;
-    let r = dlc::cli::bench_command(&cfg, a.steps)?;
+    let cfg = dlc::harness_api::cli::config(&a.method, &a.preset, 0, &a.sets)?;
+    let r = dlc::harness_api::cli::bench_command(&cfg, a.steps)?;
     if a.json {
         println!("{}", serde_json::to_string(&r)?);
     } else {

@@ -1,7 +1,7 @@
 //! `harness eval`: single-agent evaluation into a run directory
 //! (docs/protocol.md#single-agent-evaluations).
 
-use crate::commands::tournament::{parse_meta, with_threads};
+use crate::commands::{parse_meta, with_threads};
 use crate::race::{self, DirectionChoice};
 use anyhow::Result;
 use clap::Args as ClapArgs;
@@ -46,6 +46,7 @@ pub fn run(a: Args) -> Result<()> {
     let out = with_threads(a.threads, || {
         crate::eval::run(&cfg, &a.out, &registry, true)
     })??;
+    crate::report::rebuild_run(&a.out)?;
     let (_, s, _) = crate::report::summarize_eval(&a.out)?;
     println!(
         "{}: {} races, mean score {:.1} [{:.1}, {:.1}], IQM {:.1} [{:.1}, {:.1}], finished {}/{}, left playfield {}",

@@ -25,7 +25,8 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let img = dlc::cli::imagine_command(&a.checkpoint, a.track_seed, a.context, a.horizon)?;
+    let img =
+        dlc::harness_api::cli::imagine_command(&a.checkpoint, a.track_seed, a.context, a.horizon)?;
     let f =
         std::fs::File::create(&a.png).with_context(|| format!("creating {}", a.png.display()))?;
     let mut enc = png::Encoder::new(

@@ -51,7 +51,6 @@ pub fn run(a: Args) -> Result<()> {
     }
     let out = a.out.clone().expect("clap requires --out without --plan");
     reproduce::open(&out, &cfg)?;
-    let registry = crate::race::default_registry();
     let selected: Vec<Unit> = match (&a.unit, a.phase) {
         (Some(id), _) => {
             let u = Unit::parse(id)?;
@@ -88,87 +87,11 @@ pub fn run(a: Args) -> Result<()> {
             t0.elapsed().as_secs_f64()
         );
     };
-    let mut i = 0;
-    while i < total {
-        // Consecutive training units run `jobs` at a time; everything else one by one (tournaments
-        // and single-agent runs already spread their races over every core).
-        let batch = if jobs > 1 && selected[i].phase() == 0 {
-            selected[i..].iter().take_while(|u| u.phase() == 0).count()
-        } else {
-            1
-        };
-        if batch == 1 {
-            announce(i, &selected[i]);
-            reproduce::run_unit(&out, &cfg, &selected[i], &registry, a.log)?;
-        } else {
-            run_parallel(
-                &out,
-                &cfg,
-                &selected[i..i + batch],
-                i,
-                jobs,
-                a.log,
-                &announce,
-            )?;
-        }
-        i += batch;
-    }
+    reproduce::run_units(&out, &cfg, &selected, jobs, a.log, &announce)?;
     eprintln!(
         "reproduce: done in {:.0} s; figures and CSVs under {}",
         t0.elapsed().as_secs_f64(),
         out.display()
     );
     Ok(())
-}
-
-/// Runs `units` on `jobs` worker threads, each with its own rayon pool of cores/jobs threads (burn's
-/// and the env's parallel loops then stay inside that pool). The first error stops new units from
-/// starting and is returned once the running ones finish; finished units are never redone.
-fn run_parallel(
-    out: &std::path::Path,
-    cfg: &ReproduceConfig,
-    units: &[Unit],
-    first: usize,
-    jobs: usize,
-    log: bool,
-    announce: &(dyn Fn(usize, &Unit) + Sync),
-) -> Result<()> {
-    use std::sync::Mutex;
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let threads = (cores / jobs).max(1);
-    let next = AtomicUsize::new(0);
-    let failure: Mutex<Option<anyhow::Error>> = Mutex::new(None);
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.min(units.len()) {
-            scope.spawn(|| {
-                let registry = crate::race::default_registry();
-                let pool = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
-                    Ok(p) => p,
-                    Err(e) => {
-                        failure.lock().unwrap().get_or_insert(e.into());
-                        return;
-                    }
-                };
-                loop {
-                    if failure.lock().unwrap().is_some() {
-                        return;
-                    }
-                    let k = next.fetch_add(1, Ordering::SeqCst);
-                    let Some(u) = units.get(k) else { return };
-                    announce(first + k, u);
-                    if let Err(e) =
-                        pool.install(|| reproduce::run_unit(out, cfg, u, &registry, log))
-                    {
-                        failure.lock().unwrap().get_or_insert(e);
-                        return;
-                    }
-                }
-            });
-        }
-    });
-    match failure.into_inner().unwrap() {
-        Some(e) => Err(e),
-        None => Ok(()),
-    }
 }

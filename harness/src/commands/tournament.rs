@@ -1,9 +1,11 @@
 //! `harness tournament`: a round-robin tournament into a run directory
 //! (docs/protocol.md#the-round-robin).
 
+use crate::commands::{parse_meta, with_threads};
 use crate::race::{self, DirectionChoice, StartChoice};
-use crate::tournament::{self, RunConfig};
-use anyhow::{Context, Result};
+use crate::run_dir::RunConfig;
+use crate::{report, tournament};
+use anyhow::Result;
 use clap::Args as ClapArgs;
 use std::path::PathBuf;
 
@@ -41,28 +43,10 @@ pub struct Args {
     pub threads: Option<usize>,
 }
 
-pub fn parse_meta(s: &str) -> Result<(String, String), String> {
-    s.split_once('=')
-        .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
-        .filter(|(k, _)| !k.is_empty())
-        .ok_or_else(|| format!("--meta takes key=value, got {s:?}"))
-}
-
-pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T> {
-    match threads {
-        None => Ok(f()),
-        Some(n) => Ok(rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build()
-            .context("thread pool")?
-            .install(f)),
-    }
-}
-
 pub fn run(a: Args) -> Result<()> {
     let registry = race::default_registry();
     let mut cfg = RunConfig::tournament(
-        tournament::entries_from_list(&a.agents)?,
+        baselines::parse_labeled_list(&a.agents)?,
         a.races_per_pairing,
         a.seed,
     );
@@ -71,7 +55,8 @@ pub fn run(a: Args) -> Result<()> {
     cfg.max_steps = a.max_steps;
     cfg.meta = a.meta.into_iter().collect();
     let out = with_threads(a.threads, || tournament::run(&cfg, &a.out, &registry, true))??;
-    let s = crate::report::summarize_tournament(&a.out)?;
+    report::rebuild_run(&a.out)?;
+    let s = report::summarize_tournament(&a.out)?;
     println!(
         "{:<44} {:>6} {:>5} {:>5} {:>9} {:>10} {:>8}",
         "agent", "races", "wins", "draws", "win_ratio", "mean_score", "rating"

@@ -32,7 +32,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let cfg = dlc::cli::config(&a.method, &a.preset, a.seed, &a.sets)?;
+    let cfg = dlc::harness_api::cli::config(&a.method, &a.preset, a.seed, &a.sets)?;
     let mut opts = dlc::train_loop::TrainOptions::new(&a.out);
     opts.progress = a.log;
     if !a.log {
@@ -52,11 +52,11 @@ pub fn run(a: Args) -> Result<()> {
             bar.set_position(row.race as u64);
             bar.set_message(format!(
                 "scores {:.0} {:.0} model {:.1}",
-                row.score_car1, row.score_car2, row.model_loss
+                row.score_car1, row.score_car2, row.losses.model_loss
             ));
         }));
     }
-    let s = dlc::cli::train_command(&cfg, &mut opts)?;
+    let s = dlc::harness_api::cli::train_command(&cfg, &mut opts)?;
     eprintln!(
         "{}: {} races, {} env steps, {} train steps; train.csv and checkpoints/ written",
         a.out.display(),
