@@ -188,12 +188,23 @@ impl Figure for CombinedFigure<'_> {
             (FONT, 26).into_font().style(FontStyle::Bold),
         ))
         .map_err(pe)?;
+        if let Some(note) = preset_note(self.preset) {
+            top.draw(&Text::new(note, (560, 18), (FONT, 17).into_font()))
+                .map_err(pe)?;
+        }
         let cells = body.split_evenly((2, 2));
         for (cell, (panel, summary)) in cells.iter().zip(&self.panels) {
             draw_stage_panel(cell, panel, summary, self.preset)?;
         }
         Ok(())
     }
+}
+
+/// What a preset's figure can and cannot show, where a reader might take it for a result.
+fn preset_note(preset: &str) -> Option<&'static str> {
+    (preset == "smoke").then_some(
+        "smoke checks the pipeline, not learning: 2 training races, so the methods drive alike",
+    )
 }
 
 fn draw_stage_panel<DB: DrawingBackend>(

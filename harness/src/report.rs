@@ -532,7 +532,7 @@ fn legend_order(runs: &[PathBuf]) -> Result<Vec<String>> {
             let cfg = run_dir::read_config(run)?;
             if cfg.kind == want {
                 for a in &cfg.agents {
-                    if !order.iter().any(|o| *o == a.label) {
+                    if !order.contains(&a.label) {
                         order.push(a.label.clone());
                     }
                 }

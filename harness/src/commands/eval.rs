@@ -1,8 +1,8 @@
 //! `harness eval`: single-agent evaluation into a run directory
 //! (docs/protocol.md#single-agent-evaluations).
 
-use crate::commands::{parse_meta, with_threads};
-use crate::race::{self, DirectionChoice};
+use crate::commands::{RunArgs, with_threads};
+use crate::race;
 use anyhow::Result;
 use clap::Args as ClapArgs;
 use std::path::PathBuf;
@@ -22,28 +22,15 @@ pub struct Args {
     /// Run directory (created; an existing one must hold the same run, which then resumes).
     #[arg(long)]
     pub out: PathBuf,
-    /// Driving direction: ccw, cw, or random (drawn by the env from each track's seed, the
-    /// original's default).
-    #[arg(long, value_enum, default_value_t = DirectionChoice::Random)]
-    pub direction: DirectionChoice,
-    /// Env steps per race (gym's TimeLimit; the original's is 1000).
-    #[arg(long, default_value_t = 1000)]
-    pub max_steps: u32,
-    /// Labels recorded in run.json and used by reports, `key=value` (repeatable), e.g. stage=50.
-    #[arg(long = "meta", value_parser = parse_meta)]
-    pub meta: Vec<(String, String)>,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
-    pub threads: Option<usize>,
+    #[command(flatten)]
+    pub run: RunArgs,
 }
 
 pub fn run(a: Args) -> Result<()> {
     let registry = race::default_registry();
     let mut cfg = crate::eval::config(&a.agent, a.races, a.seed)?;
-    cfg.direction = a.direction;
-    cfg.max_steps = a.max_steps;
-    cfg.meta = a.meta.into_iter().collect();
-    let out = with_threads(a.threads, || {
+    a.run.apply(&mut cfg);
+    let out = with_threads(a.run.threads, || {
         crate::eval::run(&cfg, &a.out, &registry, true)
     })??;
     crate::report::rebuild_run(&a.out)?;

@@ -1,6 +1,8 @@
 //! One module per subcommand: its clap `Args` and a `run` that parses and calls the library.
 //! Env tools: track, trace, bench_env, render.
 
+use crate::race::DirectionChoice;
+use crate::run_dir::RunConfig;
 use anyhow::{Context, Result};
 
 pub mod bench_env;
@@ -18,6 +20,33 @@ pub mod bench_train;
 pub mod imagine;
 pub mod reproduce;
 pub mod train;
+
+/// The race settings `tournament` and `eval` share.
+#[derive(clap::Args, Debug)]
+pub struct RunArgs {
+    /// Driving direction: ccw, cw, or random (drawn by the env from each track's seed, the
+    /// original's default).
+    #[arg(long, value_enum, default_value_t = DirectionChoice::Random)]
+    pub direction: DirectionChoice,
+    /// Env steps per race (gym's TimeLimit; the original's is 1000).
+    #[arg(long, default_value_t = 1000)]
+    pub max_steps: u32,
+    /// Labels recorded in run.json and used by reports, `key=value` (repeatable), e.g. stage=50.
+    #[arg(long = "meta", value_parser = parse_meta)]
+    pub meta: Vec<(String, String)>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+impl RunArgs {
+    /// Sets the run's direction, race length and labels.
+    pub fn apply(&self, cfg: &mut RunConfig) {
+        cfg.direction = self.direction;
+        cfg.max_steps = self.max_steps;
+        cfg.meta = self.meta.iter().cloned().collect();
+    }
+}
 
 /// `--meta key=value`.
 pub fn parse_meta(s: &str) -> Result<(String, String), String> {

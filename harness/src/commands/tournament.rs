@@ -1,8 +1,8 @@
 //! `harness tournament`: a round-robin tournament into a run directory
 //! (docs/protocol.md#the-round-robin).
 
-use crate::commands::{parse_meta, with_threads};
-use crate::race::{self, DirectionChoice, StartChoice};
+use crate::commands::{RunArgs, with_threads};
+use crate::race::{self, StartChoice};
 use crate::run_dir::RunConfig;
 use crate::{report, tournament};
 use anyhow::Result;
@@ -24,23 +24,12 @@ pub struct Args {
     /// Run directory (created; an existing one must hold the same run, which then resumes).
     #[arg(long)]
     pub out: PathBuf,
-    /// Driving direction: ccw, cw, or random (drawn by the env from each track's seed, the
-    /// original's default).
-    #[arg(long, value_enum, default_value_t = DirectionChoice::Random)]
-    pub direction: DirectionChoice,
     /// Start grid: identity (car 0, the first agent of the pairing or, in the swapped race, the
     /// second, takes grid slot 0) or random (the env shuffles the slots from the track's seed).
     #[arg(long, value_enum, default_value_t = StartChoice::Identity)]
     pub start_order: StartChoice,
-    /// Env steps per race (gym's TimeLimit; the original's is 1000).
-    #[arg(long, default_value_t = 1000)]
-    pub max_steps: u32,
-    /// Labels recorded in run.json and used by reports, `key=value` (repeatable), e.g. preset=tiny.
-    #[arg(long = "meta", value_parser = parse_meta)]
-    pub meta: Vec<(String, String)>,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
-    pub threads: Option<usize>,
+    #[command(flatten)]
+    pub run: RunArgs,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -50,11 +39,11 @@ pub fn run(a: Args) -> Result<()> {
         a.races_per_pairing,
         a.seed,
     );
-    cfg.direction = a.direction;
+    a.run.apply(&mut cfg);
     cfg.start_order = a.start_order;
-    cfg.max_steps = a.max_steps;
-    cfg.meta = a.meta.into_iter().collect();
-    let out = with_threads(a.threads, || tournament::run(&cfg, &a.out, &registry, true))??;
+    let out = with_threads(a.run.threads, || {
+        tournament::run(&cfg, &a.out, &registry, true)
+    })??;
     report::rebuild_run(&a.out)?;
     let s = report::summarize_tournament(&a.out)?;
     println!(
@@ -72,7 +61,7 @@ pub fn run(a: Args) -> Result<()> {
         out.races_total,
         out.races_run,
         out.seconds,
-        a.threads.unwrap_or_else(rayon::current_num_threads),
+        a.run.threads.unwrap_or_else(rayon::current_num_threads),
         out.races_per_second(),
         a.out.display()
     );
