@@ -1,5 +1,6 @@
 //! The agent interface every racer implements, scripted or learned.
 
+use crate::AgentError;
 use env::{Action, Direction, RaceState, Track};
 
 /// What an agent learns about a race when it is reset.
@@ -37,6 +38,16 @@ pub trait Agent: Send {
     fn reset(&mut self, seed: u64, race: &RaceInfo<'_>);
     /// The action for the next env step, from the observation after the previous one.
     fn act(&mut self, obs: &Observation<'_>) -> Action;
+    /// [`Agent::reset`] for an agent that can fail (another process, say): the harness calls this
+    /// one, and an error ends the race with it. The default cannot fail.
+    fn try_reset(&mut self, seed: u64, race: &RaceInfo<'_>) -> Result<(), AgentError> {
+        self.reset(seed, race);
+        Ok(())
+    }
+    /// [`Agent::act`] for an agent that can fail; the harness calls this one.
+    fn try_act(&mut self, obs: &Observation<'_>) -> Result<Action, AgentError> {
+        Ok(self.act(obs))
+    }
     /// Whether `act` reads `obs.pixels`. If no agent of a race does, the harness turns rendering
     /// off (`EnvConfig::render_observations = false`), which is nearly all of the step time.
     fn uses_pixels(&self) -> bool {

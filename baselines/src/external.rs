@@ -9,8 +9,17 @@
 //!    (only if uses_pixels), "state": {...} (only if uses_state; the env's `RaceState`)}` and
 //!    reads back `{"steer": s, "gas": g, "brake": b}`.
 //!
-//! The agent must be deterministic given the reset seed for races to replay exactly. Any protocol
-//! error (a crash, malformed JSON, a non-finite action) ends the race with an error naming the command.
+//! The agent must be deterministic given the reset seed for races to replay exactly. A protocol
+//! error (a crash, malformed JSON, a non-finite action, a reply line over [`MAX_LINE`] bytes, no
+//! reply within the timeout) ends the race with an error naming the command and what it sent.
+//!
+//! Timeouts: the handshake must arrive within [`HANDSHAKE_TIMEOUT`] and each reply within
+//! [`STEP_TIMEOUT`]; `external:timeout=S:CMD` sets the step timeout to S seconds and
+//! `external:handshake=S:CMD` the handshake's (both may be given, in either order).
+//!
+//! The child runs in its own process group, which is killed when the agent is dropped, when a
+//! protocol error ends the race, and when the harness is stopped by SIGINT or SIGTERM; on Linux the
+//! kernel also kills the child if the harness dies (`PR_SET_PDEATHSIG`).
 
 use crate::{Agent, AgentError, AgentKind, Observation, RaceInfo};
 use base64::Engine;
@@ -18,42 +27,134 @@ use base64::engine::general_purpose::STANDARD as BASE64;
 use env::Action;
 use serde_json::{Value, json};
 use std::io::{BufRead, BufReader, Write};
-use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+use std::process::{Child, ChildStdin, Command, Stdio};
 use std::sync::Arc;
+use std::sync::mpsc::{Receiver, RecvTimeoutError, sync_channel};
+use std::time::Duration;
+
+/// Default time for the agent's handshake line (it may load a model).
+pub const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(30);
+/// Default time for one step's reply.
+pub const STEP_TIMEOUT: Duration = Duration::from_secs(5);
+/// The longest reply line read; a longer one is an error (an action is a few dozen bytes).
+pub const MAX_LINE: usize = 64 * 1024;
+/// How much of an offending line an error quotes.
+const QUOTE: usize = 200;
 
 pub struct ExternalAgent {
     command: String,
     child: Child,
     stdin: ChildStdin,
-    stdout: BufReader<ChildStdout>,
+    lines: Receiver<Result<String, String>>,
     uses_pixels: bool,
     uses_state: bool,
+    step_timeout: Duration,
+}
+
+/// The command and timeouts of an `external:` spec argument.
+fn parse_arg(arg: &str) -> Result<(String, Duration, Duration), AgentError> {
+    let (mut handshake, mut step) = (HANDSHAKE_TIMEOUT, STEP_TIMEOUT);
+    let mut rest = arg.trim();
+    loop {
+        let Some((head, tail)) = rest.split_once(':') else {
+            break;
+        };
+        let Some((key, value)) = head.split_once('=') else {
+            break;
+        };
+        let slot = match key.trim() {
+            "timeout" => &mut step,
+            "handshake" => &mut handshake,
+            _ => break,
+        };
+        let secs: f64 = value.trim().parse().ok().filter(|s: &f64| *s > 0.0 && s.is_finite()).ok_or_else(|| {
+            AgentError(format!(
+                "external: `{key}={value}` must be a positive number of seconds (e.g. external:timeout=60:python3 agent.py)"
+            ))
+        })?;
+        *slot = Duration::from_secs_f64(secs);
+        rest = tail.trim_start();
+    }
+    if rest.is_empty() {
+        return Err(AgentError(
+            "external needs a command: external:python3 scripts/external_agent.py".into(),
+        ));
+    }
+    Ok((rest.to_string(), handshake, step))
+}
+
+/// Cuts `s` to [`QUOTE`] characters for an error message.
+fn quote(s: &str) -> String {
+    let s = s.trim_end();
+    match s.char_indices().nth(QUOTE) {
+        Some((i, _)) => format!("{:?}… ({} bytes)", &s[..i], s.len()),
+        None => format!("{s:?}"),
+    }
+}
+
+/// Reads `out` line by line into `tx` until EOF, an error or an over-long line.
+fn read_lines(
+    out: impl std::io::Read,
+    tx: std::sync::mpsc::SyncSender<Result<String, String>>,
+) {
+    let mut rd = BufReader::new(out);
+    loop {
+        let mut line = Vec::new();
+        let res = std::io::Read::take(&mut rd, MAX_LINE as u64 + 1).read_until(b'\n', &mut line);
+        let msg = match res {
+            Ok(0) => Err("the process closed its stdout (did it crash?)".to_string()),
+            Ok(_) if line.len() > MAX_LINE && !line.ends_with(b"\n") => Err(format!(
+                "a reply line is longer than {MAX_LINE} bytes (starts {})",
+                quote(&String::from_utf8_lossy(&line[..QUOTE.min(line.len())]))
+            )),
+            Ok(_) => Ok(String::from_utf8_lossy(&line).into_owned()),
+            Err(e) => Err(format!("read failed: {e}")),
+        };
+        let last = msg.is_err();
+        if tx.send(msg).is_err() || last {
+            return;
+        }
+    }
 }
 
 impl ExternalAgent {
-    /// Starts `command` with `sh -c` and reads its handshake line.
+    /// Starts `command` with `sh -c` in its own process group and reads its handshake line.
     pub fn spawn(command: &str) -> Result<Self, AgentError> {
+        Self::spawn_with(command, HANDSHAKE_TIMEOUT, STEP_TIMEOUT)
+    }
+
+    fn spawn_with(
+        command: &str,
+        handshake: Duration,
+        step_timeout: Duration,
+    ) -> Result<Self, AgentError> {
         let err = |m: String| AgentError(format!("external agent `{command}`: {m}"));
-        let mut child = Command::new("sh")
-            .arg("-c")
+        let mut cmd = Command::new("sh");
+        cmd.arg("-c")
             .arg(command)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
+            .stderr(Stdio::inherit());
+        group::configure(&mut cmd);
+        let mut child = cmd
             .spawn()
             .map_err(|e| err(format!("cannot start: {e}")))?;
+        group::register(child.id());
         let stdin = child.stdin.take().expect("piped stdin");
-        let stdout = BufReader::new(child.stdout.take().expect("piped stdout"));
+        let stdout = child.stdout.take().expect("piped stdout");
+        let (tx, lines) = sync_channel(4);
+        std::thread::spawn(move || read_lines(stdout, tx));
         let mut agent = ExternalAgent {
             command: command.into(),
             child,
             stdin,
-            stdout,
+            lines,
             uses_pixels: false,
             uses_state: false,
+            step_timeout,
         };
         let hello = agent
-            .read()
+            .read(handshake)
             .map_err(|e| err(format!("no handshake line: {e}")))?;
         agent.uses_pixels = hello["uses_pixels"].as_bool().unwrap_or(false);
         agent.uses_state = hello["uses_state"].as_bool().unwrap_or(false);
@@ -63,35 +164,69 @@ impl ExternalAgent {
     fn send(&mut self, v: &Value) -> Result<(), String> {
         writeln!(self.stdin, "{v}")
             .and_then(|_| self.stdin.flush())
-            .map_err(|e| format!("write failed: {e}"))
+            .map_err(|e| format!("write failed (did it crash?): {e}"))
     }
 
-    fn read(&mut self) -> Result<Value, String> {
-        let mut line = String::new();
-        let n = self
-            .stdout
-            .read_line(&mut line)
-            .map_err(|e| format!("read failed: {e}"))?;
-        if n == 0 {
-            return Err("the process closed its stdout (did it crash?)".into());
+    fn read(&mut self, timeout: Duration) -> Result<Value, String> {
+        let line = match self.lines.recv_timeout(timeout) {
+            Ok(line) => line?,
+            Err(RecvTimeoutError::Timeout) => {
+                return Err(format!(
+                    "no reply within {} s (set another limit with external:timeout=S:CMD)",
+                    timeout.as_secs_f64()
+                ));
+            }
+            Err(RecvTimeoutError::Disconnected) => {
+                return Err("the process closed its stdout (did it crash?)".into());
+            }
+        };
+        serde_json::from_str(&line).map_err(|e| format!("malformed JSON line {}: {e}", quote(&line)))
+    }
+
+    /// Ends the child's whole process group and names the agent in the error.
+    fn fail(&mut self, m: String) -> AgentError {
+        self.stop();
+        AgentError(format!("external agent `{}`: {m}", self.command))
+    }
+
+    fn stop(&mut self) {
+        group::kill(self.child.id());
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+        group::unregister(self.child.id());
+    }
+
+    /// The action in a reply, or why it is not one.
+    fn action(reply: &Value, line: &str) -> Result<Action, String> {
+        let get = |k: &str| reply.get(k).and_then(Value::as_f64).filter(|v| v.is_finite());
+        match (get("steer"), get("gas"), get("brake")) {
+            (Some(s), Some(g), Some(b)) => Ok(Action::new(s, g, b)),
+            _ => Err(format!(
+                "reply {} is not {{\"steer\", \"gas\", \"brake\"}} with finite numbers",
+                quote(line)
+            )),
         }
-        serde_json::from_str(&line).map_err(|e| format!("malformed JSON line {line:?}: {e}"))
-    }
-
-    fn fail(&self, m: String) -> ! {
-        panic!("external agent `{}`: {m}", self.command)
     }
 }
 
 impl Drop for ExternalAgent {
     fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
+        self.stop();
     }
 }
 
 impl Agent for ExternalAgent {
     fn reset(&mut self, seed: u64, race: &RaceInfo<'_>) {
+        if let Err(e) = self.try_reset(seed, race) {
+            panic!("{e}");
+        }
+    }
+
+    fn act(&mut self, obs: &Observation<'_>) -> Action {
+        self.try_act(obs).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    fn try_reset(&mut self, seed: u64, race: &RaceInfo<'_>) -> Result<(), AgentError> {
         let track: Vec<[f64; 3]> = race
             .track
             .points
@@ -104,12 +239,10 @@ impl Agent for ExternalAgent {
             "ccw"
         };
         let msg = json!({"type": "reset", "seed": seed, "car": race.car, "num_agents": race.num_agents, "direction": dir, "track": track});
-        if let Err(e) = self.send(&msg) {
-            self.fail(e);
-        }
+        self.send(&msg).map_err(|e| self.fail(e))
     }
 
-    fn act(&mut self, obs: &Observation<'_>) -> Action {
+    fn try_act(&mut self, obs: &Observation<'_>) -> Result<Action, AgentError> {
         let mut msg = json!({"type": "act", "car": obs.car});
         if self.uses_pixels {
             msg["pixels"] = Value::String(BASE64.encode(obs.pixels));
@@ -117,17 +250,12 @@ impl Agent for ExternalAgent {
         if let (true, Some(s)) = (self.uses_state, obs.state) {
             msg["state"] = serde_json::to_value(s).unwrap_or(Value::Null);
         }
+        let timeout = self.step_timeout;
         let reply = self
             .send(&msg)
-            .and_then(|_| self.read())
-            .unwrap_or_else(|e| self.fail(e));
-        let get = |k: &str| reply[k].as_f64().filter(|v| v.is_finite());
-        match (get("steer"), get("gas"), get("brake")) {
-            (Some(s), Some(g), Some(b)) => Action::new(s, g, b),
-            _ => self.fail(format!(
-                "reply {reply} is not {{\"steer\", \"gas\", \"brake\"}} with finite numbers"
-            )),
-        }
+            .and_then(|_| self.read(timeout))
+            .map_err(|e| self.fail(e))?;
+        Self::action(&reply, &reply.to_string()).map_err(|e| self.fail(e))
     }
 
     fn uses_pixels(&self) -> bool {
@@ -142,21 +270,113 @@ impl Agent for ExternalAgent {
 pub fn kind() -> AgentKind {
     AgentKind {
         name: "external".into(),
-        usage: "external:COMMAND (a process speaking JSON lines; no commas in COMMAND)".into(),
+        usage: "external:[timeout=S:][handshake=S:]COMMAND (a process speaking JSON lines; no commas in COMMAND)".into(),
         about: "your own agent in any language, e.g. external:python3 scripts/external_agent.py"
             .into(),
         factory: Arc::new(|spec| {
-            let cmd = spec
-                .arg
-                .as_deref()
-                .filter(|c| !c.is_empty())
-                .ok_or_else(|| {
-                    AgentError(
-                        "external needs a command: external:python3 scripts/external_agent.py"
-                            .into(),
-                    )
-                })?;
-            Ok(Box::new(ExternalAgent::spawn(cmd)?))
+            let (cmd, handshake, step) = parse_arg(spec.arg.as_deref().unwrap_or(""))?;
+            Ok(Box::new(ExternalAgent::spawn_with(&cmd, handshake, step)?))
         }),
+    }
+}
+
+/// The children's process groups: started in their own, ended with it on every exit path.
+#[cfg(unix)]
+mod group {
+    use std::os::unix::process::CommandExt;
+    use std::process::Command;
+    use std::sync::Once;
+    use std::sync::atomic::{AtomicI32, Ordering};
+
+    /// Live children's process-group ids, read by the signal handler (atomics only: it may run at
+    /// any point of any thread).
+    static LIVE: [AtomicI32; 256] = [const { AtomicI32::new(0) }; 256];
+    static HANDLERS: Once = Once::new();
+
+    pub fn configure(cmd: &mut Command) {
+        cmd.process_group(0);
+        #[cfg(target_os = "linux")]
+        // SAFETY: prctl is async-signal-safe and touches no memory of the parent.
+        unsafe {
+            cmd.pre_exec(|| {
+                libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
+                Ok(())
+            });
+        }
+        HANDLERS.call_once(|| {
+            // SAFETY: the handler only reads atomics and calls async-signal-safe functions.
+            unsafe {
+                libc::signal(libc::SIGINT, on_signal as *const () as libc::sighandler_t);
+                libc::signal(libc::SIGTERM, on_signal as *const () as libc::sighandler_t);
+            }
+        });
+    }
+
+    extern "C" fn on_signal(sig: libc::c_int) {
+        for slot in &LIVE {
+            let pgid = slot.load(Ordering::SeqCst);
+            if pgid > 0 {
+                // SAFETY: kill is async-signal-safe.
+                unsafe { libc::kill(-pgid, libc::SIGKILL) };
+            }
+        }
+        // SAFETY: restore the default action and re-raise, so the harness ends as it would have.
+        unsafe {
+            libc::signal(sig, libc::SIG_DFL);
+            libc::raise(sig);
+        }
+    }
+
+    pub fn register(pid: u32) {
+        for slot in &LIVE {
+            if slot
+                .compare_exchange(0, pid as i32, Ordering::SeqCst, Ordering::SeqCst)
+                .is_ok()
+            {
+                return;
+            }
+        }
+    }
+
+    pub fn unregister(pid: u32) {
+        for slot in &LIVE {
+            let _ = slot.compare_exchange(pid as i32, 0, Ordering::SeqCst, Ordering::SeqCst);
+        }
+    }
+
+    /// Kills the process group the child leads (the child is its leader: `process_group(0)`).
+    pub fn kill(pid: u32) {
+        // SAFETY: plain syscall on a pid we started.
+        unsafe { libc::kill(-(pid as i32), libc::SIGKILL) };
+    }
+}
+
+#[cfg(not(unix))]
+mod group {
+    pub fn configure(_: &mut std::process::Command) {}
+    pub fn register(_: u32) {}
+    pub fn unregister(_: u32) {}
+    pub fn kill(_: u32) {}
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn timeouts_parse_before_the_command() {
+        let (c, h, s) = parse_arg("timeout=60:handshake=2.5:python3 a.py --x=1:2").unwrap();
+        assert_eq!(c, "python3 a.py --x=1:2");
+        assert_eq!((h, s), (Duration::from_secs_f64(2.5), Duration::from_secs(60)));
+        let (c, h, s) = parse_arg("python3 a.py").unwrap();
+        assert_eq!((c.as_str(), h, s), ("python3 a.py", HANDSHAKE_TIMEOUT, STEP_TIMEOUT));
+        assert!(parse_arg("timeout=-1:x").unwrap_err().0.contains("positive"));
+        assert!(parse_arg("timeout=5:").unwrap_err().0.contains("needs a command"));
+    }
+
+    #[test]
+    fn quotes_are_cut_to_200_characters() {
+        let q = quote(&"x".repeat(5000));
+        assert!(q.len() < 260 && q.contains("5000 bytes"), "{q}");
     }
 }

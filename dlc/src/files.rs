@@ -1,11 +1,128 @@
-//! File writes that never leave a half-written result: the whole content goes to a temp file
-//! beside the target, is synced, and is renamed over it; then the directory is synced, so the
-//! rename itself survives a crash. Checkpoints, episodes and every harness result file use it.
+//! The files of a run directory: writes that never leave a half-written result (the whole content
+//! goes to a temp file beside the target, is synced, and is renamed over it; then the directory is
+//! synced, so the rename itself survives a crash), the temp files an interrupted write leaves and
+//! their clean-up, what makes a directory someone else's, and the lock that keeps a second process
+//! out of a directory in use. Checkpoints, episodes and every harness result file use it.
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use std::fs::{self, File};
-use std::io::Write;
+use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
+
+/// The lock file of a run directory (it holds the PID of the process that holds the lock).
+pub const LOCK_FILE: &str = ".lock";
+
+/// Whether a file name is one of this harness's own temp files (`.NAME.PID.tmp` of
+/// [`write_atomic`], `NAME.tmp`): what a kill during a write leaves behind.
+pub fn is_temp_name(name: &str) -> bool {
+    name.ends_with(".tmp")
+}
+
+/// Removes this harness's temp files directly inside `dir` (none is ever read back: a temp file
+/// is either renamed or abandoned). Returns how many it removed.
+pub fn remove_temp_files(dir: &Path) -> Result<usize> {
+    let mut n = 0;
+    let Ok(entries) = fs::read_dir(dir) else {
+        return Ok(0);
+    };
+    for e in entries {
+        let e = e.with_context(|| format!("reading {}", dir.display()))?;
+        if is_temp_name(&e.file_name().to_string_lossy()) && e.file_type()?.is_file() {
+            fs::remove_file(e.path())
+                .with_context(|| format!("removing the stale temp file {}", e.path().display()))?;
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
+/// The entries of `dir` that are not this harness's temp files or lock (sorted): what makes a
+/// directory without a manifest someone else's. Empty when `dir` does not exist.
+pub fn foreign_entries(dir: &Path) -> Result<Vec<String>> {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return Ok(vec![]);
+    };
+    let mut names = Vec::new();
+    for e in entries {
+        let name = e
+            .with_context(|| format!("reading {}", dir.display()))?
+            .file_name()
+            .to_string_lossy()
+            .into_owned();
+        if !is_temp_name(&name) && name != LOCK_FILE {
+            names.push(name);
+        }
+    }
+    names.sort();
+    Ok(names)
+}
+
+/// Refuses to make `dir` a run of `what` when it holds files of something else (no `manifest`),
+/// naming a few of them. Temp files and the lock do not count.
+pub fn ensure_ours(dir: &Path, manifest: &str, what: &str) -> Result<()> {
+    if dir.join(manifest).exists() {
+        return Ok(());
+    }
+    let found = foreign_entries(dir)?;
+    if !found.is_empty() {
+        let shown: Vec<&str> = found.iter().take(5).map(String::as_str).collect();
+        bail!(
+            "{} is not empty and has no {manifest}: it is not a {what} of this harness \
+             (it holds {}{}); refusing to write into it: use another --out",
+            dir.display(),
+            shown.join(", "),
+            if found.len() > 5 {
+                format!(" and {} more", found.len() - 5)
+            } else {
+                String::new()
+            }
+        );
+    }
+    Ok(())
+}
+
+/// An exclusive advisory lock on a run directory (`flock` on `DIR/.lock`), held until dropped;
+/// the kernel releases it when the process ends, however it ends.
+#[derive(Debug)]
+pub struct DirLock {
+    _file: File,
+}
+
+impl DirLock {
+    /// Takes the lock, or fails at once naming the process that holds it.
+    pub fn acquire(dir: &Path) -> Result<Self> {
+        fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let path = dir.join(LOCK_FILE);
+        let mut file = fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&path)
+            .with_context(|| format!("opening {}", path.display()))?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(fs::TryLockError::WouldBlock) => {
+                let mut pid = String::new();
+                let _ = file.read_to_string(&mut pid);
+                bail!(
+                    "{} is in use by process {} (another harness run on the same directory); \
+                     wait for it to finish or use another --out",
+                    dir.display(),
+                    pid.trim()
+                );
+            }
+            Err(fs::TryLockError::Error(e)) => {
+                return Err(e).with_context(|| format!("locking {}", path.display()));
+            }
+        }
+        file.set_len(0)?;
+        file.rewind()?;
+        write!(file, "{}", std::process::id())?;
+        file.flush()?;
+        Ok(Self { _file: file })
+    }
+}
 
 /// The temp file `write_atomic` writes before its rename: `.NAME.PID.tmp` in the same directory.
 pub fn temp_path(path: &Path) -> Result<PathBuf> {
@@ -50,6 +167,39 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn temp_files_are_ours_and_go_on_cleanup() {
+        let dir = std::env::temp_dir().join(format!("mcr-files-tmp-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        for n in [".run.json.123.tmp", "ckpt-00001.ckpt.tmp", LOCK_FILE] {
+            fs::write(dir.join(n), "x").unwrap();
+        }
+        assert!(foreign_entries(&dir).unwrap().is_empty());
+        ensure_ours(&dir, "run.json", "run").unwrap();
+        fs::write(dir.join("notes.txt"), "mine").unwrap();
+        let e = ensure_ours(&dir, "run.json", "run").unwrap_err().to_string();
+        assert!(e.contains("notes.txt") && e.contains("no run.json"), "{e}");
+        assert_eq!(remove_temp_files(&dir).unwrap(), 2);
+        assert_eq!(foreign_entries(&dir).unwrap(), ["notes.txt"]);
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_second_lock_on_a_directory_names_the_holder() {
+        let dir = std::env::temp_dir().join(format!("mcr-files-lock-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        let held = DirLock::acquire(&dir).unwrap();
+        let e = DirLock::acquire(&dir).unwrap_err().to_string();
+        assert!(
+            e.contains(&format!("in use by process {}", std::process::id())),
+            "{e}"
+        );
+        drop(held);
+        DirLock::acquire(&dir).unwrap();
+        fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn writes_replaces_and_leaves_no_temp_file() {

@@ -222,8 +222,6 @@ fn write_csv(path: &Path, rows: &[RaceRow]) -> Result<()> {
 fn open_run_dir(out: &Path, cfg: &DlcConfig) -> Result<PathBuf> {
     let ck_dir = out.join("checkpoints");
     let ep_dir = out.join("episodes");
-    std::fs::create_dir_all(&ck_dir).with_context(|| format!("creating {}", ck_dir.display()))?;
-    std::fs::create_dir_all(&ep_dir).with_context(|| format!("creating {}", ep_dir.display()))?;
     let cfg_path = out.join("config.json");
     if cfg_path.exists() {
         let old: DlcConfig = serde_json::from_slice(&std::fs::read(&cfg_path)?)
@@ -245,6 +243,10 @@ fn open_run_dir(out: &Path, cfg: &DlcConfig) -> Result<PathBuf> {
     } else {
         files::write_atomic(&cfg_path, cfg.to_json().as_bytes())?;
     }
+    for d in [out, ck_dir.as_path(), ep_dir.as_path()] {
+        std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
+        files::remove_temp_files(d)?;
+    }
     Ok(ck_dir)
 }
 
@@ -257,6 +259,9 @@ pub fn train(
     cfg.validate()
         .map_err(|e| anyhow::anyhow!("invalid config: {e}"))?;
     let out = &opts.out;
+    // Nothing is written into a directory of something else, not even the lock.
+    files::ensure_ours(out, "config.json", "training run")?;
+    let _lock = files::DirLock::acquire(out)?;
     let ck_dir = open_run_dir(out, cfg)?;
     let device = crate::default_device();
     let mut envr = env_factory()?;

@@ -37,5 +37,5 @@ pub fn jobs(cfg: &RunConfig) -> Vec<Job> {
 /// Runs (or resumes) the evaluation into `dir` (its summary: `report::rebuild_run`).
 pub fn run(cfg: &RunConfig, dir: &Path, registry: &Registry, progress: bool) -> Result<RunOutcome> {
     ensure!(cfg.kind == RunKind::Eval, "eval::run needs an eval config");
-    crate::run_dir::execute(cfg, &jobs(cfg), dir, registry, progress)
+    crate::run_dir::execute(cfg, jobs, dir, registry, progress)
 }

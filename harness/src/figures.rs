@@ -67,15 +67,14 @@ pub fn save<F: Figure>(fig: &F, base: &Path) -> Result<[PathBuf; 2]> {
         fig.draw(&root)?;
         root.present().map_err(pe)?;
     }
-    let mut png_bytes = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut png_bytes, w, h);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut wr = enc.write_header().context("encoding PNG")?;
-        wr.write_image_data(&rgb).context("encoding PNG")?;
-    }
-    dlc::files::write_atomic(&png_path, &png_bytes)?;
+    write_png(
+        &Rgb {
+            width: w as usize,
+            height: h as usize,
+            data: rgb,
+        },
+        &png_path,
+    )?;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
@@ -85,6 +84,89 @@ pub fn save<F: Figure>(fig: &F, base: &Path) -> Result<[PathBuf; 2]> {
     }
     dlc::files::write_atomic(&svg_path, svg.as_bytes())?;
     Ok([png_path, svg_path])
+}
+
+/// An RGB image in memory, row-major, 3 bytes a pixel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rgb {
+    pub width: usize,
+    pub height: usize,
+    pub data: Vec<u8>,
+}
+
+/// A text (with an optional colour swatch before it) drawn onto an [`Rgb`] by [`annotate`]; (x, y)
+/// is the text's top-left corner in the output image.
+pub struct Label {
+    pub x: i32,
+    pub y: i32,
+    pub text: String,
+    pub size: u32,
+    pub ink: [u8; 3],
+    pub swatch: Option<[u8; 3]>,
+}
+
+/// `img` placed `left` pixels right and `top` pixels down in a larger image of `extra_w × extra_h`
+/// more pixels filled with `background`, with `labels` drawn on it (legends, row names, counters).
+pub fn annotate(
+    img: &Rgb,
+    (left, top): (usize, usize),
+    (extra_w, extra_h): (usize, usize),
+    background: [u8; 3],
+    labels: &[Label],
+) -> Result<Rgb> {
+    ensure_font();
+    let (w, h) = (img.width + extra_w, img.height + extra_h);
+    ensure!(
+        left <= extra_w && top <= extra_h,
+        "annotate: the offset must lie inside the margin"
+    );
+    let mut data = background.repeat(w * h);
+    for y in 0..img.height {
+        let src = &img.data[y * img.width * 3..(y + 1) * img.width * 3];
+        let at = ((y + top) * w + left) * 3;
+        data[at..at + img.width * 3].copy_from_slice(src);
+    }
+    {
+        let root = BitMapBackend::with_buffer(&mut data, (w as u32, h as u32)).into_drawing_area();
+        for l in labels {
+            let mut x = l.x;
+            if let Some(c) = l.swatch {
+                let s = l.size as i32;
+                root.draw(&Rectangle::new(
+                    [(x, l.y + 1), (x + s - 2, l.y + s - 1)],
+                    RGBColor(c[0], c[1], c[2]).filled(),
+                ))
+                .map_err(pe)?;
+                x += s + 4;
+            }
+            let [r, g, b] = l.ink;
+            root.draw(&Text::new(
+                l.text.clone(),
+                (x, l.y),
+                (FONT, l.size).into_font().color(&RGBColor(r, g, b)),
+            ))
+            .map_err(pe)?;
+        }
+        root.present().map_err(pe)?;
+    }
+    Ok(Rgb {
+        width: w,
+        height: h,
+        data,
+    })
+}
+
+/// Writes `img` as a PNG, atomically.
+pub fn write_png(img: &Rgb, path: &Path) -> Result<()> {
+    let mut bytes = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut bytes, img.width as u32, img.height as u32);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut wr = enc.write_header().context("encoding PNG")?;
+        wr.write_image_data(&img.data).context("encoding PNG")?;
+    }
+    dlc::files::write_atomic(path, &bytes)
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -50,9 +50,16 @@ enum Command {
 static ALLOC: dlc::alloc::CachingAllocator = dlc::alloc::CachingAllocator;
 
 fn main() {
+    // A closed stdout (`harness reproduce --plan | head`) ends the process quietly, as it ends
+    // other command-line tools, instead of a panic in println!.
+    #[cfg(unix)]
+    // SAFETY: restoring the default action of a signal before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     // Training and evaluation allocate the same tensor sizes over and over (dlc::alloc).
     dlc::alloc::keep_freed_memory();
-    let cli = Cli::parse();
+    let cli = Cli::try_parse().unwrap_or_else(|e| exit_on_bad_arguments(e));
     let result = match cli.command {
         Command::Track(a) => commands::track::run(a),
         Command::Trace(a) => commands::trace::run(a),
@@ -72,4 +79,22 @@ fn main() {
         eprintln!("error: {e:#}");
         std::process::exit(2);
     }
+}
+
+/// clap's error, except for a negative number, which clap takes for an unknown flag: every count,
+/// seed and size of the harness is a non-negative integer, so that is what the message says.
+fn exit_on_bad_arguments(e: clap::Error) -> ! {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    if e.kind() == ErrorKind::UnknownArgument
+        && let Some(ContextValue::String(arg)) = e.get(ContextKind::InvalidArg)
+        && arg.len() > 1
+        && arg[1..].parse::<f64>().is_ok()
+    {
+        eprintln!(
+            "error: `{arg}` is not a valid value: seeds, counts and sizes must be non-negative \
+             integers (see `harness --help`)"
+        );
+        std::process::exit(2);
+    }
+    e.exit()
 }

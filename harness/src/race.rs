@@ -158,8 +158,14 @@ pub fn run_race(
     let track = env.track().clone();
     let mut state = env.state();
     let direction = state.direction;
+    let at = |i: usize, step: u32| {
+        format!(
+            "agent `{}` (car {i}) on track seed {}, step {step}",
+            agents[i].0, setup.track_seed
+        )
+    };
     for (i, a) in built.iter_mut().enumerate() {
-        a.reset(
+        a.try_reset(
             setup.agent_seeds[i],
             &RaceInfo {
                 car: i,
@@ -167,7 +173,8 @@ pub fn run_race(
                 track: &track,
                 direction,
             },
-        );
+        )
+        .with_context(|| at(i, 0))?;
     }
     let uses_state: Vec<bool> = built.iter().map(|a| a.uses_state()).collect();
     let mut sink = sink;
@@ -179,14 +186,14 @@ pub fn run_race(
     let mut returns = vec![0.0; n];
     let mut env_score = vec![0.0; n];
     let mut tiles = vec![0usize; n];
-    let mut steps;
+    let mut steps = 0;
     let mut prev_actions = vec![env::Action::default(); n];
     loop {
         let actions: Vec<env::Action> = built
             .iter_mut()
             .enumerate()
             .map(|(i, a)| {
-                a.act(&Observation {
+                a.try_act(&Observation {
                     car: i,
                     pixels: &obs[i],
                     state: if uses_state[i] { Some(&state) } else { None },
@@ -194,8 +201,9 @@ pub fn run_race(
                     all_pixels: &obs,
                     prev_actions: &prev_actions,
                 })
+                .with_context(|| at(i, steps + 1))
             })
-            .collect();
+            .collect::<Result<_>>()?;
         let r = env.step(&actions).context("stepping the env")?;
         prev_actions = actions;
         for i in 0..n {
@@ -238,22 +246,26 @@ pub fn run_race(
     })
 }
 
-/// Collects GIF frames: the top-down track view on the left, each car's 96×96 view (scaled ×2)
-/// stacked on the right. Every `every`-th env step becomes a frame.
+/// Collects GIF frames: the top-down track view on the left, each car's 96×96 view
+/// stacked on the right, and under them a legend (each car's colour and agent) and the step.
+/// Every `every`-th env step becomes a frame.
 pub struct GifRecorder {
     frames: Vec<(usize, usize, Vec<u8>)>,
     every: usize,
     count: usize,
+    /// The agent driving each car, for the legend.
+    labels: Vec<String>,
     pub topdown: usize,
 }
 
 impl GifRecorder {
-    pub fn new(every: usize) -> Self {
+    pub fn new(every: usize, labels: Vec<String>) -> Self {
         Self {
             frames: Vec::new(),
             every: every.max(1),
             count: 0,
-            topdown: 480,
+            labels,
+            topdown: 360,
         }
     }
 
@@ -269,10 +281,21 @@ impl GifRecorder {
             enc.set_repeat(gif::Repeat::Infinite)
                 .context("encoding GIF")?;
             let delay = ((self.every as f64 * 2.0).round() as u16).max(2); // centiseconds at 50 fps
+            let mut prev: Option<&Vec<u8>> = None;
             for (fw, fh, rgb) in &self.frames {
-                let mut f = gif::Frame::from_rgb_speed(*fw as u16, *fh as u16, rgb, 10);
+                // Pixels unchanged since the last frame are transparent over it: most of a frame
+                // (the track) stays, which keeps a 1000-step race's GIF small.
+                let mut rgba: Vec<u8> = Vec::with_capacity(rgb.len() / 3 * 4);
+                for (i, px) in rgb.chunks_exact(3).enumerate() {
+                    let same = prev.is_some_and(|p| p[i * 3..i * 3 + 3] == *px);
+                    rgba.extend_from_slice(px);
+                    rgba.push(if same { 0 } else { 255 });
+                }
+                let mut f = gif::Frame::from_rgba_speed(*fw as u16, *fh as u16, &mut rgba, 10);
                 f.delay = delay;
+                f.dispose = gif::DisposalMethod::Keep;
                 enc.write_frame(&f).context("encoding GIF")?;
+                prev = Some(rgb);
             }
         }
         dlc::files::write_atomic(path, &bytes)
@@ -353,7 +376,7 @@ impl FrameSink for GifRecorder {
         }
         let td = topdown_of_track(env, self.topdown);
         let n = env.num_agents();
-        let scale = 2;
+        let scale = 1;
         let view = env::OBS_W * scale;
         let pad = 4;
         let rows_per_col = (td.height / (view + pad)).max(1);
@@ -381,7 +404,39 @@ impl FrameSink for GifRecorder {
                 }
             }
         }
-        self.frames.push((w, h, rgb));
+        let frame = crate::figures::Rgb {
+            width: w,
+            height: h,
+            data: rgb,
+        };
+        let st = env.state();
+        let mut labels: Vec<crate::figures::Label> = st
+            .cars
+            .iter()
+            .enumerate()
+            .map(|(i, c)| crate::figures::Label {
+                x: 8 + (i as i32 % 2) * (w as i32 / 2 - 50),
+                y: h as i32 + 6 + (i as i32 / 2) * 20,
+                text: format!(
+                    "car {i}: {}",
+                    crate::figures::short_label(self.labels.get(i).map_or("", |s| s), 40)
+                ),
+                size: 15,
+                ink: [235, 235, 235],
+                swatch: Some(c.color.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)),
+            })
+            .collect();
+        labels.push(crate::figures::Label {
+            x: w as i32 - 100,
+            y: h as i32 + 6,
+            text: format!("step {}", st.step),
+            size: 15,
+            ink: [255, 255, 255],
+            swatch: None,
+        });
+        let legend_h = 12 + n.div_ceil(2) * 20;
+        let out = crate::figures::annotate(&frame, (0, 0), (0, legend_h), [30, 30, 30], &labels)?;
+        self.frames.push((out.width, out.height, out.data));
         Ok(())
     }
 }
@@ -416,7 +471,7 @@ mod tests {
             max_steps: 20,
         };
         let a = run_race(&reg, &agents, &setup, None).unwrap();
-        let mut rec = GifRecorder::new(4);
+        let mut rec = GifRecorder::new(4, vec!["racer".into(), "random".into()]);
         let b = run_race(&reg, &agents, &setup, Some(&mut rec)).unwrap();
         // Rendering observations for the GIF does not change the race.
         assert_eq!(a, b);

@@ -265,6 +265,7 @@ pub fn open(root: &Path, cfg: &ReproduceConfig) -> Result<()> {
         }
         return Ok(());
     }
+    dlc::files::ensure_ours(root, "reproduce.json", "reproduce experiment")?;
     std::fs::create_dir_all(root).with_context(|| format!("creating {}", root.display()))?;
     dlc::files::write_atomic(&manifest, serde_json::to_string_pretty(cfg)?.as_bytes())
 }
@@ -375,6 +376,7 @@ pub fn run_unit(
                 .with_context(|| format!("unit {}", unit.id()))?;
         }
         Unit::Report => {
+            let _lock = dlc::files::DirLock::acquire(root)?;
             let outcome = report::rebuild(root)?;
             eprintln!(
                 "report: {} run(s) summarised, {} file(s) written",

@@ -45,7 +45,7 @@ pub fn run(cfg: &RunConfig, dir: &Path, registry: &Registry, progress: bool) -> 
         cfg.kind == RunKind::Tournament,
         "tournament::run needs a tournament config"
     );
-    crate::run_dir::execute(cfg, &jobs(cfg), dir, registry, progress)
+    crate::run_dir::execute(cfg, jobs, dir, registry, progress)
 }
 
 #[cfg(test)]

@@ -52,3 +52,52 @@ fn a_broken_external_agent_is_a_clear_error() {
     assert!(!ok);
     assert!(err.contains("external agent"), "{err}");
 }
+
+/// Runs a race of `external:SPEC` against `random` and returns (success, stderr).
+fn bad_race(spec: &str) -> (bool, String) {
+    let (ok, _, err) = race(&format!("external:{spec},random"));
+    (ok, err)
+}
+
+#[test]
+fn malformed_replies_are_errors_naming_the_agent_race_and_step() {
+    for reply in ["NaN", "{\"steer\": 1e999}", "null", "\"left\"", "{\"steer\": 0}"] {
+        let (ok, err) = bad_race(&format!(
+            "sh -c 'echo {{}}; read l; read l; echo {reply}; sleep 5'"
+        ));
+        assert!(!ok, "{reply}: {err}");
+        assert!(!err.contains("panicked"), "{reply}: {err}");
+        assert!(
+            err.contains("external agent") && err.contains("track seed 4") && err.contains("step 1"),
+            "{reply}: {err}"
+        );
+    }
+    // A crash after the reset.
+    let (ok, err) = bad_race("sh -c 'echo {}; read l; exit 1'");
+    assert!(!ok && !err.contains("panicked") && err.contains("step 1"), "{err}");
+}
+
+#[test]
+fn a_silent_agent_times_out_and_its_process_group_is_ended() {
+    let t = std::time::Instant::now();
+    let (ok, err) = bad_race("handshake=1:sleep 30");
+    assert!(!ok && err.contains("no reply within 1 s"), "{err}");
+    // A reply that never comes: the step timeout, and the agent's grandchild goes with it.
+    let (ok, err) = bad_race("timeout=0.5:sh -c 'sleep 3187 & echo {}; sleep 3188'");
+    assert!(!ok && err.contains("no reply within 0.5 s"), "{err}");
+    assert!(t.elapsed().as_secs() < 20, "{:?}", t.elapsed());
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let left = Command::new("pgrep")
+        .args(["-f", "sleep 318[78]"])
+        .output()
+        .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
+        .unwrap_or_default();
+    assert!(left.trim().is_empty(), "orphans left running: {left}");
+}
+
+#[test]
+fn an_endless_reply_line_is_cut_and_refused() {
+    let (ok, err) = bad_race("python3 -c \"print('x' * 2000000)\"");
+    assert!(!ok && err.contains("longer than 65536 bytes"), "{err}");
+    assert!(err.len() < 4000, "the error echoes the line: {} bytes", err.len());
+}

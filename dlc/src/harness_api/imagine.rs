@@ -19,11 +19,16 @@ use crate::train_loop::{Driver, RaceEnv, run_race};
 use anyhow::{Result, bail};
 use burn::tensor::Tensor;
 
-/// An RGB image, row-major HWC.
+/// The figure as an RGB image (row-major HWC) and what its rows and columns are, for labels.
 pub struct Image {
     pub width: usize,
     pub height: usize,
     pub rgb: Vec<u8>,
+    /// Each row's top pixel and what it shows.
+    pub rows: Vec<(usize, String)>,
+    /// Side of one frame tile, and the first open-loop column's left pixel.
+    pub tile: usize,
+    pub open_loop_x: usize,
 }
 
 fn to_u8(chw: &[f32], s: usize) -> Vec<u8> {
@@ -154,5 +159,26 @@ pub fn imagine(
             rgb[(y * width + x) * 3..(y * width + x) * 3 + 3].copy_from_slice(&[220, 30, 30]);
         }
     }
-    Ok(Image { width, height, rgb })
+    let opponent = match c.method {
+        Method::Individual => "car 2 as its own model predicts it",
+        Method::Joint | Method::Dlc => "car 2 as car 1's model predicts it",
+    };
+    let rows = [
+        "car 1: true frames",
+        "car 1: reconstruction, then prediction",
+        "car 2: true frames",
+        opponent,
+    ]
+    .iter()
+    .enumerate()
+    .map(|(r, l)| (4 + gap + r * (tile + gap), l.to_string()))
+    .collect();
+    Ok(Image {
+        width,
+        height,
+        rgb,
+        rows,
+        tile,
+        open_loop_x: x_open,
+    })
 }

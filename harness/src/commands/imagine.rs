@@ -2,8 +2,9 @@
 //! open-loop prediction figure: rows of car 1's true frames, its reconstruction / open-loop prediction,
 //! car 2's true frames and car 2's view as predicted by car 1's model (red bar: open loop).
 
-use anyhow::{Context, Result};
-use std::path::PathBuf;
+use crate::figures::{self, Label, Rgb};
+use anyhow::Result;
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -27,16 +28,40 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let img =
         dlc::harness_api::cli::imagine_command(&a.checkpoint, a.track_seed, a.context, a.horizon)?;
-    let f =
-        std::fs::File::create(&a.png).with_context(|| format!("creating {}", a.png.display()))?;
-    let mut enc = png::Encoder::new(
-        std::io::BufWriter::new(f),
-        img.width as u32,
-        img.height as u32,
-    );
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    enc.write_header()?.write_image_data(&img.rgb)?;
+    write_labelled(&img, &a.png)?;
     eprintln!("wrote {}", a.png.display());
     Ok(())
+}
+
+/// The strip with its rows named on the left and the two phases named above.
+fn write_labelled(img: &dlc::harness_api::imagine::Image, png: &Path) -> Result<()> {
+    let (left, top) = (250, 24);
+    let label = |x: usize, y: usize, text: &str| Label {
+        x: x as i32,
+        y: y as i32,
+        text: text.to_string(),
+        size: 14,
+        ink: [20, 20, 20],
+        swatch: None,
+    };
+    let mut labels: Vec<Label> = img
+        .rows
+        .iter()
+        .map(|(y, text)| label(8, top + y + img.tile / 2 - 7, text))
+        .collect();
+    labels.push(label(left + 2, 4, "context: the model filters"));
+    labels.push(label(
+        left + img.open_loop_x + 2,
+        4,
+        "open loop: predicted from the actions alone (red bar)",
+    ));
+    let strip = Rgb {
+        width: img.width,
+        height: img.height,
+        data: img.rgb.clone(),
+    };
+    figures::write_png(
+        &figures::annotate(&strip, (left, top), (left, top), [255; 3], &labels)?,
+        png,
+    )
 }

@@ -10,7 +10,7 @@ pub struct Args {
     /// Track seed (gym-0.17 seeding; also seeds the env's direction/start draws).
     #[arg(long)]
     pub track_seed: u64,
-    /// Comma-separated agent specs, one per car, e.g. `racer,pure-pursuit:k=6,gain=2`.
+    /// Comma-separated agents, one per car, each SPEC or LABEL@SPEC, e.g. `racer,mine@pure-pursuit:k=6,gain=2`.
     #[arg(long)]
     pub agents: String,
     /// Driving direction: ccw, cw, or random (drawn by the env from --track-seed, the original's
@@ -33,23 +33,23 @@ pub struct Args {
     /// Write an animated replay: top-down view beside each car's 96x96 view.
     #[arg(long)]
     pub gif: Option<PathBuf>,
-    /// Keep every n-th step in the GIF.
-    #[arg(long, default_value_t = 2)]
+    /// Keep every n-th step in the GIF (5: 10 frames per second of race, under 2 MB for 1000 steps).
+    #[arg(long, default_value_t = 5)]
     pub gif_every: usize,
 }
 
 pub fn run(a: Args) -> Result<()> {
     let registry = race::default_registry();
-    let specs = baselines::parse_agent_list(&a.agents)?;
-    for s in &specs {
-        registry.build(s)?;
+    let entries = baselines::parse_labeled_list(&a.agents)?;
+    for e in &entries {
+        registry.check_spec(&e.spec)?;
     }
     ensure!(
         a.max_steps > 0,
         "--max-steps must be at least 1 (default 1000)"
     );
     let agents: Vec<(String, baselines::AgentSpec)> =
-        specs.iter().map(|s| (s.to_string(), s.clone())).collect();
+        entries.into_iter().map(|e| (e.label, e.spec)).collect();
     let setup = RaceSetup {
         track_seed: a.track_seed,
         direction: a.direction,
@@ -59,7 +59,8 @@ pub fn run(a: Args) -> Result<()> {
             .collect(),
         max_steps: a.max_steps,
     };
-    let mut rec = a.gif.as_ref().map(|_| GifRecorder::new(a.gif_every));
+    let labels = agents.iter().map(|(l, _)| l.clone()).collect();
+    let mut rec = a.gif.as_ref().map(|_| GifRecorder::new(a.gif_every, labels));
     let result = race::run_race(
         &registry,
         &agents,

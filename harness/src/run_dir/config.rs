@@ -7,6 +7,9 @@ use baselines::{LabeledSpec, Registry};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 
+/// The most races one run directory holds (the paper's largest run has 300 per tournament).
+pub const MAX_RACES: usize = 1_000_000;
+
 /// What kind of unit a run directory holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -58,6 +61,22 @@ impl RunConfig {
 
     /// Checks the config and builds every agent once before anything runs.
     pub fn validate(&self, registry: &Registry) -> Result<()> {
+        let what = match self.kind {
+            RunKind::Tournament => "--races-per-pairing",
+            RunKind::Eval => "--races",
+        };
+        ensure!(
+            self.races <= MAX_RACES,
+            "{what} must be at most {MAX_RACES}, got {}",
+            self.races
+        );
+        let total = self.races * self.pairings().len().max(1);
+        ensure!(
+            total <= MAX_RACES,
+            "a run holds at most {MAX_RACES} races; {} pairings × {} races is {total}",
+            self.pairings().len(),
+            self.races
+        );
         ensure!(
             self.max_steps > 0,
             "max_steps must be at least 1 (the original's TimeLimit is 1000)"

@@ -32,17 +32,21 @@ impl RunOutcome {
     }
 }
 
-/// Runs (or resumes) the races `all` of `cfg` (its schedule, in race order: `tournament::jobs`,
-/// `eval::jobs`) into `dir`, in parallel on the current rayon pool, then writes the sorted raw CSV.
-/// Builds no summaries: callers run `report::rebuild_run` after it.
+/// Runs (or resumes) the races of `cfg` as `schedule` lays them out (in race order:
+/// `tournament::jobs`, `eval::jobs`) into `dir`, in parallel on the current rayon pool, then writes
+/// the sorted raw CSV. Builds no summaries: callers run `report::rebuild_run` after it.
 pub fn execute(
     cfg: &RunConfig,
-    all: &[Job],
+    schedule: fn(&RunConfig) -> Vec<Job>,
     dir: &Path,
     registry: &Registry,
     progress: bool,
 ) -> Result<RunOutcome> {
     cfg.validate(registry)?;
+    let all = schedule(cfg);
+    // Nothing is written into a directory of something else, not even the lock.
+    dlc::files::ensure_ours(dir, super::MANIFEST, "run")?;
+    let _lock = dlc::files::DirLock::acquire(dir)?;
     open_run_dir(dir, cfg)?;
     let header = raw_csv::header(cfg.kind);
     let path = dir.join(raw_csv::file_name(cfg.kind));

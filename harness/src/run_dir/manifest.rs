@@ -16,8 +16,11 @@ struct Manifest {
     config: RunConfig,
 }
 
-/// Prepares `dir` for `cfg`: creates it, or checks that it holds the same config (resume).
+/// Prepares `dir` for `cfg`: creates it, or checks that it holds the same config (resume), and
+/// removes the temp files an interrupted run left. Call it holding the directory's lock.
 pub fn open_run_dir(dir: &Path, cfg: &RunConfig) -> Result<()> {
+    dlc::files::ensure_ours(dir, MANIFEST, "run")?;
+    dlc::files::remove_temp_files(dir)?;
     let manifest_path = dir.join(MANIFEST);
     let want = Manifest {
         format: RUN_FORMAT,
@@ -41,15 +44,6 @@ pub fn open_run_dir(dir: &Path, cfg: &RunConfig) -> Result<()> {
             );
         }
         return Ok(());
-    }
-    if dir.exists() {
-        let mut entries =
-            std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))?;
-        ensure!(
-            entries.next().is_none(),
-            "{} exists, is not empty and has no {MANIFEST}: it is not a run of this harness; refusing to write into it",
-            dir.display()
-        );
     }
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     dlc::files::write_atomic(

@@ -1,0 +1,87 @@
+//! The command line on bad input: clear errors, no panics, nothing written.
+
+use std::io::Read;
+use std::process::{Command, Stdio};
+
+fn harness(args: &[&str]) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(args)
+        .output()
+        .expect("harness runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("mcr-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn a_negative_number_says_what_is_valid() {
+    let (rc, err) = harness(&["track", "--seed", "-1", "--json"]);
+    assert_eq!(rc, 2, "{err}");
+    assert!(err.contains("non-negative integer") && err.contains("-1"), "{err}");
+}
+
+#[test]
+fn huge_race_counts_are_refused_before_anything_is_written() {
+    for (args, dir) in [
+        (
+            vec!["tournament", "--agents", "random,racer", "--races-per-pairing", "18446744073709551614", "--seed", "0"],
+            tmp("t"),
+        ),
+        (
+            vec!["tournament", "--agents", "random,racer", "--races-per-pairing", "2000000000", "--seed", "0"],
+            tmp("t2"),
+        ),
+        (vec!["eval", "--agent", "racer", "--races", "99999999999999", "--seed", "0"], tmp("e")),
+    ] {
+        let d = dir.to_string_lossy().into_owned();
+        let mut a = args.clone();
+        a.extend(["--out", &d]);
+        let (rc, err) = harness(&a);
+        assert_eq!(rc, 2, "{err}");
+        assert!(err.contains("at most") && !err.contains("panicked"), "{err}");
+        assert!(!dir.exists(), "{} was created", dir.display());
+    }
+}
+
+#[test]
+fn a_closed_stdout_ends_quietly() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["reproduce", "--preset", "paper", "--plan"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("harness runs");
+    drop(child.stdout.take()); // like `| head -0`
+    let mut err = String::new();
+    child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+    child.wait().unwrap();
+    assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{err}");
+}
+
+#[test]
+fn a_directory_of_other_files_is_refused_by_every_command() {
+    let d = tmp("foreign");
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::write(d.join("notes.txt"), "mine").unwrap();
+    let s = d.to_string_lossy().into_owned();
+    for args in [
+        vec!["tournament", "--agents", "random,racer", "--races-per-pairing", "2", "--seed", "0", "--out", &s],
+        vec!["eval", "--agent", "racer", "--races", "1", "--seed", "0", "--out", &s],
+        vec!["train", "--method", "dlc", "--preset", "smoke", "--out", &s],
+        vec!["reproduce", "--preset", "smoke", "--out", &s],
+    ] {
+        let (rc, err) = harness(&args);
+        assert_eq!(rc, 2, "{args:?}: {err}");
+        assert!(err.contains("notes.txt") && err.contains("refusing"), "{args:?}: {err}");
+    }
+    let left: Vec<_> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(left, vec![std::ffi::OsString::from("notes.txt")]);
+    std::fs::remove_dir_all(&d).unwrap();
+}
