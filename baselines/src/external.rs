@@ -93,10 +93,7 @@ fn quote(s: &str) -> String {
 }
 
 /// Reads `out` line by line into `tx` until EOF, an error or an over-long line.
-fn read_lines(
-    out: impl std::io::Read,
-    tx: std::sync::mpsc::SyncSender<Result<String, String>>,
-) {
+fn read_lines(out: impl std::io::Read, tx: std::sync::mpsc::SyncSender<Result<String, String>>) {
     let mut rd = BufReader::new(out);
     loop {
         let mut line = Vec::new();
@@ -136,9 +133,7 @@ impl ExternalAgent {
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit());
         group::configure(&mut cmd);
-        let mut child = cmd
-            .spawn()
-            .map_err(|e| err(format!("cannot start: {e}")))?;
+        let mut child = cmd.spawn().map_err(|e| err(format!("cannot start: {e}")))?;
         group::register(child.id());
         let stdin = child.stdin.take().expect("piped stdin");
         let stdout = child.stdout.take().expect("piped stdout");
@@ -180,7 +175,8 @@ impl ExternalAgent {
                 return Err("the process closed its stdout (did it crash?)".into());
             }
         };
-        serde_json::from_str(&line).map_err(|e| format!("malformed JSON line {}: {e}", quote(&line)))
+        serde_json::from_str(&line)
+            .map_err(|e| format!("malformed JSON line {}: {e}", quote(&line)))
     }
 
     /// Ends the child's whole process group and names the agent in the error.
@@ -198,7 +194,12 @@ impl ExternalAgent {
 
     /// The action in a reply, or why it is not one.
     fn action(reply: &Value, line: &str) -> Result<Action, String> {
-        let get = |k: &str| reply.get(k).and_then(Value::as_f64).filter(|v| v.is_finite());
+        let get = |k: &str| {
+            reply
+                .get(k)
+                .and_then(Value::as_f64)
+                .filter(|v| v.is_finite())
+        };
         match (get("steer"), get("gas"), get("brake")) {
             (Some(s), Some(g), Some(b)) => Ok(Action::new(s, g, b)),
             _ => Err(format!(
@@ -367,11 +368,27 @@ mod tests {
     fn timeouts_parse_before_the_command() {
         let (c, h, s) = parse_arg("timeout=60:handshake=2.5:python3 a.py --x=1:2").unwrap();
         assert_eq!(c, "python3 a.py --x=1:2");
-        assert_eq!((h, s), (Duration::from_secs_f64(2.5), Duration::from_secs(60)));
+        assert_eq!(
+            (h, s),
+            (Duration::from_secs_f64(2.5), Duration::from_secs(60))
+        );
         let (c, h, s) = parse_arg("python3 a.py").unwrap();
-        assert_eq!((c.as_str(), h, s), ("python3 a.py", HANDSHAKE_TIMEOUT, STEP_TIMEOUT));
-        assert!(parse_arg("timeout=-1:x").unwrap_err().0.contains("positive"));
-        assert!(parse_arg("timeout=5:").unwrap_err().0.contains("needs a command"));
+        assert_eq!(
+            (c.as_str(), h, s),
+            ("python3 a.py", HANDSHAKE_TIMEOUT, STEP_TIMEOUT)
+        );
+        assert!(
+            parse_arg("timeout=-1:x")
+                .unwrap_err()
+                .0
+                .contains("positive")
+        );
+        assert!(
+            parse_arg("timeout=5:")
+                .unwrap_err()
+                .0
+                .contains("needs a command")
+        );
     }
 
     #[test]

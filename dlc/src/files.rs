@@ -179,7 +179,9 @@ mod tests {
         assert!(foreign_entries(&dir).unwrap().is_empty());
         ensure_ours(&dir, "run.json", "run").unwrap();
         fs::write(dir.join("notes.txt"), "mine").unwrap();
-        let e = ensure_ours(&dir, "run.json", "run").unwrap_err().to_string();
+        let e = ensure_ours(&dir, "run.json", "run")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("notes.txt") && e.contains("no run.json"), "{e}");
         assert_eq!(remove_temp_files(&dir).unwrap(), 2);
         assert_eq!(foreign_entries(&dir).unwrap(), ["notes.txt"]);

@@ -40,10 +40,9 @@ pub const CAR_COLORS: [[f64; 3]; 8] = [
 const EGO_COLOR: [f64; 3] = [0.8, 0.0, 0.0];
 const OTHER_COLOR: [f64; 3] = [0.0, 0.0, 0.8];
 
-/// One car's controls. Steer in [−1, 1] (+1 turns right), gas and brake in [0, 1]. Gas is clipped
-/// to [0, 1] as in the original; steer and brake are passed on unclipped
-/// (docs/env.md#control-mapping): |steer| ≳ 0.42 is full lock anyway, brake < 0 does nothing and
-/// brake ≥ 0.9 locks the wheels.
+/// One car's controls. Steer in [−1, 1] (+1 turns right), gas and brake in [0, 1]; `step` refuses
+/// anything outside that box (docs/env.md#deviations). Inside it the original's mapping holds
+/// (docs/env.md#control-mapping): |steer| ≳ 0.42 is full lock, brake ≥ 0.9 locks the wheels.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
 pub struct Action {
     pub steer: f64,
@@ -438,10 +437,25 @@ impl MultiCarRacing {
                 got: actions.len(),
             });
         }
+        // The action box is a contract here (docs/env.md#deviations): the original clips gas and
+        // hands steer and brake to the physics as given.
         for (car, a) in actions.iter().enumerate() {
-            for (field, value) in [("steer", a.steer), ("gas", a.gas), ("brake", a.brake)] {
+            for (i, (field, value)) in [("steer", a.steer), ("gas", a.gas), ("brake", a.brake)]
+                .into_iter()
+                .enumerate()
+            {
                 if !value.is_finite() {
                     return Err(EnvError::NonFiniteAction { car, field, value });
+                }
+                let (low, high) = (ACTION_LOW[i], ACTION_HIGH[i]);
+                if !(low..=high).contains(&value) {
+                    return Err(EnvError::ActionOutOfRange {
+                        car,
+                        field,
+                        value,
+                        low,
+                        high,
+                    });
                 }
             }
         }

@@ -21,6 +21,16 @@ pub enum EnvError {
         field: &'static str,
         value: f64,
     },
+    #[error(
+        "action of car {car} has {field} = {value}, outside [{low}, {high}] (the action box: steer in [-1, 1], gas and brake in [0, 1]); clip it before stepping"
+    )]
+    ActionOutOfRange {
+        car: usize,
+        field: &'static str,
+        value: f64,
+        low: f64,
+        high: f64,
+    },
     #[error("step() called before reset(): call reset first")]
     NotReset,
     #[error("the episode has ended ({0}); call reset() to start a new race")]

@@ -56,7 +56,7 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
 
     #[test]
-    fn same_seed_same_actions_bit_identical(seed in 0u64..1000, acts in prop::collection::vec((-1.5f64..1.5, -0.5f64..1.5, -0.5f64..1.5), 60)) {
+    fn same_seed_same_actions_bit_identical(seed in 0u64..1000, acts in prop::collection::vec((-1.0f64..=1.0, 0.0f64..=1.0, 0.0f64..=1.0), 60)) {
         let actions: Vec<Vec<Action>> = acts.iter().map(|&(s, g, b)| vec![Action::new(s, g, b), Action::new(-s, g, b * 0.5)]).collect();
         let a = run(seed, &actions, 2);
         let b = run(seed, &actions, 2);
@@ -66,11 +66,17 @@ proptest! {
     }
 
     #[test]
-    fn any_finite_actions_keep_the_state_finite(seed in 0u64..100, acts in prop::collection::vec((-1e6f64..1e6, -1e6f64..1e6, -1e6f64..1e6), 80)) {
+    fn any_actions_in_the_box_keep_the_state_finite_and_any_outside_it_are_refused(seed in 0u64..100, acts in prop::collection::vec((-1.0f64..=1.0, 0.0f64..=1.0, 0.0f64..=1.0, -1e6f64..1e6), 80)) {
         let mut env = MultiCarRacing::new(EnvConfig { render_observations: false, ..config(2) }).unwrap();
         env.reset(Some(seed)).unwrap();
-        for &(s, g, b) in &acts {
-            if env.step(&[Action::new(s, g, b), Action::new(g, s, -b)]).is_err() { break; }
+        for &(s, g, b, wild) in &acts {
+            if !(-1.0..=1.0).contains(&wild) {
+                let before = format!("{:?}", env.state());
+                let refused = matches!(env.step(&[Action::new(wild, g, b), Action::default()]), Err(EnvError::ActionOutOfRange { .. }));
+                prop_assert!(refused);
+                prop_assert_eq!(before, format!("{:?}", env.state()));
+            }
+            if env.step(&[Action::new(s, g, b), Action::new(g, 1.0 - g, 1.0 - b)]).is_err() { break; }
             for c in env.state().cars {
                 prop_assert!(c.position.iter().chain(&c.velocity).chain(&c.wheel_omega).all(|v| v.is_finite()));
                 prop_assert!(c.angle.is_finite() && c.angular_velocity.is_finite() && c.total_reward.is_finite());
@@ -256,6 +262,19 @@ fn bad_input_is_a_typed_error_and_the_env_stays_usable() {
             ..
         }
     ));
+    for (a, field) in [
+        (Action::new(50.0, 0.0, 0.0), "steer"),
+        (Action::new(0.0, 7.0, 0.0), "gas"),
+        (Action::new(0.0, 0.0, -3.0), "brake"),
+        (Action::new(-1e6, 0.0, 0.0), "steer"),
+    ] {
+        let e = env.step(&[Action::default(), a]).unwrap_err();
+        assert!(
+            matches!(e, EnvError::ActionOutOfRange { car: 1, field: f, .. } if f == field),
+            "{e}"
+        );
+        assert!(e.to_string().contains("outside ["), "{e}");
+    }
     let r = env.step(&[Action::default(); 2]).unwrap();
     assert_eq!(r.info.step, 1, "errors did not advance the env");
     assert_eq!(

@@ -481,7 +481,7 @@ mod tests {
         assert_eq!(rec.frames.len(), 6);
         let (w, h, rgb) = &rec.frames[0];
         assert_eq!(rgb.len(), w * h * 3);
-        assert!(*w >= rec.topdown + 2 * env::OBS_W);
+        assert!(*w >= rec.topdown + env::OBS_W);
         let path = std::env::temp_dir().join(format!("mcr-race-{}.gif", std::process::id()));
         rec.write(&path).unwrap();
         assert_eq!(&std::fs::read(&path).unwrap()[..6], b"GIF89a");

@@ -24,28 +24,61 @@ fn tmp(name: &str) -> std::path::PathBuf {
 fn a_negative_number_says_what_is_valid() {
     let (rc, err) = harness(&["track", "--seed", "-1", "--json"]);
     assert_eq!(rc, 2, "{err}");
-    assert!(err.contains("non-negative integer") && err.contains("-1"), "{err}");
+    assert!(
+        err.contains("non-negative integer") && err.contains("-1"),
+        "{err}"
+    );
 }
 
 #[test]
 fn huge_race_counts_are_refused_before_anything_is_written() {
     for (args, dir) in [
         (
-            vec!["tournament", "--agents", "random,racer", "--races-per-pairing", "18446744073709551614", "--seed", "0"],
+            vec![
+                "tournament",
+                "--agents",
+                "random,racer",
+                "--races-per-pairing",
+                "18446744073709551614",
+                "--seed",
+                "0",
+            ],
             tmp("t"),
         ),
         (
-            vec!["tournament", "--agents", "random,racer", "--races-per-pairing", "2000000000", "--seed", "0"],
+            vec![
+                "tournament",
+                "--agents",
+                "random,racer",
+                "--races-per-pairing",
+                "2000000000",
+                "--seed",
+                "0",
+            ],
             tmp("t2"),
         ),
-        (vec!["eval", "--agent", "racer", "--races", "99999999999999", "--seed", "0"], tmp("e")),
+        (
+            vec![
+                "eval",
+                "--agent",
+                "racer",
+                "--races",
+                "99999999999999",
+                "--seed",
+                "0",
+            ],
+            tmp("e"),
+        ),
     ] {
         let d = dir.to_string_lossy().into_owned();
         let mut a = args.clone();
         a.extend(["--out", &d]);
         let (rc, err) = harness(&a);
         assert_eq!(rc, 2, "{err}");
-        assert!(err.contains("at most") && !err.contains("panicked"), "{err}");
+        assert!(
+            err.contains("at most") && !err.contains("panicked"),
+            "{err}"
+        );
         assert!(!dir.exists(), "{} was created", dir.display());
     }
 }
@@ -60,9 +93,17 @@ fn a_closed_stdout_ends_quietly() {
         .expect("harness runs");
     drop(child.stdout.take()); // like `| head -0`
     let mut err = String::new();
-    child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
     child.wait().unwrap();
-    assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{err}");
+    assert!(
+        !err.contains("panicked") && !err.contains("Broken pipe"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -72,16 +113,72 @@ fn a_directory_of_other_files_is_refused_by_every_command() {
     std::fs::write(d.join("notes.txt"), "mine").unwrap();
     let s = d.to_string_lossy().into_owned();
     for args in [
-        vec!["tournament", "--agents", "random,racer", "--races-per-pairing", "2", "--seed", "0", "--out", &s],
-        vec!["eval", "--agent", "racer", "--races", "1", "--seed", "0", "--out", &s],
+        vec![
+            "tournament",
+            "--agents",
+            "random,racer",
+            "--races-per-pairing",
+            "2",
+            "--seed",
+            "0",
+            "--out",
+            &s,
+        ],
+        vec![
+            "eval", "--agent", "racer", "--races", "1", "--seed", "0", "--out", &s,
+        ],
         vec!["train", "--method", "dlc", "--preset", "smoke", "--out", &s],
         vec!["reproduce", "--preset", "smoke", "--out", &s],
     ] {
         let (rc, err) = harness(&args);
         assert_eq!(rc, 2, "{args:?}: {err}");
-        assert!(err.contains("notes.txt") && err.contains("refusing"), "{args:?}: {err}");
+        assert!(
+            err.contains("notes.txt") && err.contains("refusing"),
+            "{args:?}: {err}"
+        );
     }
-    let left: Vec<_> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let left: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(left, vec![std::ffi::OsString::from("notes.txt")]);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn trace_streams_refuses_actions_outside_the_box_and_says_what_it_ignored() {
+    let d = tmp("trace");
+    std::fs::create_dir_all(&d).unwrap();
+    let long = d.join("long.csv");
+    std::fs::write(
+        &long,
+        "steer,gas,brake\n".to_string() + &"0,0,0\n".repeat(1100),
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["trace", "--seed", "0", "--csv", "--actions"])
+        .arg(&long)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout).lines().count(),
+        1 + 1000
+    );
+    assert!(
+        err.contains("ended at step 1000") && err.contains("100 row(s)"),
+        "{err}"
+    );
+    for (row, field) in [("0,7,0", "gas"), ("50,0,0", "steer"), ("0,0,-3", "brake")] {
+        let bad = d.join("bad.csv");
+        std::fs::write(&bad, format!("0,0.5,0\n{row}\n")).unwrap();
+        let (rc, err) = harness(&["trace", "--csv", "--actions", bad.to_str().unwrap()]);
+        assert_eq!(rc, 2, "{err}");
+        assert!(
+            err.contains(&format!("{field} = ")) && err.contains("outside ["),
+            "{err}"
+        );
+    }
     std::fs::remove_dir_all(&d).unwrap();
 }

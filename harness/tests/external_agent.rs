@@ -61,20 +61,31 @@ fn bad_race(spec: &str) -> (bool, String) {
 
 #[test]
 fn malformed_replies_are_errors_naming_the_agent_race_and_step() {
-    for reply in ["NaN", "{\"steer\": 1e999}", "null", "\"left\"", "{\"steer\": 0}"] {
+    for reply in [
+        "NaN",
+        "{\"steer\": 1e999}",
+        "null",
+        "\"left\"",
+        "{\"steer\": 0}",
+    ] {
         let (ok, err) = bad_race(&format!(
             "sh -c 'echo {{}}; read l; read l; echo {reply}; sleep 5'"
         ));
         assert!(!ok, "{reply}: {err}");
         assert!(!err.contains("panicked"), "{reply}: {err}");
         assert!(
-            err.contains("external agent") && err.contains("track seed 4") && err.contains("step 1"),
+            err.contains("external agent")
+                && err.contains("track seed 4")
+                && err.contains("step 1"),
             "{reply}: {err}"
         );
     }
     // A crash after the reset.
     let (ok, err) = bad_race("sh -c 'echo {}; read l; exit 1'");
-    assert!(!ok && !err.contains("panicked") && err.contains("step 1"), "{err}");
+    assert!(
+        !ok && !err.contains("panicked") && err.contains("step 1"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -99,5 +110,9 @@ fn a_silent_agent_times_out_and_its_process_group_is_ended() {
 fn an_endless_reply_line_is_cut_and_refused() {
     let (ok, err) = bad_race("python3 -c \"print('x' * 2000000)\"");
     assert!(!ok && err.contains("longer than 65536 bytes"), "{err}");
-    assert!(err.len() < 4000, "the error echoes the line: {} bytes", err.len());
+    assert!(
+        err.len() < 4000,
+        "the error echoes the line: {} bytes",
+        err.len()
+    );
 }

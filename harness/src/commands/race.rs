@@ -60,7 +60,10 @@ pub fn run(a: Args) -> Result<()> {
         max_steps: a.max_steps,
     };
     let labels = agents.iter().map(|(l, _)| l.clone()).collect();
-    let mut rec = a.gif.as_ref().map(|_| GifRecorder::new(a.gif_every, labels));
+    let mut rec = a
+        .gif
+        .as_ref()
+        .map(|_| GifRecorder::new(a.gif_every, labels));
     let result = race::run_race(
         &registry,
         &agents,

@@ -4,7 +4,8 @@
 use anyhow::{Context, Result, bail};
 use env::{Action, Direction, EnvConfig, Flat, MultiCarRacing, StartOrder};
 use sha2::{Digest, Sha256};
-use std::io::Write;
+use std::fs::File;
+use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
@@ -41,85 +42,127 @@ pub struct Args {
     pub start_order: String,
 }
 
-/// Reads an actions CSV into per-step action vectors. A header row is allowed.
-pub fn read_actions(path: &Path, agents: usize) -> Result<Vec<Vec<Action>>> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("reading actions file {}", path.display()))?;
-    let mut rows: Vec<Vec<f64>> = Vec::new();
-    for (lineno, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        let parsed: Result<Vec<f64>, _> = fields.iter().map(|f| f.parse::<f64>()).collect();
-        match parsed {
-            Ok(v) => rows.push(v),
-            Err(_) if rows.is_empty() && lineno == 0 => continue, // header
-            Err(_) => bail!(
-                "{}:{}: expected numbers, got `{line}`",
-                path.display(),
-                lineno + 1
-            ),
-        }
+/// The steps of an actions CSV, read as the race needs them (a file of any length costs one line
+/// of memory): `steer,gas,brake` rows drive one car, `car,steer,gas,brake` rows one car each, a
+/// step's `agents` rows in any car order. A header row is allowed.
+pub struct ActionRows {
+    path: PathBuf,
+    lines: std::io::Lines<BufReader<File>>,
+    lineno: usize,
+    agents: usize,
+    width: Option<usize>,
+    steps: usize,
+}
+
+impl ActionRows {
+    pub fn open(path: &Path, agents: usize) -> Result<Self> {
+        let f =
+            File::open(path).with_context(|| format!("reading actions file {}", path.display()))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            lines: BufReader::new(f).lines(),
+            lineno: 0,
+            agents,
+            width: None,
+            steps: 0,
+        })
     }
-    let width = rows.first().map_or(0, Vec::len);
-    if rows.is_empty() {
-        bail!("{}: no actions", path.display());
-    }
-    if let Some((i, r)) = rows.iter().enumerate().find(|(_, r)| r.len() != width) {
-        bail!(
-            "{}: row {} has {} fields, the first row has {width}",
-            path.display(),
-            i + 1,
-            r.len()
-        );
-    }
-    match width {
-        3 if agents == 1 => Ok(rows
-            .iter()
-            .map(|r| vec![Action::new(r[0], r[1], r[2])])
-            .collect()),
-        3 => bail!(
-            "{}: `steer,gas,brake` rows drive one car; with --agents {agents} use `car,steer,gas,brake`",
-            path.display()
-        ),
-        4 => {
-            if !rows.len().is_multiple_of(agents) {
-                bail!(
-                    "{}: {} rows is not a whole number of steps for {agents} cars",
-                    path.display(),
-                    rows.len()
-                );
+
+    /// The next data row's numbers, skipping blank lines and a header first line.
+    fn row(&mut self) -> Result<Option<Vec<f64>>> {
+        for line in self.lines.by_ref() {
+            self.lineno += 1;
+            let line = line.with_context(|| format!("reading {}", self.path.display()))?;
+            let line = line.trim();
+            if line.is_empty() {
+                continue;
             }
-            let mut steps = Vec::new();
-            for (s, chunk) in rows.chunks(agents).enumerate() {
+            let parsed: Result<Vec<f64>, _> =
+                line.split(',').map(|f| f.trim().parse::<f64>()).collect();
+            match parsed {
+                Ok(v) => {
+                    let width = *self.width.get_or_insert(v.len());
+                    if v.len() != width {
+                        bail!(
+                            "{}:{}: {} fields, the first row has {width}",
+                            self.path.display(),
+                            self.lineno,
+                            v.len()
+                        );
+                    }
+                    return Ok(Some(v));
+                }
+                Err(_) if self.lineno == 1 => continue, // header
+                Err(_) => bail!(
+                    "{}:{}: expected numbers, got `{}`",
+                    self.path.display(),
+                    self.lineno,
+                    line.chars().take(200).collect::<String>()
+                ),
+            }
+        }
+        Ok(None)
+    }
+
+    /// The next step's actions, one per car; `None` at the end of the file.
+    pub fn next_step(&mut self) -> Result<Option<Vec<Action>>> {
+        let Some(first) = self.row()? else {
+            if self.steps == 0 {
+                bail!("{}: no actions", self.path.display());
+            }
+            return Ok(None);
+        };
+        self.steps += 1;
+        let (agents, s) = (self.agents, self.steps);
+        match first.len() {
+            3 if agents == 1 => Ok(Some(vec![Action::new(first[0], first[1], first[2])])),
+            3 => bail!(
+                "{}: `steer,gas,brake` rows drive one car; with --agents {agents} use `car,steer,gas,brake`",
+                self.path.display()
+            ),
+            4 => {
                 let mut step = vec![Action::default(); agents];
                 let mut seen = vec![false; agents];
-                for r in chunk {
+                let mut r = first;
+                for k in 0..agents {
+                    if k > 0 {
+                        r = self.row()?.with_context(|| {
+                            format!(
+                                "{}: step {s} has {k} of its {agents} rows: the rows are not a whole number of steps",
+                                self.path.display()
+                            )
+                        })?;
+                    }
                     let car = r[0];
                     if car < 0.0 || car.fract() != 0.0 || car as usize >= agents {
                         bail!(
-                            "{}: step {}: car index {car} is not in 0..{agents}",
-                            path.display(),
-                            s + 1
+                            "{}: step {s}: car index {car} is not in 0..{agents}",
+                            self.path.display()
                         );
                     }
                     let c = car as usize;
                     if seen[c] {
-                        bail!("{}: step {}: car {c} appears twice", path.display(), s + 1);
+                        bail!("{}: step {s}: car {c} appears twice", self.path.display());
                     }
                     seen[c] = true;
                     step[c] = Action::new(r[1], r[2], r[3]);
                 }
-                steps.push(step);
+                Ok(Some(step))
             }
-            Ok(steps)
+            w => bail!(
+                "{}: rows need 3 (steer,gas,brake) or 4 (car,steer,gas,brake) fields, got {w}",
+                self.path.display()
+            ),
         }
-        w => bail!(
-            "{}: rows need 3 (steer,gas,brake) or 4 (car,steer,gas,brake) fields, got {w}",
-            path.display()
-        ),
+    }
+
+    /// Counts the data rows left (after the race ended), reading but not keeping them.
+    pub fn remaining_rows(&mut self) -> usize {
+        self.lines
+            .by_ref()
+            .map_while(Result::ok)
+            .filter(|l| !l.trim().is_empty())
+            .count()
     }
 }
 
@@ -141,7 +184,7 @@ pub fn run(a: Args) -> Result<()> {
     if !a.csv {
         bail!("pass --csv (the trace is printed as CSV)");
     }
-    let steps = read_actions(&a.actions, if a.flat.is_some() { 1 } else { a.agents })?;
+    let mut steps = ActionRows::open(&a.actions, if a.flat.is_some() { 1 } else { a.agents })?;
     let mut env = match a.flat.as_deref() {
         Some(surface) => {
             if a.agents != 1 {
@@ -187,8 +230,10 @@ pub fn run(a: Args) -> Result<()> {
         header.push_str(",obs_hash");
     }
     writeln!(out, "{header}")?;
-    for actions in &steps {
-        let r = env.step(actions)?;
+    while let Some(actions) = steps.next_step()? {
+        let r = env
+            .step(&actions)
+            .with_context(|| format!("step {} of {}", steps.steps, a.actions.display()))?;
         let s = env.state();
         for (c, car) in s.cars.iter().enumerate() {
             write!(
@@ -223,6 +268,15 @@ pub fn run(a: Args) -> Result<()> {
             write_obs(dir, r.info.step, &r.observations)?;
         }
         if r.terminated[0] || r.truncated[0] {
+            out.flush()?;
+            let left = steps.remaining_rows();
+            if left > 0 {
+                eprintln!(
+                    "trace: the race ended at step {}; the {left} row(s) after it in {} were ignored",
+                    r.info.step,
+                    a.actions.display()
+                );
+            }
             break;
         }
     }
