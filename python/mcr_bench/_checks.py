@@ -1,0 +1,98 @@
+"""Argument checks shared by every env and agent: each error says what was wrong and what is valid."""
+
+from __future__ import annotations
+
+import operator
+
+import numpy as np
+
+from ._core import InvalidActionError
+
+OBS_SHAPE = (96, 96, 3)
+ACTION_LOW = np.array([-1.0, 0.0, 0.0], dtype=np.float32)
+ACTION_HIGH = np.array([1.0, 1.0, 1.0], dtype=np.float32)
+MAX_AGENTS = 64
+_VALID_ACTION = (
+    "an action is 3 finite numbers (steer in [-1, 1], gas in [0, 1], brake in [0, 1]), "
+    "e.g. np.array([0.0, 1.0, 0.0], np.float32)"
+)
+
+
+def check_action(action, who: str) -> np.ndarray:
+    """`action` as a float64 array of shape (3,), or InvalidActionError."""
+    try:
+        arr = np.asarray(action)
+    except Exception as e:  # noqa: BLE001 - anything numpy cannot read is a bad action
+        raise InvalidActionError(f"action for {who} is not an array ({e}); {_VALID_ACTION}") from None
+    if arr.dtype.kind not in "fiu":
+        raise InvalidActionError(
+            f"action for {who} has dtype {arr.dtype}; it must hold real numbers "
+            f"(float32 as the action space, or any float or int dtype); {_VALID_ACTION}"
+        )
+    if arr.shape != (3,):
+        raise InvalidActionError(f"action for {who} has shape {arr.shape}, expected (3,); {_VALID_ACTION}")
+    arr = arr.astype(np.float64, copy=False)
+    if not np.isfinite(arr).all():
+        raise InvalidActionError(f"action for {who} is {arr.tolist()}: NaN or infinity; {_VALID_ACTION}")
+    return arr
+
+
+def check_batch_actions(actions, shape: tuple) -> np.ndarray:
+    """A batch of actions as a C-contiguous float64 array of `shape`, or InvalidActionError."""
+    try:
+        arr = np.asarray(actions)
+    except Exception as e:  # noqa: BLE001
+        raise InvalidActionError(f"actions are not an array ({e}); expected shape {shape}") from None
+    if arr.dtype.kind not in "fiu":
+        raise InvalidActionError(
+            f"actions have dtype {arr.dtype}; they must be real numbers (float32 as the action space)"
+        )
+    if arr.shape != shape:
+        raise InvalidActionError(
+            f"actions have shape {arr.shape}, expected {shape} (num_envs, num_agents, 3: steer, gas, brake)"
+        )
+    arr = np.ascontiguousarray(arr, dtype="<f8")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        idx = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise InvalidActionError(
+            f"actions{list(idx)} is {arr[idx]}: NaN or infinity; actions must be finite numbers"
+        )
+    return arr
+
+
+def check_int(value, name: str, lo: int, hi: int, hint: str = "") -> int:
+    """An int in [lo, hi] (numpy ints accepted, bools and floats not), or ValueError."""
+    if isinstance(value, bool):
+        raise ValueError(f"{name} must be an int in [{lo}, {hi}]{hint}, got {value!r}")
+    try:
+        v = operator.index(value)
+    except TypeError:
+        raise ValueError(f"{name} must be an int in [{lo}, {hi}]{hint}, got {value!r}") from None
+    if not lo <= v <= hi:
+        raise ValueError(f"{name} must be an int in [{lo}, {hi}]{hint}, got {v}")
+    return v
+
+
+def check_seed(seed, name: str = "seed"):
+    """None or an int in [0, 2**64)."""
+    if seed is None:
+        return None
+    return check_int(seed, name, 0, 2**64 - 1, " or None")
+
+
+def check_choice(value, name: str, valid: tuple):
+    if value not in valid:
+        shown = ", ".join(repr(v) for v in valid)
+        raise ValueError(f"{name} must be one of {shown}; got {value!r}")
+    return value
+
+
+def check_observation(obs, name: str = "observation") -> bytes:
+    """A (96, 96, 3) uint8 image as bytes, or ValueError."""
+    arr = np.asarray(obs)
+    if arr.shape != OBS_SHAPE or arr.dtype != np.uint8:
+        raise ValueError(
+            f"{name} must be a (96, 96, 3) uint8 array (an env observation), got shape {arr.shape} dtype {arr.dtype}"
+        )
+    return np.ascontiguousarray(arr).tobytes()

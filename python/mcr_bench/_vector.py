@@ -1,0 +1,100 @@
+"""`VectorEnv`: many envs stepped on Rust threads, as a Gymnasium vector env."""
+
+from __future__ import annotations
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode
+from gymnasium.vector import VectorEnv as _GymVectorEnv
+from gymnasium.vector.utils import batch_space
+
+from . import _checks
+from ._core import CoreVectorEnv
+from ._parallel import _check_env_args
+
+
+class VectorEnv(_GymVectorEnv):
+    """``num_envs`` envs of ``num_agents`` cars each, stepped on Rust threads (the env crate's
+    ``VecEnv``) with the GIL released.
+
+    - ``reset(seed=S)`` resets env i with ``env_seed(S, i)`` (``mcr_bench.env_seed``, the harness's
+      track seed of track i under master seed S); ``seed`` may also be a list of one seed per env
+      (used as given), or None (continue every env's streams; the first reset uses S = 0).
+    - ``step(actions)``: actions ``(num_envs, num_agents, 3)`` → observations ``(num_envs,
+      num_agents, 96, 96, 3)`` uint8, rewards ``(num_envs, num_agents)`` float32, terminated and
+      truncated ``(num_envs,)`` bool, infos (``step``, ``tiles_visited``, ``returns`` float64,
+      ``reset``, each with its ``_key`` mask).
+    - Auto-reset, Gymnasium's next-step mode: the step where env i ends returns its last
+      observation with terminated or truncated set; the next step resets env i instead of stepping it
+      (its actions are ignored) and returns the new race's first observation, reward 0, not
+      terminated, ``infos["reset"][i]`` True. Reset draws continue env i's streams (a new track).
+    - ``threads``: None for rayon's global pool (one thread per core), or a count. Results are
+      identical for any count.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(self, num_envs, num_agents=2, max_steps=1000, threads=None, *, direction=None, start_order=None):
+        num_envs = _checks.check_int(num_envs, "num_envs", 1, 65536)
+        num_agents, max_steps = _check_env_args(num_agents, max_steps, direction, start_order, None)
+        if threads is not None:
+            threads = _checks.check_int(threads, "threads", 1, 4096, " or None (one per core)")
+        self._core = CoreVectorEnv(num_envs, num_agents, max_steps, threads, direction, start_order)
+        self.num_envs = num_envs
+        self.num_agents = num_agents
+        self.single_observation_space = spaces.Box(0, 255, (num_agents, *_checks.OBS_SHAPE), np.uint8)
+        self.single_action_space = spaces.Box(
+            np.tile(_checks.ACTION_LOW, (num_agents, 1)), np.tile(_checks.ACTION_HIGH, (num_agents, 1)), dtype=np.float32
+        )
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self._shape = (num_envs, num_agents)
+
+    @property
+    def threads(self):
+        """How many threads step the envs."""
+        return self._core.threads
+
+    def _obs(self, b):
+        return np.frombuffer(b, np.uint8).reshape(*self._shape, *_checks.OBS_SHAPE)
+
+    def _infos(self, d):
+        e, a = self._shape
+        infos = {
+            "step": np.asarray(d["step"], dtype=np.int64),
+            "tiles_visited": np.asarray(d["tiles_visited"], dtype=np.int64).reshape(e, a),
+            "returns": np.asarray(d["returns"], dtype=np.float64).reshape(e, a),
+            "reset": np.asarray(d["reset"], dtype=bool),
+        }
+        for k in list(infos):
+            infos["_" + k] = np.ones(e, dtype=bool)
+        return infos
+
+    def reset(self, *, seed=None, options=None):
+        if seed is None:
+            obs, infos = self._core.reset()
+        elif isinstance(seed, (list, tuple, np.ndarray)):
+            seeds = [_checks.check_seed(s, f"seed[{i}]") for i, s in enumerate(seed)]
+            if len(seeds) != self.num_envs or any(s is None for s in seeds):
+                raise ValueError(f"seed as a list needs one int per env ({self.num_envs}), got {list(seed)!r}")
+            obs, infos = self._core.reset(seeds=seeds)
+        else:
+            s = _checks.check_seed(seed)
+            super().reset(seed=s)
+            obs, infos = self._core.reset(seed=s)
+        return self._obs(obs), self._infos(infos)
+
+    def step(self, actions):
+        arr = _checks.check_batch_actions(actions, (*self._shape, 3))
+        obs, rew, term, trunc, infos = self._core.step(arr.tobytes())
+        rewards = np.frombuffer(rew, np.float32).reshape(self._shape)
+        return (
+            self._obs(obs),
+            rewards,
+            np.asarray(term, dtype=bool),
+            np.asarray(trunc, dtype=bool),
+            self._infos(infos),
+        )
+
+    def close_extras(self, **kwargs):
+        pass

@@ -1,0 +1,182 @@
+//! `CoreEnv`: one `MultiCarRacing` behind the Python `parallel_env`, AEC and Gymnasium forms. The
+//! Python layer checks arguments and names; this layer steps the env with the GIL released and hands
+//! back observations as one `bytearray` (numpy wraps it without a copy).
+
+use crate::convert::{
+    actions_from_bytes, direction_name, parse_direction, parse_start_order, state_to_py,
+    track_to_py,
+};
+use crate::errors::{RustPanicError, env_err, guard};
+use env::{EnvConfig, MultiCarRacing, OBS_LEN};
+use pyo3::prelude::*;
+use pyo3::types::{PyByteArray, PyDict};
+
+/// What `step` returns: (observations, rewards, terminated, truncated, state).
+type StepOut<'py> = (
+    Bound<'py, PyByteArray>,
+    Vec<f64>,
+    bool,
+    bool,
+    Bound<'py, PyDict>,
+);
+
+#[pyclass(module = "mcr_bench._core")]
+pub struct CoreEnv {
+    pub(crate) env: MultiCarRacing,
+    /// Set when a panic left the env in an unknown state; cleared by `reset`.
+    poisoned: bool,
+}
+
+/// The observations of every car, concatenated (car-major, HWC), as a new bytearray.
+pub fn obs_bytearray<'py>(py: Python<'py>, obs: &[Vec<u8>]) -> PyResult<Bound<'py, PyByteArray>> {
+    PyByteArray::new_with(py, obs.len() * OBS_LEN, |buf| {
+        for (chunk, o) in buf.chunks_exact_mut(OBS_LEN).zip(obs) {
+            chunk.copy_from_slice(o);
+        }
+        Ok(())
+    })
+}
+
+impl CoreEnv {
+    fn check(&self) -> PyResult<()> {
+        if self.poisoned {
+            return Err(RustPanicError::new_err(
+                "an earlier internal error left this env in an unknown state; call reset()",
+            ));
+        }
+        Ok(())
+    }
+
+    pub fn env(&self) -> &MultiCarRacing {
+        &self.env
+    }
+}
+
+#[pymethods]
+impl CoreEnv {
+    #[new]
+    #[pyo3(signature = (num_agents = 2, max_steps = 1000, direction = None, start_order = None))]
+    fn new(
+        num_agents: usize,
+        max_steps: u32,
+        direction: Option<&str>,
+        start_order: Option<&str>,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let (use_random_direction, direction) = parse_direction(direction)?;
+            let config = EnvConfig {
+                num_agents,
+                max_episode_steps: max_steps,
+                use_random_direction,
+                direction,
+                start_order: parse_start_order(start_order)?,
+                ..EnvConfig::default()
+            };
+            Ok(CoreEnv {
+                env: MultiCarRacing::new(config).map_err(env_err)?,
+                poisoned: false,
+            })
+        })
+    }
+
+    /// Resets with `seed` (gym semantics: `None` continues the env's streams) → (observations,
+    /// state).
+    #[pyo3(signature = (seed = None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+    ) -> PyResult<(Bound<'py, PyByteArray>, Bound<'py, PyDict>)> {
+        let out = guard(|| {
+            let env = &mut self.env;
+            let obs = py.detach(|| env.reset(seed)).map_err(env_err)?;
+            Ok((
+                obs_bytearray(py, &obs)?,
+                state_to_py(py, &self.env.state())?,
+            ))
+        });
+        self.poisoned = out
+            .as_ref()
+            .is_err_and(|e| e.is_instance_of::<RustPanicError>(py));
+        out
+    }
+
+    /// One step from `actions` (little-endian f64 bytes, 3 per car) → (observations, rewards,
+    /// terminated, truncated, state). A rejected step changes nothing.
+    fn step<'py>(&mut self, py: Python<'py>, actions: &[u8]) -> PyResult<StepOut<'py>> {
+        self.check()?;
+        let actions = actions_from_bytes(actions, self.env.num_agents())?;
+        let env = &mut self.env;
+        let r = guard(|| py.detach(|| env.step(&actions)).map_err(env_err));
+        let r = match r {
+            Ok(r) => r,
+            Err(e) => {
+                if e.is_instance_of::<RustPanicError>(py) {
+                    self.poisoned = true;
+                }
+                return Err(e);
+            }
+        };
+        guard(|| {
+            Ok((
+                obs_bytearray(py, &r.observations)?,
+                r.rewards,
+                r.terminated[0],
+                r.truncated[0],
+                state_to_py(py, &self.env.state())?,
+            ))
+        })
+    }
+
+    /// The privileged state now.
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.check()?;
+        guard(|| state_to_py(py, &self.env.state()))
+    }
+
+    /// The current track (points, n_tiles, attempts, n_kerb_quads).
+    fn track<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.check()?;
+        guard(|| track_to_py(py, self.env.track()))
+    }
+
+    /// The top-down view of the race (the track cropped to its extent, a ring around each car) as
+    /// `size × size × 3` RGB bytes.
+    fn render_topdown<'py>(
+        &self,
+        py: Python<'py>,
+        size: usize,
+    ) -> PyResult<Bound<'py, PyByteArray>> {
+        self.check()?;
+        guard(|| {
+            if !(16..=4096).contains(&size) {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "render size must be in 16..=4096 pixels, got {size}"
+                )));
+            }
+            let env = &self.env;
+            let canvas = py.detach(|| harness::race::topdown_of_track(env, size));
+            Ok(PyByteArray::new(py, &canvas.data))
+        })
+    }
+
+    #[getter]
+    fn num_agents(&self) -> usize {
+        self.env.num_agents()
+    }
+
+    #[getter]
+    fn is_over(&self) -> bool {
+        self.env.is_over()
+    }
+
+    #[getter]
+    fn direction(&self) -> &'static str {
+        direction_name(self.env.state().direction)
+    }
+
+    #[getter]
+    fn max_steps(&self) -> u32 {
+        self.env.config().max_episode_steps
+    }
+}
