@@ -6,8 +6,8 @@
 //!   `vs <agent>` win-ratio column per opponent: the pairwise win matrix), `win_matrix.csv` (long
 //!   form), `ratings.csv` (Bradley–Terry, Elo scale, 95 % bootstrap CI over races), and the figures
 //!   `win_matrix.{png,svg}` and `ratings.{png,svg}`.
-//! - An eval directory (`scores.csv`) gets `eval_summary.csv`: mean, IQM and median with 95 %
-//!   bootstrap CIs over races.
+//! - An eval directory (`scores.csv`) gets `eval_summary.csv`: mean, IQM and rliable's median of
+//!   means (with one task, the mean) with 95 % bootstrap CIs over races, and the median race score.
 //! - Any other directory is searched (recursively, in sorted order) for run directories; each is
 //!   rebuilt, and runs whose `meta` carries `stage` and `replicate` (reproduce's tournaments and
 //!   single-agent evals) are combined into panels A–D (docs/protocol.md#figures):
@@ -372,7 +372,10 @@ pub struct EvalSummary {
     pub races: usize,
     pub mean: Estimate,
     pub iqm: Estimate,
-    pub median: Estimate,
+    /// rliable's median: over tasks of each task's mean over runs. An eval is one task, so this
+    /// is the mean; `median_race` is the median race score.
+    pub median_of_means: Estimate,
+    pub median_race: f64,
     pub finished: usize,
     pub left_playfield: usize,
 }
@@ -408,7 +411,8 @@ pub fn summarize_eval(dir: &Path) -> Result<(RunConfig, EvalSummary, Vec<f64>)> 
         races: scores.len(),
         iqm: est[0].1,
         mean: est[1].1,
-        median: est[2].1,
+        median_of_means: est[2].1,
+        median_race: stats::median(&scores),
         finished: t.rows.iter().filter(|r| r[c_fin] == "true").count(),
         left_playfield: t.rows.iter().filter(|r| r[c_left] == "true").count(),
     };
@@ -425,9 +429,10 @@ fn write_eval(dir: &Path, s: &EvalSummary) -> Result<Vec<PathBuf>> {
         "iqm",
         "iqm_ci_low",
         "iqm_ci_high",
-        "median",
-        "median_ci_low",
-        "median_ci_high",
+        "median_of_means",
+        "median_of_means_ci_low",
+        "median_of_means_ci_high",
+        "median_race",
         "finished",
         "left_playfield",
     ]
@@ -438,7 +443,8 @@ fn write_eval(dir: &Path, s: &EvalSummary) -> Result<Vec<PathBuf>> {
     let mut row = vec![s.agent.clone(), s.races.to_string()];
     row.extend(e(&s.mean));
     row.extend(e(&s.iqm));
-    row.extend(e(&s.median));
+    row.extend(e(&s.median_of_means));
+    row.push(f(s.median_race));
     row.push(s.finished.to_string());
     row.push(s.left_playfield.to_string());
     let p = dir.join("eval_summary.csv");

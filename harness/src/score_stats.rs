@@ -3,7 +3,7 @@
 //! Rows are grouped by the `group` column (the method); within a group, by `task` (one task if
 //! absent) and `run` (the seed). A run's score is the mean of its rows, so a CSV with several rows
 //! per (group, task, run) — e.g. races of one seed — is reduced to one score per run first.
-//! Output: `{"groups": {G: {"iqm": {"point", "ci"}, "mean": …, "median": …}},
+//! Output: `{"groups": {G: {"iqm": {"point", "ci"}, "mean": …, "median_of_means": …}},
 //! "probability_of_improvement": {"A>B": {"point", "ci"}}}`, with groups and pairs in sorted order.
 
 use crate::race::{TAG_STATS, mix};

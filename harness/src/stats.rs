@@ -84,7 +84,7 @@ impl Aggregate {
         match self {
             Aggregate::Iqm => "iqm",
             Aggregate::Mean => "mean",
-            Aggregate::Median => "median",
+            Aggregate::Median => "median_of_means",
         }
     }
 

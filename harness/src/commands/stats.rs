@@ -54,7 +54,7 @@ pub fn run(a: Args) -> Result<()> {
     } else {
         println!(
             "{:<30} {:>26} {:>26} {:>26}",
-            "group", "IQM [95% CI]", "mean [95% CI]", "median [95% CI]"
+            "group", "IQM [95% CI]", "mean [95% CI]", "median of means [95% CI]"
         );
         for (g, o) in v["groups"].as_object().unwrap() {
             let cell = |k: &str| {
@@ -71,7 +71,7 @@ pub fn run(a: Args) -> Result<()> {
                 g,
                 cell("iqm"),
                 cell("mean"),
-                cell("median")
+                cell("median_of_means")
             );
         }
         for (p, e) in v["probability_of_improvement"].as_object().unwrap() {
