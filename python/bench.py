@@ -6,8 +6,9 @@
 Prints env steps/s (2 cars, both 96x96 views rendered, random actions) of ``parallel_env`` (one
 env, one thread) and of ``VectorEnv`` (on 1 thread and on every core), and beside them
 ``harness bench-env --agents 2`` (one env, one thread, in Rust). ``parallel_env``'s per-step
-overhead is its step time minus the Rust step time; ``VectorEnv``'s per-thread figure is
-its steps/s on 1 thread divided by the Rust figure.
+overhead is its step time minus the Rust step time, both on bench-env's action pattern (the same
+env steps); ``VectorEnv``'s per-thread figure is its steps/s on 1 thread divided by the Rust
+figure. Each figure is the best of ``--repeats`` interleaved runs.
 """
 
 from __future__ import annotations
@@ -22,9 +23,13 @@ from pathlib import Path
 
 import numpy as np
 
-import mcr_bench
+# Run as `python python/bench.py`, Python puts python/ first on sys.path, where the package's sources
+# sit without the built extension: import the installed package instead.
+_HERE = Path(__file__).resolve().parent
+sys.path = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
+import mcr_bench  # noqa: E402
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = _HERE.parent
 
 
 def random_actions(rng, shape):
@@ -32,6 +37,7 @@ def random_actions(rng, shape):
 
 
 def bench_parallel(steps: int, agents: int) -> float:
+    """Random actions: steps/s of parallel_env (a race that ends is reset, as in bench-env)."""
     env = mcr_bench.parallel_env(num_agents=agents)
     env.reset(seed=0)
     rng = np.random.default_rng(0)
@@ -43,6 +49,26 @@ def bench_parallel(steps: int, agents: int) -> float:
         if not env.agents:
             env.reset()
         env.step(batches[k])
+    return steps / (time.perf_counter() - t0)
+
+
+def bench_parallel_pattern(steps: int, agents: int) -> float:
+    """bench-env's own action pattern (steer = 0.6 sin(k/25), mirrored on odd cars, gas 0.6) from
+    the same reset: the same env steps as the Rust figure, so the difference is the Python layer."""
+    env = mcr_bench.parallel_env(num_agents=agents)
+    env.reset(seed=0)
+    names = env.possible_agents
+    batches = []
+    for k in range(steps):
+        steer = np.sin(k / 25.0) * 0.6
+        batches.append(
+            {a: np.array([steer if i % 2 == 0 else -steer, 0.6, 0.0], np.float64) for i, a in enumerate(names)}
+        )
+    t0 = time.perf_counter()
+    for k in range(steps):
+        env.step(batches[k])
+        if not env.agents:
+            env.reset()
     return steps / (time.perf_counter() - t0)
 
 
@@ -83,28 +109,41 @@ def main():
     p.add_argument("--steps", type=int, default=20000)
     p.add_argument("--agents", type=int, default=2)
     p.add_argument("--num-envs", type=int, default=16)
+    p.add_argument("--repeats", type=int, default=3, help="interleaved repeats; the best of each is shown")
     p.add_argument("--harness", help="the harness binary (default: target/debug/harness)")
     p.add_argument("--json", action="store_true", help="print the figures as JSON")
     a = p.parse_args()
 
-    rust = bench_rust(find_harness(a.harness), a.steps, a.agents)
-    par = bench_parallel(a.steps, a.agents)
-    vec1 = bench_vector(a.steps, a.num_envs, a.agents, 1)
-    vec_all = bench_vector(a.steps, a.num_envs, a.agents, None)
-    cores = os.cpu_count()
+    harness = find_harness(a.harness)
+    # Interleaved repeats, best of each: the figures are throughputs, and a busy machine only
+    # ever makes a run slower.
+    runs = {"rust": [], "pattern": [], "parallel": [], "vec1": [], "vec_all": []}
+    for _ in range(a.repeats):
+        r = bench_rust(harness, a.steps, a.agents)
+        if r is not None:
+            runs["rust"].append(r)
+        runs["pattern"].append(bench_parallel_pattern(a.steps, a.agents))
+        runs["parallel"].append(bench_parallel(a.steps, a.agents))
+        runs["vec1"].append(bench_vector(a.steps, a.num_envs, a.agents, 1))
+        runs["vec_all"].append(bench_vector(a.steps, a.num_envs, a.agents, None))
+    best = {k: (max(v) if v else None) for k, v in runs.items()}
+    rust = best["rust"]
     res = {
         "agents": a.agents,
         "render": True,
         "steps": a.steps,
+        "repeats": a.repeats,
         "num_envs": a.num_envs,
-        "cpus": cores,
+        "cpus": os.cpu_count(),
+        "load_average": os.getloadavg()[0],
         "rust_bench_env_steps_per_s": rust,
-        "parallel_env_steps_per_s": par,
-        "vector_env_steps_per_s_1_thread": vec1,
-        "vector_env_steps_per_s_all_threads": vec_all,
+        "parallel_env_steps_per_s": best["parallel"],
+        "parallel_env_bench_env_actions_steps_per_s": best["pattern"],
+        "vector_env_steps_per_s_1_thread": best["vec1"],
+        "vector_env_steps_per_s_all_threads": best["vec_all"],
         "vector_env_threads": mcr_bench.VectorEnv(1).threads,
-        "parallel_env_overhead_us_per_step": None if rust is None else 1e6 / par - 1e6 / rust,
-        "vector_env_1_thread_vs_rust": None if rust is None else vec1 / rust,
+        "parallel_env_overhead_us_per_step": None if rust is None else 1e6 / best["pattern"] - 1e6 / rust,
+        "vector_env_1_thread_vs_rust": None if rust is None else best["vec1"] / rust,
     }
     if a.json:
         print(json.dumps(res, indent=2))

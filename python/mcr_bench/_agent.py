@@ -74,7 +74,7 @@ class Agent:
             all_obs = [_checks.check_observation(o, f"all_observations[{i}]") for i, o in enumerate(all_observations)]
         prev = None
         if prev_actions is not None:
-            prev = [tuple(_checks.check_action(a, f"prev_actions[{i}]").tolist()) for i, a in enumerate(prev_actions)]
+            prev = [tuple(_checks.check_action(a, f"prev_actions[{i}]")) for i, a in enumerate(prev_actions)]
         s, g, b = self._core.act(obs, state, all_obs, prev)
         return np.array([s, g, b], dtype=dtype)
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import operator
+from math import isfinite
 
 import numpy as np
 
@@ -18,23 +19,29 @@ _VALID_ACTION = (
 )
 
 
-def check_action(action, who: str) -> np.ndarray:
-    """`action` as a float64 array of shape (3,), or InvalidActionError."""
-    try:
-        arr = np.asarray(action)
-    except Exception as e:  # noqa: BLE001 - anything numpy cannot read is a bad action
-        raise InvalidActionError(f"action for {who} is not an array ({e}); {_VALID_ACTION}") from None
-    if arr.dtype.kind not in "fiu":
-        raise InvalidActionError(
-            f"action for {who} has dtype {arr.dtype}; it must hold real numbers "
-            f"(float32 as the action space, or any float or int dtype); {_VALID_ACTION}"
-        )
-    if arr.shape != (3,):
-        raise InvalidActionError(f"action for {who} has shape {arr.shape}, expected (3,); {_VALID_ACTION}")
-    arr = arr.astype(np.float64, copy=False)
-    if not np.isfinite(arr).all():
-        raise InvalidActionError(f"action for {who} is {arr.tolist()}: NaN or infinity; {_VALID_ACTION}")
-    return arr
+def check_action(action, who: str) -> list:
+    """`action` as a list of 3 finite numbers, or InvalidActionError.
+
+    The fast path (an ndarray of shape (3,) with a real dtype, what action spaces sample) avoids
+    numpy's per-call overhead: these checks run for every car at every step."""
+    if type(action) is np.ndarray and action.shape == (3,) and action.dtype.kind in "fiu":
+        v = action.tolist()
+    else:
+        try:
+            arr = np.asarray(action)
+        except Exception as e:  # noqa: BLE001 - anything numpy cannot read is a bad action
+            raise InvalidActionError(f"action for {who} is not an array ({e}); {_VALID_ACTION}") from None
+        if arr.dtype.kind not in "fiu":
+            raise InvalidActionError(
+                f"action for {who} has dtype {arr.dtype}; it must hold real numbers "
+                f"(float32 as the action space, or any float or int dtype); {_VALID_ACTION}"
+            )
+        if arr.shape != (3,):
+            raise InvalidActionError(f"action for {who} has shape {arr.shape}, expected (3,); {_VALID_ACTION}")
+        v = arr.astype(np.float64).tolist()
+    if not (isfinite(v[0]) and isfinite(v[1]) and isfinite(v[2])):
+        raise InvalidActionError(f"action for {who} is {v}: NaN or infinity; {_VALID_ACTION}")
+    return v
 
 
 def check_batch_actions(actions, shape: tuple) -> np.ndarray:

@@ -37,12 +37,12 @@ class MultiCarRacingEnv(gymnasium.Env):
         seed = _checks.check_seed(seed)
         super().reset(seed=seed)
         obs_bytes, state = self._core.reset(seed)
-        return np.frombuffer(obs_bytes, np.uint8).reshape(_checks.OBS_SHAPE), {"state": state}
+        return np.ndarray(_checks.OBS_SHAPE, np.uint8, obs_bytes), {"state": state}
 
     def step(self, action):
         a = _checks.check_action(action, "the car")
-        obs_bytes, rewards, terminated, truncated, state = self._core.step(a.tobytes())
-        obs = np.frombuffer(obs_bytes, np.uint8).reshape(_checks.OBS_SHAPE)
+        obs_bytes, rewards, terminated, truncated, state = self._core.step(a)
+        obs = np.ndarray(_checks.OBS_SHAPE, np.uint8, obs_bytes)
         return obs, float(rewards[0]), terminated, truncated, {"state": state}
 
     def render(self):

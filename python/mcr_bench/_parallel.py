@@ -53,7 +53,8 @@ class MultiCarRacingParallelEnv(ParallelEnv):
         self.render_mode = render_mode
         self.possible_agents = [f"car_{i}" for i in range(n)]
         self.agents = []
-        self._index = {a: i for i, a in enumerate(self.possible_agents)}
+        self._live = frozenset()
+        self._obs_shape = (n, *_checks.OBS_SHAPE)
         self.observation_spaces = {a: observation_space() for a in self.possible_agents}
         self.action_spaces = {a: action_space() for a in self.possible_agents}
 
@@ -70,7 +71,7 @@ class MultiCarRacingParallelEnv(ParallelEnv):
             raise ValueError(f"unknown agent {agent!r}; the agents are {', '.join(self.possible_agents)}") from None
 
     def _wrap(self, obs_bytes):
-        return np.frombuffer(obs_bytes, np.uint8).reshape(len(self.possible_agents), *_checks.OBS_SHAPE)
+        return np.ndarray(self._obs_shape, np.uint8, obs_bytes)
 
     def reset(self, seed=None, options=None):
         """Starts a race. ``seed`` seeds the track (gym 0.17's seeding) and the direction and start
@@ -80,6 +81,7 @@ class MultiCarRacingParallelEnv(ParallelEnv):
         obs_bytes, state = self._core.reset(seed)
         obs = self._wrap(obs_bytes)
         self.agents = self.possible_agents[:]
+        self._live = frozenset(self.agents)
         observations = {a: obs[i] for i, a in enumerate(self.possible_agents)}
         infos = {a: {"state": state} for a in self.possible_agents}
         return observations, infos
@@ -90,29 +92,30 @@ class MultiCarRacingParallelEnv(ParallelEnv):
             raise EpisodeOverError(
                 "step() called with no live agents: the race has ended (or reset() was never called); call reset()"
             )
-        if not isinstance(actions, dict):
-            raise InvalidActionError(f"actions must be a dict {{agent: action}} for {', '.join(agents)}")
-        if len(actions) != len(agents) or not all(a in self._index for a in actions):
-            unknown = [a for a in actions if a not in self._index]
+        try:
+            complete = actions.keys() == self._live
+        except AttributeError:
+            raise InvalidActionError(f"actions must be a dict {{agent: action}} for {', '.join(agents)}") from None
+        if not complete:
+            unknown = [a for a in actions if a not in self._live]
             if unknown:
                 raise InvalidActionError(
                     f"unknown agent {unknown[0]!r} in actions; the agents are {', '.join(self.possible_agents)}"
                 )
             missing = [a for a in agents if a not in actions]
             raise InvalidActionError(f"no action for {', '.join(missing)}: every live agent acts every step")
-        try:
-            flat = np.concatenate([_checks.check_action(actions[a], a) for a in agents])
-        except KeyError as e:
-            raise InvalidActionError(f"no action for {e.args[0]}: every live agent acts every step") from None
-        obs_bytes, rewards, terminated, truncated, state = self._core.step(flat.tobytes())
-        obs = self._wrap(obs_bytes)
-        observations = {a: obs[i] for i, a in enumerate(agents)}
+        flat = []
+        for a in agents:
+            flat += _checks.check_action(actions[a], a)
+        obs_bytes, rewards, terminated, truncated, state = self._core.step(flat)
+        observations = dict(zip(agents, np.ndarray(self._obs_shape, np.uint8, obs_bytes)))
         rew = dict(zip(agents, rewards))
         terms = dict.fromkeys(agents, terminated)
         truncs = dict.fromkeys(agents, truncated)
         infos = {a: {"state": state} for a in agents}
         if terminated or truncated:
             self.agents = []
+            self._live = frozenset()
         return observations, rew, terms, truncs, infos
 
     def render(self):

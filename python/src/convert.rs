@@ -3,8 +3,9 @@
 
 use env::{Action, CarState, Direction, RaceState, StartOrder, Track};
 use pyo3::exceptions::PyValueError;
+use pyo3::intern;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyByteArray, PyDict, PyList};
 
 pub fn direction_name(d: Direction) -> &'static str {
     match d {
@@ -38,21 +39,27 @@ pub fn parse_start_order(s: Option<&str>) -> PyResult<StartOrder> {
 
 fn car_to_py<'py>(py: Python<'py>, c: &CarState) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("position", PyList::new(py, c.position)?)?;
-    d.set_item("angle", c.angle)?;
-    d.set_item("velocity", PyList::new(py, c.velocity)?)?;
-    d.set_item("angular_velocity", c.angular_velocity)?;
-    d.set_item("speed", c.speed)?;
-    d.set_item("wheel_omega", PyList::new(py, c.wheel_omega)?)?;
-    d.set_item("joint_angles", PyList::new(py, c.joint_angles)?)?;
-    d.set_item("wheel_on_road", PyList::new(py, c.wheel_on_road)?)?;
-    d.set_item("tiles_visited", c.tiles_visited)?;
-    d.set_item("total_reward", c.total_reward)?;
-    d.set_item("returns", c.returns)?;
-    d.set_item("driving_backward", c.driving_backward)?;
-    d.set_item("left_playfield", c.left_playfield)?;
-    d.set_item("color", PyList::new(py, c.color)?)?;
-    d.set_item("start_slot", c.start_slot)?;
+    d.set_item(intern!(py, "position"), PyList::new(py, c.position)?)?;
+    d.set_item(intern!(py, "angle"), c.angle)?;
+    d.set_item(intern!(py, "velocity"), PyList::new(py, c.velocity)?)?;
+    d.set_item(intern!(py, "angular_velocity"), c.angular_velocity)?;
+    d.set_item(intern!(py, "speed"), c.speed)?;
+    d.set_item(intern!(py, "wheel_omega"), PyList::new(py, c.wheel_omega)?)?;
+    d.set_item(
+        intern!(py, "joint_angles"),
+        PyList::new(py, c.joint_angles)?,
+    )?;
+    d.set_item(
+        intern!(py, "wheel_on_road"),
+        PyList::new(py, c.wheel_on_road)?,
+    )?;
+    d.set_item(intern!(py, "tiles_visited"), c.tiles_visited)?;
+    d.set_item(intern!(py, "total_reward"), c.total_reward)?;
+    d.set_item(intern!(py, "returns"), c.returns)?;
+    d.set_item(intern!(py, "driving_backward"), c.driving_backward)?;
+    d.set_item(intern!(py, "left_playfield"), c.left_playfield)?;
+    d.set_item(intern!(py, "color"), PyList::new(py, c.color)?)?;
+    d.set_item(intern!(py, "start_slot"), c.start_slot)?;
     Ok(d)
 }
 
@@ -64,11 +71,11 @@ pub fn state_to_py<'py>(py: Python<'py>, s: &RaceState) -> PyResult<Bound<'py, P
     for c in &s.cars {
         cars.append(car_to_py(py, c)?)?;
     }
-    d.set_item("cars", cars)?;
-    d.set_item("step", s.step)?;
-    d.set_item("n_tiles", s.n_tiles)?;
-    d.set_item("direction", direction_name(s.direction))?;
-    d.set_item("t", s.t)?;
+    d.set_item(intern!(py, "cars"), cars)?;
+    d.set_item(intern!(py, "step"), s.step)?;
+    d.set_item(intern!(py, "n_tiles"), s.n_tiles)?;
+    d.set_item(intern!(py, "direction"), direction_name(s.direction))?;
+    d.set_item(intern!(py, "t"), s.t)?;
     Ok(d)
 }
 
@@ -144,10 +151,10 @@ pub fn track_to_py<'py>(py: Python<'py>, t: &Track) -> PyResult<Bound<'py, PyDic
     for p in &t.points {
         pts.append((p.alpha, p.beta, p.x, p.y))?;
     }
-    d.set_item("points", pts)?;
-    d.set_item("n_tiles", t.n_tiles())?;
-    d.set_item("attempts", t.attempts)?;
-    d.set_item("n_kerb_quads", t.kerbs.len())?;
+    d.set_item(intern!(py, "points"), pts)?;
+    d.set_item(intern!(py, "n_tiles"), t.n_tiles())?;
+    d.set_item(intern!(py, "attempts"), t.attempts)?;
+    d.set_item(intern!(py, "n_kerb_quads"), t.kerbs.len())?;
     Ok(d)
 }
 
@@ -166,5 +173,41 @@ pub fn actions_from_bytes(b: &[u8], count: usize) -> PyResult<Vec<Action>> {
             let v = |k: usize| f64::from_le_bytes(c[8 * k..8 * k + 8].try_into().unwrap());
             Action::new(v(0), v(1), v(2))
         })
+        .collect())
+}
+
+/// A new bytearray of `len` bytes filled by `fill` (not zeroed first: `fill` must write every byte;
+/// the observations are 55 KB a step, and a second pass over them was measurable).
+pub fn bytearray_filled<'py>(
+    py: Python<'py>,
+    len: usize,
+    fill: impl FnOnce(&mut [u8]),
+) -> PyResult<Bound<'py, PyByteArray>> {
+    // SAFETY: PyByteArray_FromStringAndSize(NULL, n) returns a new bytearray with an uninitialised
+    // buffer of n bytes (or NULL with an exception set); `fill` initialises all of it before the
+    // object is visible to Python, and nothing else holds the buffer meanwhile.
+    unsafe {
+        let obj = pyo3::ffi::PyByteArray_FromStringAndSize(
+            std::ptr::null(),
+            len as pyo3::ffi::Py_ssize_t,
+        );
+        let ba = Bound::from_owned_ptr_or_err(py, obj)?.cast_into_unchecked::<PyByteArray>();
+        let buf = pyo3::ffi::PyByteArray_AsString(ba.as_ptr()).cast::<u8>();
+        fill(std::slice::from_raw_parts_mut(buf, len));
+        Ok(ba)
+    }
+}
+
+/// Actions from a flat list of `3 · count` numbers (steer, gas, brake per car).
+pub fn actions_from_list(v: &[f64], count: usize) -> PyResult<Vec<Action>> {
+    if v.len() != count * 3 {
+        return Err(crate::errors::InvalidActionError::new_err(format!(
+            "expected {count} actions of 3 values ({} numbers), got {}",
+            count * 3,
+            v.len()
+        )));
+    }
+    Ok(v.chunks_exact(3)
+        .map(|c| Action::new(c[0], c[1], c[2]))
         .collect())
 }

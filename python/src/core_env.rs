@@ -3,8 +3,8 @@
 //! back observations as one `bytearray` (numpy wraps it without a copy).
 
 use crate::convert::{
-    actions_from_bytes, direction_name, parse_direction, parse_start_order, state_to_py,
-    track_to_py,
+    actions_from_list, bytearray_filled, direction_name, parse_direction, parse_start_order,
+    state_to_py, track_to_py,
 };
 use crate::errors::{RustPanicError, env_err, guard};
 use env::{EnvConfig, MultiCarRacing, OBS_LEN};
@@ -29,11 +29,13 @@ pub struct CoreEnv {
 
 /// The observations of every car, concatenated (car-major, HWC), as a new bytearray.
 pub fn obs_bytearray<'py>(py: Python<'py>, obs: &[Vec<u8>]) -> PyResult<Bound<'py, PyByteArray>> {
-    PyByteArray::new_with(py, obs.len() * OBS_LEN, |buf| {
+    if obs.iter().any(|o| o.len() != OBS_LEN) {
+        return Err(RustPanicError::new_err("the env returned no observations"));
+    }
+    bytearray_filled(py, obs.len() * OBS_LEN, |buf| {
         for (chunk, o) in buf.chunks_exact_mut(OBS_LEN).zip(obs) {
             chunk.copy_from_slice(o);
         }
-        Ok(())
     })
 }
 
@@ -101,11 +103,11 @@ impl CoreEnv {
         out
     }
 
-    /// One step from `actions` (little-endian f64 bytes, 3 per car) → (observations, rewards,
-    /// terminated, truncated, state). A rejected step changes nothing.
-    fn step<'py>(&mut self, py: Python<'py>, actions: &[u8]) -> PyResult<StepOut<'py>> {
+    /// One step from `actions` (a flat list of 3 numbers per car: steer, gas, brake) →
+    /// (observations, rewards, terminated, truncated, state). A rejected step changes nothing.
+    fn step<'py>(&mut self, py: Python<'py>, actions: Vec<f64>) -> PyResult<StepOut<'py>> {
         self.check()?;
-        let actions = actions_from_bytes(actions, self.env.num_agents())?;
+        let actions = actions_from_list(&actions, self.env.num_agents())?;
         let env = &mut self.env;
         let r = guard(|| py.detach(|| env.step(&actions)).map_err(env_err));
         let r = match r {

@@ -7,7 +7,7 @@
 //! of master seed S. Each env is deterministic and independent, so results do not depend on
 //! the thread count.
 
-use crate::convert::{actions_from_bytes, parse_direction, parse_start_order};
+use crate::convert::{actions_from_bytes, bytearray_filled, parse_direction, parse_start_order};
 use crate::errors::{RustPanicError, env_err, guard};
 use env::{Action, EnvConfig, OBS_LEN, VecEnv};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -223,7 +223,8 @@ impl CoreVectorEnv {
         let per_env: Vec<&[Action]> = flat.chunks_exact(a).collect();
         let result = guard(|| {
             let mut outs = vec![Out::default(); n];
-            let obs = PyByteArray::new_with(py, n * a * OBS_LEN, |buf| {
+            // Every chunk is written, or its env reports an error and the array is dropped unseen.
+            let obs = bytearray_filled(py, n * a * OBS_LEN, |buf| {
                 let pool = &self.pool;
                 let envs = &mut self.vec.envs;
                 let needs = &mut self.needs_reset;
@@ -274,7 +275,6 @@ impl CoreVectorEnv {
                     Some(p) => p.install(work),
                     None => work(),
                 });
-                Ok(())
             })?;
             if let Some((i, e)) = outs
                 .iter()
