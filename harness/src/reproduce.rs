@@ -377,6 +377,8 @@ pub fn run_unit(
         }
         Unit::Report => {
             let _lock = dlc::files::DirLock::acquire(root)?;
+            // A report killed mid-write left its temp files at the root.
+            dlc::files::remove_temp_files(root)?;
             let outcome = report::rebuild(root)?;
             eprintln!(
                 "report: {} run(s) summarised, {} file(s) written",

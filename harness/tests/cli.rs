@@ -182,3 +182,43 @@ fn trace_streams_refuses_actions_outside_the_box_and_says_what_it_ignored() {
     }
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// What a kill mid-write leaves (a temp file at the root, in a unit and in a training) never
+/// blocks the rerun, and the rerun leaves none of it.
+#[test]
+fn a_resumed_reproduce_removes_the_temp_files_a_kill_left() {
+    let d = tmp("resume");
+    let s = d.to_string_lossy().into_owned();
+    let (rc, err) = harness(&["reproduce", "--preset", "smoke", "--out", &s]);
+    assert_eq!(rc, 0, "{err}");
+    let stale = [
+        d.join(".panel_A.png.999999.tmp"),
+        d.join("tournament/s0/stage-00002/.races.csv.999999.tmp"),
+        d.join("train/dlc-s0/checkpoints/.ckpt-00001.ckpt.999999.tmp"),
+    ];
+    for p in &stale {
+        std::fs::write(p, "half").unwrap();
+    }
+    // A unit directory holding only a temp manifest (a kill before its rename) is not foreign.
+    let unit = d.join("single/dlc/s0/stage-00002");
+    std::fs::remove_dir_all(&unit).unwrap();
+    std::fs::create_dir_all(&unit).unwrap();
+    std::fs::write(unit.join(".run.json.999999.tmp"), "{").unwrap();
+    let (rc, err) = harness(&["reproduce", "--preset", "smoke", "--out", &s]);
+    assert_eq!(rc, 0, "{err}");
+    let mut left = Vec::new();
+    let mut stack = vec![d.clone()];
+    while let Some(dir) = stack.pop() {
+        for e in std::fs::read_dir(&dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.to_string_lossy().ends_with(".tmp") {
+                left.push(p);
+            }
+        }
+    }
+    assert!(left.is_empty(), "temp files left: {left:?}");
+    assert!(unit.join("eval_summary.csv").is_file());
+    std::fs::remove_dir_all(&d).unwrap();
+}
