@@ -6,9 +6,10 @@
 Prints env steps/s (2 cars, both 96x96 views rendered, random actions) of ``parallel_env`` (one
 env, one thread) and of ``VectorEnv`` (on 1 thread and on every core), and beside them
 ``harness bench-env --agents 2`` (one env, one thread, in Rust). ``parallel_env``'s per-step
-overhead is its step time minus the Rust step time, both on bench-env's action pattern (the same
-env steps); ``VectorEnv``'s per-thread figure is its steps/s on 1 thread divided by the Rust
-figure. Each figure is the best of ``--repeats`` interleaved runs.
+overhead is its step time minus the Rust step time on the same env steps (bench-env's action
+pattern, run in this process by ``_core._bench_rust_steps`` and through ``parallel_env`` in
+alternating chunks, so that other load slows both alike); ``VectorEnv``'s per-thread figure is its
+steps/s on 1 thread divided by the Rust figure. Throughputs are the best of ``--repeats`` runs.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ import numpy as np
 _HERE = Path(__file__).resolve().parent
 sys.path = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 import mcr_bench  # noqa: E402
+from mcr_bench import _core  # noqa: E402
 
 REPO = _HERE.parent
 
@@ -52,24 +54,35 @@ def bench_parallel(steps: int, agents: int) -> float:
     return steps / (time.perf_counter() - t0)
 
 
-def bench_parallel_pattern(steps: int, agents: int) -> float:
-    """bench-env's own action pattern (steer = 0.6 sin(k/25), mirrored on odd cars, gas 0.6) from
-    the same reset: the same env steps as the Rust figure, so the difference is the Python layer."""
+def _pattern_chunk(agents: int, steps: int, offset: int) -> float:
+    """Seconds for bench-env's steps offset..offset+steps through parallel_env, from reset(seed=0)."""
     env = mcr_bench.parallel_env(num_agents=agents)
     env.reset(seed=0)
     names = env.possible_agents
     batches = []
-    for k in range(steps):
-        steer = np.sin(k / 25.0) * 0.6
+    for k in range(offset, offset + steps):
+        steer = float(np.sin(k / 25.0)) * 0.6
         batches.append(
             {a: np.array([steer if i % 2 == 0 else -steer, 0.6, 0.0], np.float64) for i, a in enumerate(names)}
         )
     t0 = time.perf_counter()
-    for k in range(steps):
-        env.step(batches[k])
+    for b in batches:
+        env.step(b)
         if not env.agents:
             env.reset()
-    return steps / (time.perf_counter() - t0)
+    return time.perf_counter() - t0
+
+
+def bench_overhead(steps: int, agents: int, chunk: int = 1000):
+    """The same env steps (bench-env's action pattern) in Rust and through parallel_env, in this
+    process, interleaved in chunks so that a busy machine slows both alike → (Rust steps/s,
+    parallel_env steps/s, µs per step the Python layer adds)."""
+    rust = py = 0.0
+    for off in range(0, steps, chunk):
+        rust += _core._bench_rust_steps(agents, chunk, off)
+        py += _pattern_chunk(agents, chunk, off)
+    n = (steps + chunk - 1) // chunk * chunk
+    return n / rust, n / py, (py - rust) / n * 1e6
 
 
 def bench_vector(steps: int, num_envs: int, agents: int, threads) -> float:
@@ -117,16 +130,18 @@ def main():
     harness = find_harness(a.harness)
     # Interleaved repeats, best of each: the figures are throughputs, and a busy machine only
     # ever makes a run slower.
-    runs = {"rust": [], "pattern": [], "parallel": [], "vec1": [], "vec_all": []}
+    runs = {"rust": [], "parallel": [], "vec1": [], "vec_all": [], "overhead": []}
     for _ in range(a.repeats):
         r = bench_rust(harness, a.steps, a.agents)
         if r is not None:
             runs["rust"].append(r)
-        runs["pattern"].append(bench_parallel_pattern(a.steps, a.agents))
         runs["parallel"].append(bench_parallel(a.steps, a.agents))
         runs["vec1"].append(bench_vector(a.steps, a.num_envs, a.agents, 1))
         runs["vec_all"].append(bench_vector(a.steps, a.num_envs, a.agents, None))
-    best = {k: (max(v) if v else None) for k, v in runs.items()}
+        runs["overhead"].append(bench_overhead(a.steps, a.agents))
+    best = {k: (max(v) if v else None) for k, v in runs.items() if k != "overhead"}
+    # The run with the fastest Rust chunks is the least disturbed one.
+    in_rust, in_py, overhead_us = max(runs["overhead"], key=lambda r: r[0])
     rust = best["rust"]
     res = {
         "agents": a.agents,
@@ -138,12 +153,13 @@ def main():
         "load_average": os.getloadavg()[0],
         "rust_bench_env_steps_per_s": rust,
         "parallel_env_steps_per_s": best["parallel"],
-        "parallel_env_bench_env_actions_steps_per_s": best["pattern"],
         "vector_env_steps_per_s_1_thread": best["vec1"],
         "vector_env_steps_per_s_all_threads": best["vec_all"],
         "vector_env_threads": mcr_bench.VectorEnv(1).threads,
-        "parallel_env_overhead_us_per_step": None if rust is None else 1e6 / best["pattern"] - 1e6 / rust,
         "vector_env_1_thread_vs_rust": None if rust is None else best["vec1"] / rust,
+        "same_steps_rust_in_process_steps_per_s": in_rust,
+        "same_steps_parallel_env_steps_per_s": in_py,
+        "parallel_env_overhead_us_per_step": overhead_us,
     }
     if a.json:
         print(json.dumps(res, indent=2))

@@ -92,6 +92,14 @@ class MultiCarRacingParallelEnv(ParallelEnv):
             raise EpisodeOverError(
                 "step() called with no live agents: the race has ended (or reset() was never called); call reset()"
             )
+        if type(actions) is dict:
+            # The common input (an ndarray per live agent) is checked and stepped in Rust.
+            out = self._core.step_agents(actions, agents)
+            if out is not None:
+                if out[2][agents[0]] or out[3][agents[0]]:
+                    self.agents = []
+                    self._live = frozenset()
+                return out
         try:
             complete = actions.keys() == self._live
         except AttributeError:

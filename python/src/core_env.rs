@@ -8,8 +8,12 @@ use crate::convert::{
 };
 use crate::errors::{RustPanicError, env_err, guard};
 use env::{EnvConfig, MultiCarRacing, OBS_LEN};
+use pyo3::intern;
 use pyo3::prelude::*;
-use pyo3::types::{PyByteArray, PyDict};
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyByteArray, PyDict, PyFloat, PyInt, PyList, PyTuple, PyType};
+
+static NDARRAY: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
 /// What `step` returns: (observations, rewards, terminated, truncated, state).
 type StepOut<'py> = (
@@ -128,6 +132,76 @@ impl CoreEnv {
                 state_to_py(py, &self.env.state())?,
             ))
         })
+    }
+
+    /// The PettingZoo step's fast path: `actions` (a dict holding an ndarray of 3 real numbers for
+    /// each of `agents`, in car order) → (observations, rewards, terminations, truncations, infos),
+    /// the five dicts of `ParallelEnv.step`, or `None` when the input is anything else (the Python
+    /// layer then checks it and raises, or steps with what it converted). Observations are views of
+    /// one new array; every agent's info is `{"state": state}` with one state dict.
+    fn step_agents<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyDict>,
+        agents: &Bound<'py, PyList>,
+    ) -> PyResult<Option<Bound<'py, PyTuple>>> {
+        self.check()?;
+        let n = self.env.num_agents();
+        if agents.len() != n || actions.len() != n {
+            return Ok(None);
+        }
+        let ndarray = NDARRAY.import(py, "numpy", "ndarray")?;
+        let mut flat = Vec::with_capacity(3 * n);
+        for name in agents.iter() {
+            let Some(a) = actions.get_item(&name)? else {
+                return Ok(None);
+            };
+            if !a.get_type().is(ndarray) {
+                return Ok(None);
+            }
+            let l = a.call_method0(intern!(py, "tolist"))?;
+            let Ok(l) = l.cast_into::<PyList>() else {
+                return Ok(None);
+            };
+            if l.len() != 3 {
+                return Ok(None);
+            }
+            for v in l.iter() {
+                // Exactly float or int: bool, complex, str or a nested list take the checked path.
+                let x = if let Ok(f) = v.cast_exact::<PyFloat>() {
+                    f.value()
+                } else if v.is_exact_instance_of::<PyInt>() {
+                    v.extract::<f64>()?
+                } else {
+                    return Ok(None);
+                };
+                if !x.is_finite() {
+                    return Ok(None);
+                }
+                flat.push(x);
+            }
+        }
+        let (obs, rewards, terminated, truncated, state) = self.step(py, flat)?;
+        let shape = (n, env::OBS_H, env::OBS_W, env::OBS_C);
+        let arr = ndarray.call1((shape, intern!(py, "uint8"), obs))?;
+        let (o, r, te, tr, inf) = (
+            PyDict::new(py),
+            PyDict::new(py),
+            PyDict::new(py),
+            PyDict::new(py),
+            PyDict::new(py),
+        );
+        let state_key = intern!(py, "state");
+        for (i, name) in agents.iter().enumerate() {
+            o.set_item(&name, arr.get_item(i)?)?;
+            r.set_item(&name, rewards[i])?;
+            te.set_item(&name, terminated)?;
+            tr.set_item(&name, truncated)?;
+            let info = PyDict::new(py);
+            info.set_item(state_key, &state)?;
+            inf.set_item(&name, info)?;
+        }
+        Ok(Some(PyTuple::new(py, [o, r, te, tr, inf])?))
     }
 
     /// The privileged state now.

@@ -27,6 +27,36 @@ fn agent_seed(master: u64, pairing: u64, race: u64, car: u64) -> u64 {
     harness::race::agent_seed(master, pairing, race, car)
 }
 
+/// `harness bench-env`'s loop in this process, for `python/bench.py`: `steps` env steps of
+/// `agents` cars (both views rendered) with its action pattern, starting from `reset(Some(0))`,
+/// continuing from step `offset` of the pattern; returns the seconds they took. Comparing it with
+/// the same steps through `parallel_env` in the same process isolates the Python layer's cost.
+#[pyfunction]
+fn _bench_rust_steps(py: Python<'_>, agents: usize, steps: u64, offset: u64) -> PyResult<f64> {
+    errors::guard(|| {
+        let mut e = env::MultiCarRacing::new(env::EnvConfig {
+            num_agents: agents,
+            ..env::EnvConfig::default()
+        })
+        .map_err(errors::env_err)?;
+        e.reset(Some(0)).map_err(errors::env_err)?;
+        py.detach(|| {
+            let t0 = std::time::Instant::now();
+            for k in offset..offset + steps {
+                let steer = (k as f64 / 25.0).sin() * 0.6;
+                let actions: Vec<env::Action> = (0..agents)
+                    .map(|i| env::Action::new(if i % 2 == 0 { steer } else { -steer }, 0.6, 0.0))
+                    .collect();
+                let r = e.step(&actions).map_err(errors::env_err)?;
+                if r.terminated[0] || r.truncated[0] {
+                    e.reset(None).map_err(errors::env_err)?;
+                }
+            }
+            Ok(t0.elapsed().as_secs_f64())
+        })
+    })
+}
+
 /// Panics inside the guard (tests check that a panic becomes `RustPanicError`).
 #[pyfunction]
 fn _panic_for_tests() -> PyResult<()> {
@@ -44,6 +74,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(env_seed, m)?)?;
     m.add_function(wrap_pyfunction!(agent_seed, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
+    m.add_function(wrap_pyfunction!(_bench_rust_steps, m)?)?;
     m.add(
         "InvalidActionError",
         py.get_type::<errors::InvalidActionError>(),

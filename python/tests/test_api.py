@@ -88,3 +88,28 @@ def test_direction_and_start_order_options(direction):
         st = infos["car_0"]["state"]
         assert st["direction"] == direction == env.direction
         assert [c["start_slot"] for c in st["cars"]] == [0, 1]
+
+
+def test_every_action_form_steps_alike():
+    """ndarrays of float32/float64/int (the fast path), lists and tuples (the checked path) give
+    the same step."""
+    forms = [
+        lambda a: np.asarray(a, np.float32),
+        lambda a: np.asarray(a, np.float64),
+        lambda a: list(a),
+        lambda a: tuple(a),
+    ]
+    acts = [[0.0, 1.0, 0.0], [1.0, 0.0, 1.0]]
+    results = []
+    for f in forms:
+        env = mcr_bench.parallel_env(num_agents=2, max_steps=10)
+        env.reset(seed=2)
+        results.append(env.step({"car_0": f(acts[0]), "car_1": f(acts[1])}))
+    ints = mcr_bench.parallel_env(num_agents=2, max_steps=10)
+    ints.reset(seed=2)
+    results.append(ints.step({"car_0": np.array([0, 1, 0]), "car_1": np.array([1, 0, 1])}))
+    for r in results[1:]:
+        assert r[1] == results[0][1] and r[4] == results[0][4]
+        assert all(np.array_equal(r[0][a], results[0][0][a]) for a in ("car_0", "car_1"))
+    with pytest.raises(mcr_bench.InvalidActionError, match="dtype bool"):
+        ints.step({"car_0": np.array([True, False, True]), "car_1": np.zeros(3)})
