@@ -36,9 +36,9 @@ pub fn remove_temp_files(dir: &Path) -> Result<usize> {
     Ok(n)
 }
 
-/// The entries of `dir` that are not this harness's temp files or lock (sorted): what makes a
-/// directory without a manifest someone else's. Empty when `dir` does not exist.
-pub fn foreign_entries(dir: &Path) -> Result<Vec<String>> {
+/// The entries of `dir` that are not this harness's temp files or lock, nor named in `own` (sorted):
+/// what makes a directory without a manifest someone else's. Empty when `dir` does not exist.
+pub fn foreign_entries(dir: &Path, own: &[&str]) -> Result<Vec<String>> {
     let Ok(entries) = fs::read_dir(dir) else {
         return Ok(vec![]);
     };
@@ -49,7 +49,7 @@ pub fn foreign_entries(dir: &Path) -> Result<Vec<String>> {
             .file_name()
             .to_string_lossy()
             .into_owned();
-        if !is_temp_name(&name) && name != LOCK_FILE {
+        if !is_temp_name(&name) && name != LOCK_FILE && !own.contains(&name.as_str()) {
             names.push(name);
         }
     }
@@ -58,12 +58,13 @@ pub fn foreign_entries(dir: &Path) -> Result<Vec<String>> {
 }
 
 /// Refuses to make `dir` a run of `what` when it holds files of something else (no `manifest`),
-/// naming a few of them. Temp files and the lock do not count.
-pub fn ensure_ours(dir: &Path, manifest: &str, what: &str) -> Result<()> {
+/// naming a few of them. Temp files, the lock and the entries named in `own` (what this
+/// project's own scripts put there first) do not count.
+pub fn ensure_ours(dir: &Path, manifest: &str, what: &str, own: &[&str]) -> Result<()> {
     if dir.join(manifest).exists() {
         return Ok(());
     }
-    let found = foreign_entries(dir)?;
+    let found = foreign_entries(dir, own)?;
     if !found.is_empty() {
         let shown: Vec<&str> = found.iter().take(5).map(String::as_str).collect();
         bail!(
@@ -176,15 +177,17 @@ mod tests {
         for n in [".run.json.123.tmp", "ckpt-00001.ckpt.tmp", LOCK_FILE] {
             fs::write(dir.join(n), "x").unwrap();
         }
-        assert!(foreign_entries(&dir).unwrap().is_empty());
-        ensure_ours(&dir, "run.json", "run").unwrap();
+        assert!(foreign_entries(&dir, &[]).unwrap().is_empty());
+        ensure_ours(&dir, "run.json", "run", &[]).unwrap();
         fs::write(dir.join("notes.txt"), "mine").unwrap();
-        let e = ensure_ours(&dir, "run.json", "run")
+        let e = ensure_ours(&dir, "run.json", "run", &[])
             .unwrap_err()
             .to_string();
         assert!(e.contains("notes.txt") && e.contains("no run.json"), "{e}");
+        // What the project's own scripts make first (reproduce.sh's slurm/ logs) is not foreign.
+        ensure_ours(&dir, "run.json", "run", &["notes.txt"]).unwrap();
         assert_eq!(remove_temp_files(&dir).unwrap(), 2);
-        assert_eq!(foreign_entries(&dir).unwrap(), ["notes.txt"]);
+        assert_eq!(foreign_entries(&dir, &[]).unwrap(), ["notes.txt"]);
         fs::remove_dir_all(&dir).unwrap();
     }
 

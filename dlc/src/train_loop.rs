@@ -260,7 +260,7 @@ pub fn train(
         .map_err(|e| anyhow::anyhow!("invalid config: {e}"))?;
     let out = &opts.out;
     // Nothing is written into a directory of something else, not even the lock.
-    files::ensure_ours(out, "config.json", "training run")?;
+    files::ensure_ours(out, "config.json", "training run", &[])?;
     let _lock = files::DirLock::acquire(out)?;
     let ck_dir = open_run_dir(out, cfg)?;
     let device = crate::default_device();

@@ -265,7 +265,8 @@ pub fn open(root: &Path, cfg: &ReproduceConfig) -> Result<()> {
         }
         return Ok(());
     }
-    dlc::files::ensure_ours(root, "reproduce.json", "reproduce experiment")?;
+    // `slurm/`: scripts/slurm/reproduce.sh makes it for its logs before the first unit runs.
+    dlc::files::ensure_ours(root, "reproduce.json", "reproduce experiment", &["slurm"])?;
     std::fs::create_dir_all(root).with_context(|| format!("creating {}", root.display()))?;
     dlc::files::write_atomic(&manifest, serde_json::to_string_pretty(cfg)?.as_bytes())
 }

@@ -45,7 +45,7 @@ pub fn execute(
     cfg.validate(registry)?;
     let all = schedule(cfg);
     // Nothing is written into a directory of something else, not even the lock.
-    dlc::files::ensure_ours(dir, super::MANIFEST, "run")?;
+    dlc::files::ensure_ours(dir, super::MANIFEST, "run", &[])?;
     let _lock = dlc::files::DirLock::acquire(dir)?;
     open_run_dir(dir, cfg)?;
     let header = raw_csv::header(cfg.kind);

@@ -19,7 +19,7 @@ struct Manifest {
 /// Prepares `dir` for `cfg`: creates it, or checks that it holds the same config (resume), and
 /// removes the temp files an interrupted run left. Call it holding the directory's lock.
 pub fn open_run_dir(dir: &Path, cfg: &RunConfig) -> Result<()> {
-    dlc::files::ensure_ours(dir, MANIFEST, "run")?;
+    dlc::files::ensure_ours(dir, MANIFEST, "run", &[])?;
     dlc::files::remove_temp_files(dir)?;
     let manifest_path = dir.join(MANIFEST);
     let want = Manifest {
