@@ -9,7 +9,9 @@ env, one thread) and of ``VectorEnv`` (on 1 thread and on every core), and besid
 overhead is its step time minus the Rust step time on the same env steps (bench-env's action
 pattern, run in this process by ``_core._bench_rust_steps`` and through ``parallel_env`` in
 alternating chunks, so that other load slows both alike); ``VectorEnv``'s per-thread figure is its
-steps/s on 1 thread divided by the Rust figure. Throughputs are the best of ``--repeats`` runs.
+steps/s on 1 thread divided by the Rust figure, and, on the same env steps, divided by a Rust
+loop over as many envs on one thread (``_core._bench_rust_vec_steps``: num_envs envs do not fit
+in the caches one env fits in). Throughputs are the best of ``--repeats`` runs.
 """
 
 from __future__ import annotations
@@ -85,6 +87,33 @@ def bench_overhead(steps: int, agents: int, chunk: int = 1000):
     return n / rust, n / py, (py - rust) / n * 1e6
 
 
+def _vector_pattern_chunk(num_envs: int, agents: int, steps: int, offset: int) -> float:
+    """Seconds for bench-env's steps offset..offset+steps of every env of VectorEnv(threads=1)."""
+    v = mcr_bench.VectorEnv(num_envs, num_agents=agents, threads=1)
+    v.reset(seed=0)
+    batches = []
+    for k in range(offset, offset + steps):
+        steer = float(np.sin(k / 25.0)) * 0.6
+        one = np.array([[steer if i % 2 == 0 else -steer, 0.6, 0.0] for i in range(agents)], np.float32)
+        batches.append(np.broadcast_to(one, (num_envs, agents, 3)).copy())
+    t0 = time.perf_counter()
+    for b in batches:
+        v.step(b)
+    return time.perf_counter() - t0
+
+
+def bench_vector_overhead(steps: int, num_envs: int, agents: int, chunk: int = 250):
+    """The same env steps on one thread in Rust (a loop over num_envs envs) and through
+    VectorEnv(threads=1), interleaved in chunks → (Rust env steps/s, VectorEnv env steps/s)."""
+    rust = py = 0.0
+    per = max(1, steps // num_envs)
+    for off in range(0, per, chunk):
+        rust += _core._bench_rust_vec_steps(num_envs, agents, chunk, off)
+        py += _vector_pattern_chunk(num_envs, agents, chunk, off)
+    n = (per + chunk - 1) // chunk * chunk * num_envs
+    return n / rust, n / py
+
+
 def bench_vector(steps: int, num_envs: int, agents: int, threads) -> float:
     v = mcr_bench.VectorEnv(num_envs, num_agents=agents, threads=threads)
     v.reset(seed=0)
@@ -130,7 +159,7 @@ def main():
     harness = find_harness(a.harness)
     # Interleaved repeats, best of each: the figures are throughputs, and a busy machine only
     # ever makes a run slower.
-    runs = {"rust": [], "parallel": [], "vec1": [], "vec_all": [], "overhead": []}
+    runs = {"rust": [], "parallel": [], "vec1": [], "vec_all": [], "overhead": [], "vec_overhead": []}
     for _ in range(a.repeats):
         r = bench_rust(harness, a.steps, a.agents)
         if r is not None:
@@ -139,9 +168,11 @@ def main():
         runs["vec1"].append(bench_vector(a.steps, a.num_envs, a.agents, 1))
         runs["vec_all"].append(bench_vector(a.steps, a.num_envs, a.agents, None))
         runs["overhead"].append(bench_overhead(a.steps, a.agents))
-    best = {k: (max(v) if v else None) for k, v in runs.items() if k != "overhead"}
+        runs["vec_overhead"].append(bench_vector_overhead(a.steps, a.num_envs, a.agents))
+    best = {k: (max(v) if v else None) for k, v in runs.items() if "overhead" not in k}
     # The run with the fastest Rust chunks is the least disturbed one.
     in_rust, in_py, overhead_us = max(runs["overhead"], key=lambda r: r[0])
+    vec_rust, vec_py = max(runs["vec_overhead"], key=lambda r: r[0])
     rust = best["rust"]
     res = {
         "agents": a.agents,
@@ -160,6 +191,9 @@ def main():
         "same_steps_rust_in_process_steps_per_s": in_rust,
         "same_steps_parallel_env_steps_per_s": in_py,
         "parallel_env_overhead_us_per_step": overhead_us,
+        "same_steps_rust_loop_over_num_envs_steps_per_s": vec_rust,
+        "same_steps_vector_env_1_thread_steps_per_s": vec_py,
+        "same_steps_vector_env_1_thread_vs_rust_loop": vec_py / vec_rust,
     }
     if a.json:
         print(json.dumps(res, indent=2))

@@ -45,11 +45,15 @@ def check_action(action, who: str) -> list:
 
 
 def check_batch_actions(actions, shape: tuple) -> np.ndarray:
-    """A batch of actions as a C-contiguous float64 array of `shape`, or InvalidActionError."""
-    try:
-        arr = np.asarray(actions)
-    except Exception as e:  # noqa: BLE001
-        raise InvalidActionError(f"actions are not an array ({e}); expected shape {shape}") from None
+    """A batch of actions as a C-contiguous little-endian float64 array of `shape`, or
+    InvalidActionError (the Rust side rejects NaN and infinity, naming the env and car)."""
+    if type(actions) is np.ndarray:
+        arr = actions
+    else:
+        try:
+            arr = np.asarray(actions)
+        except Exception as e:  # noqa: BLE001
+            raise InvalidActionError(f"actions are not an array ({e}); expected shape {shape}") from None
     if arr.dtype.kind not in "fiu":
         raise InvalidActionError(
             f"actions have dtype {arr.dtype}; they must be real numbers (float32 as the action space)"
@@ -58,14 +62,7 @@ def check_batch_actions(actions, shape: tuple) -> np.ndarray:
         raise InvalidActionError(
             f"actions have shape {arr.shape}, expected {shape} (num_envs, num_agents, 3: steer, gas, brake)"
         )
-    arr = np.ascontiguousarray(arr, dtype="<f8")
-    bad = ~np.isfinite(arr)
-    if bad.any():
-        idx = tuple(int(i) for i in np.argwhere(bad)[0])
-        raise InvalidActionError(
-            f"actions{list(idx)} is {arr[idx]}: NaN or infinity; actions must be finite numbers"
-        )
-    return arr
+    return np.ascontiguousarray(arr, dtype="<f8")
 
 
 def check_int(value, name: str, lo: int, hi: int, hint: str = "") -> int:

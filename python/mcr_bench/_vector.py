@@ -56,19 +56,21 @@ class VectorEnv(_GymVectorEnv):
         return self._core.threads
 
     def _obs(self, b):
-        return np.frombuffer(b, np.uint8).reshape(*self._shape, *_checks.OBS_SHAPE)
+        return np.ndarray((*self._shape, *_checks.OBS_SHAPE), np.uint8, b)
 
     def _infos(self, d):
         e, a = self._shape
-        infos = {
-            "step": np.asarray(d["step"], dtype=np.int64),
-            "tiles_visited": np.asarray(d["tiles_visited"], dtype=np.int64).reshape(e, a),
-            "returns": np.asarray(d["returns"], dtype=np.float64).reshape(e, a),
-            "reset": np.asarray(d["reset"], dtype=bool),
+        masks = np.ones((4, e), dtype=bool)
+        return {
+            "step": np.frombuffer(d["step"], "<i8"),
+            "tiles_visited": np.ndarray((e, a), "<i8", d["tiles_visited"]),
+            "returns": np.ndarray((e, a), "<f8", d["returns"]),
+            "reset": np.frombuffer(d["reset"], np.bool_),
+            "_step": masks[0],
+            "_tiles_visited": masks[1],
+            "_returns": masks[2],
+            "_reset": masks[3],
         }
-        for k in list(infos):
-            infos["_" + k] = np.ones(e, dtype=bool)
-        return infos
 
     def reset(self, *, seed=None, options=None):
         if seed is None:
@@ -87,12 +89,11 @@ class VectorEnv(_GymVectorEnv):
     def step(self, actions):
         arr = _checks.check_batch_actions(actions, (*self._shape, 3))
         obs, rew, term, trunc, infos = self._core.step(arr.tobytes())
-        rewards = np.frombuffer(rew, np.float32).reshape(self._shape)
         return (
             self._obs(obs),
-            rewards,
-            np.asarray(term, dtype=bool),
-            np.asarray(trunc, dtype=bool),
+            np.ndarray(self._shape, "<f4", rew),
+            np.frombuffer(term, np.bool_),
+            np.frombuffer(trunc, np.bool_),
             self._infos(infos),
         )
 

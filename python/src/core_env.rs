@@ -14,6 +14,7 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyByteArray, PyDict, PyFloat, PyInt, PyList, PyTuple, PyType};
 
 static NDARRAY: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+static UINT8: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
 
 /// What `step` returns: (observations, rewards, terminated, truncated, state).
 type StepOut<'py> = (
@@ -183,7 +184,14 @@ impl CoreEnv {
         }
         let (obs, rewards, terminated, truncated, state) = self.step(py, flat)?;
         let shape = (n, env::OBS_H, env::OBS_W, env::OBS_C);
-        let arr = ndarray.call1((shape, intern!(py, "uint8"), obs))?;
+        let uint8 = UINT8.get_or_try_init(py, || -> PyResult<_> {
+            Ok(py
+                .import("numpy")?
+                .getattr("dtype")?
+                .call1(("uint8",))?
+                .unbind())
+        })?;
+        let arr = ndarray.call1((shape, uint8.bind(py), obs))?;
         let (o, r, te, tr, inf) = (
             PyDict::new(py),
             PyDict::new(py),

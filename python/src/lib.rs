@@ -57,6 +57,46 @@ fn _bench_rust_steps(py: Python<'_>, agents: usize, steps: u64, offset: u64) -> 
     })
 }
 
+/// The same loop over `num_envs` envs of `agents` cars on this thread (env i reset with
+/// `env_seed(0, i)`, each stepped with the pattern at step k, reset on its end): what
+/// `VectorEnv(num_envs, threads=1)` does without Python, for `python/bench.py`. Returns seconds.
+#[pyfunction]
+fn _bench_rust_vec_steps(
+    py: Python<'_>,
+    num_envs: usize,
+    agents: usize,
+    steps: u64,
+    offset: u64,
+) -> PyResult<f64> {
+    errors::guard(|| {
+        let config = env::EnvConfig {
+            num_agents: agents,
+            ..env::EnvConfig::default()
+        };
+        let mut v = env::VecEnv::new(config, num_envs).map_err(errors::env_err)?;
+        for (i, e) in v.envs.iter_mut().enumerate() {
+            e.reset(Some(vector::env_seed(0, i as u64)))
+                .map_err(errors::env_err)?;
+        }
+        py.detach(|| {
+            let t0 = std::time::Instant::now();
+            for k in offset..offset + steps {
+                let steer = (k as f64 / 25.0).sin() * 0.6;
+                let actions: Vec<env::Action> = (0..agents)
+                    .map(|i| env::Action::new(if i % 2 == 0 { steer } else { -steer }, 0.6, 0.0))
+                    .collect();
+                for e in v.envs.iter_mut() {
+                    let r = e.step(&actions).map_err(errors::env_err)?;
+                    if r.terminated[0] || r.truncated[0] {
+                        e.reset(None).map_err(errors::env_err)?;
+                    }
+                }
+            }
+            Ok(t0.elapsed().as_secs_f64())
+        })
+    })
+}
+
 /// Panics inside the guard (tests check that a panic becomes `RustPanicError`).
 #[pyfunction]
 fn _panic_for_tests() -> PyResult<()> {
@@ -75,6 +115,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(agent_seed, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     m.add_function(wrap_pyfunction!(_bench_rust_steps, m)?)?;
+    m.add_function(wrap_pyfunction!(_bench_rust_vec_steps, m)?)?;
     m.add(
         "InvalidActionError",
         py.get_type::<errors::InvalidActionError>(),

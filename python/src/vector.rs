@@ -11,6 +11,7 @@ use crate::convert::{actions_from_bytes, bytearray_filled, parse_direction, pars
 use crate::errors::{RustPanicError, env_err, guard};
 use env::{Action, EnvConfig, OBS_LEN, VecEnv};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyDict};
 use rayon::prelude::*;
@@ -20,19 +21,20 @@ pub fn env_seed(master: u64, i: u64) -> u64 {
     harness::race::track_seed(master, i)
 }
 
-/// What `step` returns: (observations, rewards as f32 bytes, terminated, truncated, infos).
+/// What `step` returns, as bytes for numpy: (observations, rewards f32, terminated u8,
+/// truncated u8, infos).
 type StepOut<'py> = (
     Bound<'py, PyByteArray>,
     Bound<'py, PyByteArray>,
-    Vec<bool>,
-    Vec<bool>,
+    Bound<'py, PyByteArray>,
+    Bound<'py, PyByteArray>,
     Bound<'py, PyDict>,
 );
 
 #[pyclass(module = "mcr_bench._core")]
 pub struct CoreVectorEnv {
     vec: VecEnv,
-    pool: Option<rayon::ThreadPool>,
+    threads: Threads,
     /// Env i ended at the last step: the next step resets it instead of stepping it.
     needs_reset: Vec<bool>,
     started: bool,
@@ -53,24 +55,96 @@ struct Out {
     error: Option<String>,
 }
 
-impl CoreVectorEnv {
-    fn run<T: Send>(&self, f: impl FnOnce() -> T + Send) -> T {
-        match &self.pool {
-            Some(p) => p.install(f),
-            None => f(),
-        }
-    }
+/// Where the envs step: the calling thread itself (`threads=1`: no hand-over to a pool thread,
+/// which cost a thread wake-up per step), a pool of its own (`threads=k`), or rayon's global pool
+/// (`threads=None`).
+enum Threads {
+    Caller,
+    Pool(rayon::ThreadPool),
+    Global,
+}
 
+/// `values` as a bytearray of their little-endian bytes.
+fn le_bytes<'py, T: Copy, const N: usize>(
+    py: Python<'py>,
+    values: &[T],
+    to: fn(T) -> [u8; N],
+) -> PyResult<Bound<'py, PyByteArray>> {
+    bytearray_filled(py, values.len() * N, |b| {
+        for (c, v) in b.chunks_exact_mut(N).zip(values) {
+            c.copy_from_slice(&to(*v));
+        }
+    })
+}
+
+/// Steps (or, after its end, resets) one env, writing its observations into `chunk`.
+fn step_one(
+    chunk: &mut [u8],
+    env: &mut env::MultiCarRacing,
+    needs_reset: &mut bool,
+    acts: &[Action],
+    out: &mut Out,
+) {
+    let copy = |chunk: &mut [u8], obs: &[Vec<u8>]| {
+        for (c, v) in chunk.chunks_exact_mut(OBS_LEN).zip(obs) {
+            c.copy_from_slice(v);
+        }
+    };
+    if *needs_reset {
+        match env.reset(None) {
+            Ok(obs) => {
+                copy(chunk, &obs);
+                *out = summarize(env, true);
+                *needs_reset = false;
+            }
+            Err(e) => out.error = Some(e.to_string()),
+        }
+        return;
+    }
+    match env.step(acts) {
+        Ok(r) => {
+            copy(chunk, &r.observations);
+            *needs_reset = r.terminated[0] || r.truncated[0];
+            *out = Out {
+                rewards: r.rewards,
+                terminated: r.terminated[0],
+                truncated: r.truncated[0],
+                reset: false,
+                step: r.info.step,
+                tiles: r.info.tiles_visited,
+                returns: r.info.returns,
+                error: None,
+            };
+        }
+        Err(e) => out.error = Some(e.to_string()),
+    }
+}
+
+impl CoreVectorEnv {
+    /// The infos as little-endian bytes for numpy: `step` (i64 per env), `tiles_visited` (i64 per
+    /// car), `returns` (f64 per car), `reset` (u8 per env).
     fn infos<'py>(&self, py: Python<'py>, outs: &[Out]) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        let steps: Vec<u32> = outs.iter().map(|o| o.step).collect();
-        let tiles: Vec<usize> = outs.iter().flat_map(|o| o.tiles.clone()).collect();
-        let returns: Vec<f64> = outs.iter().flat_map(|o| o.returns.clone()).collect();
-        let reset: Vec<bool> = outs.iter().map(|o| o.reset).collect();
-        d.set_item("step", steps)?;
-        d.set_item("tiles_visited", tiles)?;
-        d.set_item("returns", returns)?;
-        d.set_item("reset", reset)?;
+        let steps: Vec<i64> = outs.iter().map(|o| o.step as i64).collect();
+        let tiles: Vec<i64> = outs
+            .iter()
+            .flat_map(|o| o.tiles.iter().map(|&t| t as i64))
+            .collect();
+        let returns: Vec<f64> = outs
+            .iter()
+            .flat_map(|o| o.returns.iter().copied())
+            .collect();
+        let reset: Vec<u8> = outs.iter().map(|o| o.reset as u8).collect();
+        d.set_item(intern!(py, "step"), le_bytes(py, &steps, i64::to_le_bytes)?)?;
+        d.set_item(
+            intern!(py, "tiles_visited"),
+            le_bytes(py, &tiles, i64::to_le_bytes)?,
+        )?;
+        d.set_item(
+            intern!(py, "returns"),
+            le_bytes(py, &returns, f64::to_le_bytes)?,
+        )?;
+        d.set_item(intern!(py, "reset"), PyByteArray::new(py, &reset))?;
         Ok(d)
     }
 }
@@ -112,14 +186,15 @@ impl CoreVectorEnv {
                 start_order: parse_start_order(start_order)?,
                 ..EnvConfig::default()
             };
-            let pool = match threads {
-                None => None,
+            let threads = match threads {
+                None => Threads::Global,
                 Some(0) => {
                     return Err(PyValueError::new_err(
                         "threads must be at least 1, or None for one per core",
                     ));
                 }
-                Some(k) => Some(
+                Some(1) => Threads::Caller,
+                Some(k) => Threads::Pool(
                     rayon::ThreadPoolBuilder::new()
                         .num_threads(k)
                         .build()
@@ -128,7 +203,7 @@ impl CoreVectorEnv {
             };
             Ok(CoreVectorEnv {
                 vec: VecEnv::new(config, num_envs).map_err(env_err)?,
-                pool,
+                threads,
                 needs_reset: vec![false; num_envs],
                 started: false,
                 poisoned: false,
@@ -162,11 +237,17 @@ impl CoreVectorEnv {
             (None, None) => vec![None; n],
         };
         let out = guard(|| {
-            let pool = &self.pool;
+            let threads = &self.threads;
             let vec = &mut self.vec;
-            let results = py.detach(|| match pool {
-                Some(p) => p.install(|| vec.reset(&per_env)),
-                None => vec.reset(&per_env),
+            let results = py.detach(|| match threads {
+                Threads::Caller => vec
+                    .envs
+                    .iter_mut()
+                    .zip(&per_env)
+                    .map(|(e, s)| e.reset(*s))
+                    .collect(),
+                Threads::Pool(p) => p.install(|| vec.reset(&per_env)),
+                Threads::Global => vec.reset(&per_env),
             });
             let obs = PyByteArray::new_with(py, n * a * OBS_LEN, |buf| {
                 for (chunk, r) in buf.chunks_exact_mut(a * OBS_LEN).zip(&results) {
@@ -225,55 +306,37 @@ impl CoreVectorEnv {
             let mut outs = vec![Out::default(); n];
             // Every chunk is written, or its env reports an error and the array is dropped unseen.
             let obs = bytearray_filled(py, n * a * OBS_LEN, |buf| {
-                let pool = &self.pool;
+                let threads = &self.threads;
                 let envs = &mut self.vec.envs;
                 let needs = &mut self.needs_reset;
                 let outs = &mut outs;
-                let mut work = move || {
-                    buf.par_chunks_mut(a * OBS_LEN)
-                        .zip(envs.par_iter_mut())
-                        .zip(needs.par_iter_mut())
-                        .zip(per_env.par_iter())
-                        .zip(outs.par_iter_mut())
-                        .for_each(|((((chunk, env), needs_reset), acts), out)| {
-                            let copy = |chunk: &mut [u8], obs: &[Vec<u8>]| {
-                                for (c, v) in chunk.chunks_exact_mut(OBS_LEN).zip(obs) {
-                                    c.copy_from_slice(v);
-                                }
-                            };
-                            if *needs_reset {
-                                match env.reset(None) {
-                                    Ok(obs) => {
-                                        copy(chunk, &obs);
-                                        *out = summarize(env, true);
-                                        *needs_reset = false;
-                                    }
-                                    Err(e) => out.error = Some(e.to_string()),
-                                }
-                                return;
-                            }
-                            match env.step(acts) {
-                                Ok(r) => {
-                                    copy(chunk, &r.observations);
-                                    *needs_reset = r.terminated[0] || r.truncated[0];
-                                    *out = Out {
-                                        rewards: r.rewards,
-                                        terminated: r.terminated[0],
-                                        truncated: r.truncated[0],
-                                        reset: false,
-                                        step: r.info.step,
-                                        tiles: r.info.tiles_visited,
-                                        returns: r.info.returns,
-                                        error: None,
-                                    };
-                                }
-                                Err(e) => out.error = Some(e.to_string()),
-                            }
-                        });
+                let per = a * OBS_LEN;
+                let mut work = move |parallel: bool| {
+                    if parallel {
+                        buf.par_chunks_mut(per)
+                            .zip(envs.par_iter_mut())
+                            .zip(needs.par_iter_mut())
+                            .zip(per_env.par_iter())
+                            .zip(outs.par_iter_mut())
+                            .for_each(|((((chunk, env), nr), acts), out)| {
+                                step_one(chunk, env, nr, acts, out)
+                            });
+                    } else {
+                        for ((((chunk, env), nr), acts), out) in buf
+                            .chunks_mut(per)
+                            .zip(envs.iter_mut())
+                            .zip(needs.iter_mut())
+                            .zip(per_env.iter())
+                            .zip(outs.iter_mut())
+                        {
+                            step_one(chunk, env, nr, acts, out);
+                        }
+                    }
                 };
-                py.detach(|| match pool {
-                    Some(p) => p.install(work),
-                    None => work(),
+                py.detach(|| match threads {
+                    Threads::Caller => work(false),
+                    Threads::Pool(p) => p.install(|| work(true)),
+                    Threads::Global => work(true),
                 });
             })?;
             if let Some((i, e)) = outs
@@ -289,14 +352,10 @@ impl CoreVectorEnv {
                 .iter()
                 .flat_map(|o| o.rewards.iter().map(|&r| r as f32))
                 .collect();
-            let rew = PyByteArray::new_with(py, rewards.len() * 4, |b| {
-                for (c, r) in b.chunks_exact_mut(4).zip(&rewards) {
-                    c.copy_from_slice(&r.to_le_bytes());
-                }
-                Ok(())
-            })?;
-            let term = outs.iter().map(|o| o.terminated).collect();
-            let trunc = outs.iter().map(|o| o.truncated).collect();
+            let rew = le_bytes(py, &rewards, f32::to_le_bytes)?;
+            let term: Vec<u8> = outs.iter().map(|o| o.terminated as u8).collect();
+            let trunc: Vec<u8> = outs.iter().map(|o| o.truncated as u8).collect();
+            let (term, trunc) = (PyByteArray::new(py, &term), PyByteArray::new(py, &trunc));
             Ok((obs, rew, term, trunc, self.infos(py, &outs)?))
         });
         if let Err(e) = &result
@@ -320,6 +379,10 @@ impl CoreVectorEnv {
     /// Threads the envs are stepped on (the global pool's size when `threads=None`).
     #[getter]
     fn threads(&self) -> usize {
-        self.run(rayon::current_num_threads)
+        match &self.threads {
+            Threads::Caller => 1,
+            Threads::Pool(p) => p.current_num_threads(),
+            Threads::Global => rayon::current_num_threads(),
+        }
     }
 }

@@ -135,7 +135,7 @@ def test_vector_bad_actions_change_nothing():
     for bad, message in (
         (np.zeros((2, 3), np.float32), "shape"),
         (np.zeros((2, 2, 3), np.complex128), "dtype"),
-        (bad_nan, r"actions\[1, 0, 2\]"),
+        (bad_nan, r"actions\[1, 0\] has a non-finite brake"),
     ):
         with pytest.raises(InvalidActionError, match=message):
             v.step(bad)
