@@ -290,11 +290,22 @@ impl CoreVectorEnv {
         let n = self.vec.envs.len();
         let a = self.vec.envs[0].num_agents();
         let flat = actions_from_bytes(actions, n * a)?;
+        // The env's own checks, made for every env before any steps, so that a rejected step
+        // changes none of them.
         for (k, act) in flat.iter().enumerate() {
-            for (field, v) in [("steer", act.steer), ("gas", act.gas), ("brake", act.brake)] {
+            let fields = [("steer", act.steer), ("gas", act.gas), ("brake", act.brake)];
+            for (i, (field, v)) in fields.into_iter().enumerate() {
+                let (low, high) = (env::ACTION_LOW[i], env::ACTION_HIGH[i]);
                 if !v.is_finite() {
                     return Err(crate::errors::InvalidActionError::new_err(format!(
                         "actions[{}, {}] has a non-finite {field} ({v}); actions must be finite numbers",
+                        k / a,
+                        k % a
+                    )));
+                }
+                if !(low..=high).contains(&v) {
+                    return Err(crate::errors::InvalidActionError::new_err(format!(
+                        "actions[{}, {}] has {field} = {v}, outside [{low}, {high}] (the action box: steer in [-1, 1], gas and brake in [0, 1]); clip it before stepping",
                         k / a,
                         k % a
                     )));

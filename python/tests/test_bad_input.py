@@ -27,6 +27,8 @@ BAD_ACTIONS = [
     ({"car_0": None, "car_1": GOOD}, "dtype"),
     ({"car_0": np.array([np.nan, 1, 0], np.float32), "car_1": GOOD}, "NaN"),
     ({"car_0": GOOD, "car_1": np.array([0, np.inf, 0])}, "NaN or infinity"),
+    ({"car_0": np.array([1.5, 0.5, 0.0], np.float32), "car_1": GOOD}, r"steer = 1.5, outside \[-1, 1\]"),
+    ({"car_0": GOOD, "car_1": [0.0, 0.5, -0.1]}, r"brake = -0.1, outside \[0, 1\]"),
     ({"car_0": GOOD, "car_7": GOOD}, "unknown agent 'car_7'"),
     ({"car_0": GOOD, "car_1": GOOD, "car_2": GOOD}, "unknown agent 'car_2'"),
     ({"car_0": GOOD}, "no action for car_1"),
@@ -75,7 +77,7 @@ def test_gym_env_bad_action_changes_nothing():
     g.reset(seed=1)
     g.step(GOOD)
     before = g._core.state()
-    for bad in (np.zeros(4), np.array([0, np.nan, 0]), "steer"):
+    for bad in (np.zeros(4), np.array([0, np.nan, 0]), "steer", np.array([0.0, 2.0, 0.0])):
         with pytest.raises(InvalidActionError):
             g.step(bad)
     assert g._core.state() == before
@@ -132,10 +134,13 @@ def test_vector_bad_actions_change_nothing():
     v.step(good)
     bad_nan = good.copy()
     bad_nan[1, 0, 2] = np.nan
+    bad_box = good.copy()
+    bad_box[1, 1, 0] = -1.5
     for bad, message in (
         (np.zeros((2, 3), np.float32), "shape"),
         (np.zeros((2, 2, 3), np.complex128), "dtype"),
         (bad_nan, r"actions\[1, 0\] has a non-finite brake"),
+        (bad_box, r"actions\[1, 1\] has steer = -1.5, outside \[-1, 1\]"),
     ):
         with pytest.raises(InvalidActionError, match=message):
             v.step(bad)
