@@ -55,10 +55,7 @@ pub struct ExternalAgent {
 fn parse_arg(arg: &str) -> Result<(String, Duration, Duration), AgentError> {
     let (mut handshake, mut step) = (HANDSHAKE_TIMEOUT, STEP_TIMEOUT);
     let mut rest = arg.trim();
-    loop {
-        let Some((head, tail)) = rest.split_once(':') else {
-            break;
-        };
+    while let Some((head, tail)) = rest.split_once(':') {
         let Some((key, value)) = head.split_once('=') else {
             break;
         };
