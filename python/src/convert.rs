@@ -1,7 +1,7 @@
 //! Rust values ↔ plain Python values: the privileged `RaceState` as nested dicts and lists (the same
 //! keys as the `external:` protocol's JSON), the track, actions, and the option strings.
 
-use env::{Action, CarState, Direction, RaceState, StartOrder, Track};
+use env::{Action, CarState, Direction, EnvConfig, RaceState, StartOrder, Track};
 use pyo3::exceptions::PyValueError;
 use pyo3::intern;
 use pyo3::prelude::*;
@@ -35,6 +35,24 @@ pub fn parse_start_order(s: Option<&str>) -> PyResult<StartOrder> {
             "start_order must be None or \"random\" (a seeded permutation every reset) or \"identity\" (car i in grid slot i); got {other:?}"
         ))),
     }
+}
+
+/// The env config of the Python constructors' shared arguments.
+pub fn env_config(
+    num_agents: usize,
+    max_steps: u32,
+    direction: Option<&str>,
+    start_order: Option<&str>,
+) -> PyResult<EnvConfig> {
+    let (use_random_direction, direction) = parse_direction(direction)?;
+    Ok(EnvConfig {
+        num_agents,
+        max_episode_steps: max_steps,
+        use_random_direction,
+        direction,
+        start_order: parse_start_order(start_order)?,
+        ..EnvConfig::default()
+    })
 }
 
 fn car_to_py<'py>(py: Python<'py>, c: &CarState) -> PyResult<Bound<'py, PyDict>> {

@@ -3,11 +3,10 @@
 //! back observations as one `bytearray` (numpy wraps it without a copy).
 
 use crate::convert::{
-    actions_from_list, bytearray_filled, direction_name, parse_direction, parse_start_order,
-    state_to_py, track_to_py,
+    actions_from_list, bytearray_filled, direction_name, env_config, state_to_py, track_to_py,
 };
 use crate::errors::{RustPanicError, env_err, guard};
-use env::{EnvConfig, MultiCarRacing, OBS_LEN};
+use env::{MultiCarRacing, OBS_LEN};
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -70,15 +69,7 @@ impl CoreEnv {
         start_order: Option<&str>,
     ) -> PyResult<Self> {
         guard(|| {
-            let (use_random_direction, direction) = parse_direction(direction)?;
-            let config = EnvConfig {
-                num_agents,
-                max_episode_steps: max_steps,
-                use_random_direction,
-                direction,
-                start_order: parse_start_order(start_order)?,
-                ..EnvConfig::default()
-            };
+            let config = env_config(num_agents, max_steps, direction, start_order)?;
             Ok(CoreEnv {
                 env: MultiCarRacing::new(config).map_err(env_err)?,
                 poisoned: false,

@@ -13,6 +13,15 @@ mod vector;
 
 use pyo3::prelude::*;
 
+/// Step `k`'s actions in `harness bench-env`'s pattern (commands/bench_env.rs): cars steer a
+/// sine in alternating directions at 0.6 gas.
+fn bench_actions(k: u64, agents: usize) -> Vec<env::Action> {
+    let steer = (k as f64 / 25.0).sin() * 0.6;
+    (0..agents)
+        .map(|i| env::Action::new(if i % 2 == 0 { steer } else { -steer }, 0.6, 0.0))
+        .collect()
+}
+
 /// The reset seed `VectorEnv.reset(seed=master)` gives env `i`: `harness::race::track_seed(master,
 /// i)`, the seed of track i of master seed `master` in the harness.
 #[pyfunction]
@@ -43,10 +52,7 @@ fn _bench_rust_steps(py: Python<'_>, agents: usize, steps: u64, offset: u64) -> 
         py.detach(|| {
             let t0 = std::time::Instant::now();
             for k in offset..offset + steps {
-                let steer = (k as f64 / 25.0).sin() * 0.6;
-                let actions: Vec<env::Action> = (0..agents)
-                    .map(|i| env::Action::new(if i % 2 == 0 { steer } else { -steer }, 0.6, 0.0))
-                    .collect();
+                let actions = bench_actions(k, agents);
                 let r = e.step(&actions).map_err(errors::env_err)?;
                 if r.terminated[0] || r.truncated[0] {
                     e.reset(None).map_err(errors::env_err)?;
@@ -81,10 +87,7 @@ fn _bench_rust_vec_steps(
         py.detach(|| {
             let t0 = std::time::Instant::now();
             for k in offset..offset + steps {
-                let steer = (k as f64 / 25.0).sin() * 0.6;
-                let actions: Vec<env::Action> = (0..agents)
-                    .map(|i| env::Action::new(if i % 2 == 0 { steer } else { -steer }, 0.6, 0.0))
-                    .collect();
+                let actions = bench_actions(k, agents);
                 for e in v.envs.iter_mut() {
                     let r = e.step(&actions).map_err(errors::env_err)?;
                     if r.terminated[0] || r.truncated[0] {

@@ -7,9 +7,9 @@
 //! of master seed S. Each env is deterministic and independent, so results do not depend on
 //! the thread count.
 
-use crate::convert::{actions_from_bytes, bytearray_filled, parse_direction, parse_start_order};
+use crate::convert::{actions_from_bytes, bytearray_filled, env_config};
 use crate::errors::{RustPanicError, env_err, guard};
-use env::{Action, EnvConfig, OBS_LEN, VecEnv};
+use env::{Action, OBS_LEN, VecEnv};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::intern;
 use pyo3::prelude::*;
@@ -177,15 +177,7 @@ impl CoreVectorEnv {
             if num_envs == 0 {
                 return Err(PyValueError::new_err("num_envs must be at least 1"));
             }
-            let (use_random_direction, direction) = parse_direction(direction)?;
-            let config = EnvConfig {
-                num_agents,
-                max_episode_steps: max_steps,
-                use_random_direction,
-                direction,
-                start_order: parse_start_order(start_order)?,
-                ..EnvConfig::default()
-            };
+            let config = env_config(num_agents, max_steps, direction, start_order)?;
             let threads = match threads {
                 None => Threads::Global,
                 Some(0) => {
