@@ -391,6 +391,41 @@ pub fn stage_name(races: usize) -> String {
     format!("ckpt-{races:05}.ckpt")
 }
 
+/// The weights file written beside the stage checkpoint after `races` races.
+pub fn stage_weights_name(races: usize) -> String {
+    format!("ckpt-{races:05}.safetensors")
+}
+
+/// A stage checkpoint in `ck_dir` and its parameters as safetensors beside it (written first, so a
+/// stage checkpoint that exists has its weights file).
+pub fn save_stage(ck_dir: &Path, meta: &CheckpointMeta, tr: &Trainer) -> Result<()> {
+    crate::weights::save(
+        &ck_dir.join(stage_weights_name(meta.races_done)),
+        &weights_meta(meta),
+        &tr.nets,
+    )?;
+    save_checkpoint(&ck_dir.join(stage_name(meta.races_done)), meta, tr)
+}
+
+fn weights_meta(meta: &CheckpointMeta) -> crate::weights::WeightsMeta {
+    crate::weights::WeightsMeta {
+        format: crate::weights::FORMAT.into(),
+        races_done: meta.races_done,
+        train_steps: meta.train_steps,
+        config: meta.config.clone(),
+    }
+}
+
+/// `harness export`: the parameters of the checkpoint `spec` (`DIR`, `DIR@N` or a file) as a
+/// safetensors file at `out`. Returns the checkpoint's path and its metadata.
+pub fn export_weights(spec: &str, out: &Path) -> Result<(PathBuf, crate::weights::WeightsMeta)> {
+    let path = resolve(spec)?;
+    let (tr, meta) = load_trainer(&path, None, &crate::default_device())?;
+    let wm = weights_meta(&meta);
+    crate::weights::save(out, &wm, &tr.nets)?;
+    Ok((path, wm))
+}
+
 /// The resumable checkpoint of a run directory.
 pub const RESUME: &str = "resume.ckpt";
 

@@ -8,7 +8,7 @@
 //!
 //! Map: [`config`] (hyperparameters and presets) → [`nets`], [`rssm`], [`model`] (networks) →
 //! [`train`] (losses and one train step) with [`optim`] (Adam, global-norm clipping) and [`replay`] →
-//! [`agent`] (acting) → [`train_loop`] (Algorithm 1) with [`checkpoint`] (exact resume).
+//! [`agent`] (acting) → [`train_loop`] (Algorithm 1) with [`checkpoint`] (exact resume) and [`weights`] (the parameters as safetensors).
 //! [`kernels`] holds the faster CPU forms of burn ops (same maths); [`harness_api`] what the
 //! harness calls (subcommands, the `checkpoint:` agent, benchmarks, the imagination figure).
 
@@ -28,6 +28,7 @@ pub mod seeds;
 pub mod shards;
 pub mod train;
 pub mod train_loop;
+pub mod weights;
 
 pub use config::{ActionMap, DlcConfig, Method};
 

@@ -321,7 +321,7 @@ pub fn train(
             adam_has: Default::default(),
         };
         // Stage 0: the untrained agent (docs/protocol.md: stages start at 0 races).
-        checkpoint::save_checkpoint(&ck_dir.join(checkpoint::stage_name(0)), &meta, &tr)?;
+        checkpoint::save_stage(&ck_dir, &meta, &tr)?;
         checkpoint::save_checkpoint(&resume_path, &meta, &tr)?;
         (tr, meta, replay)
     };
@@ -407,11 +407,7 @@ pub fn train(
         }
         meta.rows.push(row);
         if meta.races_done % cfg.checkpoint_every == 0 || meta.races_done == cfg.races {
-            checkpoint::save_checkpoint(
-                &ck_dir.join(checkpoint::stage_name(meta.races_done)),
-                &meta,
-                &tr,
-            )?;
+            checkpoint::save_stage(&ck_dir, &meta, &tr)?;
         }
         if meta.races_done % cfg.resume_every == 0 || meta.races_done == cfg.races {
             checkpoint::save_checkpoint(&resume_path, &meta, &tr)?;

@@ -1,5 +1,7 @@
 //! A trained checkpoint as a harness agent: `checkpoint:DIR` (newest stage checkpoint of a `harness
-//! train` output directory), `checkpoint:DIR@N` (the one taken after N races) or `checkpoint:FILE`.
+//! train` output directory), `checkpoint:DIR@N` (the one taken after N races), `checkpoint:FILE` (a
+//! checkpoint, or weights exported as `FILE.safetensors`), and `baseline:METHOD[:sK]`, the committed
+//! weights of the `quick` reference (`docs/dlc.md#weights-files`).
 //!
 //! Evaluation mode (`docs/dlc.md#acting`): action mode and posterior mean, so the agent is
 //! deterministic and needs no seed. Loaded policies are cached by path (the registry builds one agent
@@ -16,25 +18,84 @@ use crate::checkpoint;
 use crate::config::{DlcConfig, Method};
 use crate::rssm::ACT;
 use crate::seeds::Rng;
+use crate::weights;
 use baselines::{Agent, AgentError, AgentKind, Observation, RaceInfo};
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
 
 static CACHE: OnceLock<Mutex<BTreeMap<PathBuf, Policy>>> = OnceLock::new();
 
-/// Loads (once per process) the policy of a checkpoint spec `DIR[@N]` or a file.
+/// Loads (once per process) the policy of a checkpoint spec `DIR[@N]`, a checkpoint file or a
+/// `.safetensors` weights file.
 pub fn load_policy(spec: &str) -> anyhow::Result<Policy> {
-    let path = checkpoint::resolve(spec)?;
+    let weights = Path::new(spec);
+    let path = if is_weights_file(weights) {
+        weights.to_path_buf()
+    } else {
+        checkpoint::resolve(spec)?
+    };
     let cache = CACHE.get_or_init(|| Mutex::new(BTreeMap::new()));
     if let Some(p) = cache.lock().unwrap().get(&path) {
         return Ok(p.clone());
     }
     let device = crate::default_device();
-    let (tr, _) = checkpoint::load_trainer(&path, None, &device)?;
-    let p = Policy::new(&tr.cfg, &device, &tr.nets.world, &tr.nets.actor);
+    let p = if is_weights_file(&path) {
+        let (meta, nets) = weights::load(&path, &device)?;
+        Policy::new(&meta.config, &device, &nets.world, &nets.actor)
+    } else {
+        let (tr, _) = checkpoint::load_trainer(&path, None, &device)?;
+        Policy::new(&tr.cfg, &device, &tr.nets.world, &tr.nets.actor)
+    };
     cache.lock().unwrap().insert(path, p.clone());
     Ok(p)
+}
+
+fn is_weights_file(p: &Path) -> bool {
+    p.extension().is_some_and(|e| e == "safetensors")
+}
+
+/// The committed baseline sets: `results/reference/SET/agents/` (only `quick` so far).
+pub const BASELINE_SETS: [&str; 1] = ["quick"];
+/// Seeds of each committed set.
+pub const BASELINE_SEEDS: usize = 3;
+
+/// Where the committed baselines of `set` live: `$MCR_BASELINES/SET/agents/` if that variable is set,
+/// else the repository's `results/reference/SET/agents/`.
+pub fn baselines_dir(set: &str) -> PathBuf {
+    match std::env::var_os("MCR_BASELINES") {
+        Some(root) => PathBuf::from(root).join(set).join("agents"),
+        None => Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../results/reference")
+            .join(set)
+            .join("agents"),
+    }
+}
+
+/// `baseline:METHOD[:sK]` → the committed weights file of that method and seed (seed 0 by default).
+pub fn baseline_path(set: &str, arg: &str) -> anyhow::Result<PathBuf> {
+    let valid = || {
+        let methods: Vec<String> = Method::ALL.iter().map(|m| m.to_string()).collect();
+        format!(
+            "valid: baseline:METHOD[:sK] with METHOD one of {} and K in 0..{BASELINE_SEEDS} (default s0), e.g. baseline:dlc, baseline:joint:s2",
+            methods.join(", ")
+        )
+    };
+    let (method, seed) = arg.split_once(':').unwrap_or((arg, "s0"));
+    let m = Method::parse(method)
+        .map_err(|_| anyhow::anyhow!("baseline:{arg}: unknown method {method:?}; {}", valid()))?;
+    let k: usize = seed
+        .strip_prefix('s')
+        .and_then(|k| k.parse().ok())
+        .filter(|&k| k < BASELINE_SEEDS)
+        .ok_or_else(|| anyhow::anyhow!("baseline:{arg}: no seed {seed:?}; {}", valid()))?;
+    let f = baselines_dir(set).join(format!("{m}-s{k}.safetensors"));
+    anyhow::ensure!(
+        f.is_file(),
+        "baseline:{arg}: {} not found (the committed baselines live in results/reference/{set}/agents/ of the repository; MCR_BASELINES points elsewhere)",
+        f.display()
+    );
+    Ok(f)
 }
 
 /// Env action → policy space (inverse of [`to_env_action`] under the checkpoint's action map).
@@ -92,11 +153,26 @@ impl Agent for CheckpointAgent {
 pub fn checkpoint_kind() -> AgentKind {
     AgentKind {
         name: "checkpoint".into(),
-        usage: "checkpoint:DIR[@N]".into(),
-        about: "a trained individual/joint/dlc agent: the newest stage checkpoint of a `harness train` directory, or the one after N races".into(),
+        usage: "checkpoint:DIR[@N]|FILE".into(),
+        about: "a trained individual/joint/dlc agent: the newest stage checkpoint of a `harness train` directory, the one after N races, a checkpoint file or exported FILE.safetensors".into(),
         factory: Arc::new(|spec| {
-            let arg = spec.arg.as_deref().ok_or_else(|| AgentError("checkpoint needs a path: checkpoint:DIR[@N]".into()))?;
+            let arg = spec.arg.as_deref().ok_or_else(|| AgentError("checkpoint needs a path: checkpoint:DIR[@N] or checkpoint:FILE".into()))?;
             let p = load_policy(arg).map_err(|e| AgentError(format!("{e:#}")))?;
+            Ok(Box::new(CheckpointAgent::new(p)))
+        }),
+    }
+}
+
+/// The `baseline` agent kind: the committed `quick` weights of a method and seed.
+pub fn baseline_kind() -> AgentKind {
+    AgentKind {
+        name: "baseline".into(),
+        usage: "baseline:METHOD[:sK]".into(),
+        about: "a committed trained agent of the quick reference (race 60): individual, joint or dlc, seed s0 (default), s1 or s2".into(),
+        factory: Arc::new(|spec| {
+            let arg = spec.arg.as_deref().ok_or_else(|| AgentError("baseline needs a method: baseline:METHOD[:sK], e.g. baseline:dlc".into()))?;
+            let f = baseline_path("quick", arg).map_err(|e| AgentError(format!("{e:#}")))?;
+            let p = load_policy(&f.to_string_lossy()).map_err(|e| AgentError(format!("{e:#}")))?;
             Ok(Box::new(CheckpointAgent::new(p)))
         }),
     }
