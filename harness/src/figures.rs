@@ -1,5 +1,6 @@
 //! The paper's figures (Figure "competition_combined", panels A–D; docs/protocol.md#figures) plus
-//! the tournament's win-matrix heatmap and ratings chart, drawn with plotters into PNG and SVG.
+//! the tournament's win-matrix heatmap and ratings chart (also the parts of `harness compare`'s
+//! leaderboard), drawn with plotters into PNG and SVG.
 //!
 //! This is the one implementation of the figures: `report`, `tournament` and `reproduce` all call
 //! it, so what a quick run shows is what the paper-scale run will show.
@@ -16,7 +17,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 static FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static FONT_ONCE: Once = Once::new();
 
@@ -519,6 +520,13 @@ fn ink_on(fill: RGBColor) -> (RGBColor, RGBColor) {
     }
 }
 
+/// A chart's backend coordinate in `area`'s own coordinates (they differ when the figure is drawn
+/// into part of a larger one, as the leaderboard draws its two halves).
+fn local<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: (i32, i32)) -> (i32, i32) {
+    let b = area.get_base_pixel();
+    (c.0 - b.0, c.1 - b.1)
+}
+
 fn centered(size: u32, color: RGBColor) -> TextStyle<'static> {
     use plotters::style::text_anchor::{HPos, Pos, VPos};
     (FONT, size)
@@ -569,7 +577,7 @@ impl Figure for WinMatrixFigure<'_> {
         for i in 0..k {
             // Row 0 at the top.
             let y = kf - 1.0 - i as f64;
-            let at = chart.backend_coord(&(0.0, y + 0.5));
+            let at = local(&main, chart.backend_coord(&(0.0, y + 0.5)));
             main.draw(&Text::new(
                 labels[i].clone(),
                 (at.0 - 10, at.1),
@@ -597,7 +605,7 @@ impl Figure for WinMatrixFigure<'_> {
                         WHITE.stroke_width(2),
                     )))
                     .map_err(pe)?;
-                let c = chart.backend_coord(&(x + 0.5, y + 0.5));
+                let c = local(&main, chart.backend_coord(&(x + 0.5, y + 0.5)));
                 let (ink, faint) = ink_on(fill);
                 main.draw(&Text::new(text, (c.0, c.1 - 6), centered(20, ink)))
                     .map_err(pe)?;
@@ -618,7 +626,7 @@ impl Figure for WinMatrixFigure<'_> {
             }
         }
         for j in 0..k {
-            let c = chart.backend_coord(&(j as f64 + 0.5, 0.0));
+            let c = local(&main, chart.backend_coord(&(j as f64 + 0.5, 0.0)));
             main.draw(&Text::new(
                 col_labels[j].clone(),
                 (c.0, c.1 + 16),
@@ -653,40 +661,70 @@ impl Figure for WinMatrixFigure<'_> {
     }
 }
 
-/// Ratings with 95 % CIs as horizontal error bars, best at the top.
-pub struct RatingsFigure<'a> {
+/// Estimates with 95 % CIs as horizontal error bars, best at the top: a tournament's ratings, the
+/// leaderboard's win ratios.
+pub struct IntervalsFigure<'a> {
     pub labels: &'a [String],
-    pub ratings: &'a [Estimate],
+    pub estimates: &'a [Estimate],
     pub title: String,
+    /// The x axis' description.
+    pub x_desc: String,
+    /// A dashed vertical line (the mean rating 1000, a win ratio of 0.5), always in view.
+    pub reference: f64,
+    /// The least margin left and right of the data, in x units.
+    pub min_margin: f64,
+    /// Decimals of the axis labels and the printed values.
+    pub decimals: usize,
     /// A footnote under the chart (e.g. that clean sweeps are rated by the prior alone).
     pub note: Option<String>,
 }
 
-impl Figure for RatingsFigure<'_> {
+impl IntervalsFigure<'_> {
+    /// A tournament's Bradley–Terry ratings.
+    pub fn ratings<'a>(
+        labels: &'a [String],
+        ratings: &'a [Estimate],
+        title: String,
+        note: Option<String>,
+    ) -> IntervalsFigure<'a> {
+        IntervalsFigure {
+            labels,
+            estimates: ratings,
+            title,
+            x_desc: "Bradley–Terry rating (Elo scale, mean 1000; 1 virtual draw per pair), 95% bootstrap CI over races".into(),
+            reference: 1000.0,
+            min_margin: 20.0,
+            decimals: 0,
+            note,
+        }
+    }
+}
+
+impl Figure for IntervalsFigure<'_> {
     fn size(&self) -> (u32, u32) {
         (1050, (self.labels.len() as u32 * 60 + 200).max(350))
     }
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
         let k = self.labels.len();
         ensure!(
-            k > 0 && k == self.ratings.len(),
-            "ratings chart needs one rating per agent"
+            k > 0 && k == self.estimates.len(),
+            "the chart needs one estimate per agent"
         );
         // Best at the top: position k-1 is drawn highest.
         let mut order: Vec<usize> = (0..k).collect();
         order.sort_by(|&a, &b| {
-            self.ratings[a]
+            self.estimates[a]
                 .point
-                .total_cmp(&self.ratings[b].point)
+                .total_cmp(&self.estimates[b].point)
                 .then(b.cmp(&a))
         });
         let vals: Vec<f64> = self
-            .ratings
+            .estimates
             .iter()
-            .flat_map(|e| [e.ci[0], e.ci[1], e.point, 1000.0])
+            .flat_map(|e| [e.ci[0], e.ci[1], e.point, self.reference])
             .collect();
         let (lo, hi) = min_max(&vals);
-        let m = ((hi - lo) * 0.1).max(20.0);
+        let m = ((hi - lo) * 0.1).max(self.min_margin);
         let kf = k as f64;
         let (_, h) = area.dim_in_pixel();
         let (chart_area, foot) = area.split_vertically(h.saturating_sub(30));
@@ -702,8 +740,8 @@ impl Figure for RatingsFigure<'_> {
             .configure_mesh()
             .disable_y_mesh()
             .y_labels(0)
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .x_desc("Bradley–Terry rating (Elo scale, mean 1000; 1 virtual draw per pair), 95% bootstrap CI over races")
+            .x_label_formatter(&|v| format!("{v:.*}", self.decimals))
+            .x_desc(&self.x_desc)
             .label_style((FONT, 15))
             .axis_desc_style((FONT, 16))
             .light_line_style(RGBColor(240, 240, 240))
@@ -711,14 +749,14 @@ impl Figure for RatingsFigure<'_> {
             .map_err(pe)?;
         chart
             .draw_series(DashedLineSeries::new(
-                vec![(1000.0, 0.0), (1000.0, kf)],
+                vec![(self.reference, 0.0), (self.reference, kf)],
                 6,
                 4,
                 RGBColor(120, 120, 120).stroke_width(1),
             ))
             .map_err(pe)?;
         for (pos, &i) in order.iter().enumerate() {
-            let e = self.ratings[i];
+            let e = self.estimates[i];
             let color = PALETTE[i % PALETTE.len()];
             let y = pos as f64 + 0.5;
             chart
@@ -734,14 +772,17 @@ impl Figure for RatingsFigure<'_> {
                     color.filled(),
                 )))
                 .map_err(pe)?;
-            let at = chart.backend_coord(&(e.point, y));
+            let at = local(area, chart.backend_coord(&(e.point, y)));
             area.draw(&Text::new(
-                format!("{:.0}  [{:.0}, {:.0}]", e.point, e.ci[0], e.ci[1]),
+                format!(
+                    "{:.*}  [{:.*}, {:.*}]",
+                    self.decimals, e.point, self.decimals, e.ci[0], self.decimals, e.ci[1]
+                ),
                 (at.0, at.1 - 20),
                 centered(14, BLACK),
             ))
             .map_err(pe)?;
-            let left = chart.backend_coord(&(lo - m, y));
+            let left = local(area, chart.backend_coord(&(lo - m, y)));
             area.draw(&Text::new(
                 short_label(&self.labels[i], 34),
                 (left.0 - 10, left.1),

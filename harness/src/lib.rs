@@ -2,7 +2,8 @@
 //! Each subcommand lives in `commands/<name>.rs` with its clap `Args` and a `run` function.
 
 pub mod commands;
-// Races, tournaments, evaluations, statistics, figures and the experiment.
+// Races, tournaments, evaluations, statistics, figures, the experiment and comparisons.
+pub mod compare;
 pub mod eval;
 pub mod figures;
 pub mod progress;

@@ -34,8 +34,12 @@ enum Command {
     Stats(commands::stats::Args),
     /// Rebuild every summary and figure of a run directory from its raw CSVs.
     Report(commands::report::Args),
+    /// Race agents against the committed DLC baselines: leaderboard.csv and leaderboard.png.
+    Compare(commands::compare::Args),
     /// Train one method (individual, joint, dlc) with a preset; resumable.
     Train(commands::train::Args),
+    /// A checkpoint's parameters as a safetensors file.
+    Export(commands::export::Args),
     /// The open-loop prediction figure of a trained checkpoint.
     Imagine(commands::imagine::Args),
     /// Seconds per train step and per acting step of a method and preset.
@@ -70,6 +74,8 @@ fn main() {
         Command::Eval(a) => commands::eval::run(a),
         Command::Stats(a) => commands::stats::run(a),
         Command::Report(a) => commands::report::run(a),
+        Command::Compare(a) => commands::compare::run(a),
+        Command::Export(a) => commands::export::run(a),
         Command::Train(a) => commands::train::run(a),
         Command::Imagine(a) => commands::imagine::run(a),
         Command::BenchTrain(a) => commands::bench_train::run(a),

@@ -47,11 +47,12 @@ pub enum StartChoice {
 }
 
 /// The agent kinds the command line knows: the baselines crate's (`random`, `pure-pursuit`,
-/// `racer`, `external:COMMAND`) and `checkpoint:DIR[@N]`, a trained `individual`, `joint` or `dlc`
-/// agent.
+/// `racer`, `external:COMMAND`), `checkpoint:DIR[@N]|FILE`, a trained `individual`, `joint` or `dlc`
+/// agent, and `baseline:METHOD[:sK]`, the committed ones.
 pub fn default_registry() -> Registry {
     let mut r = Registry::builtin();
     r.register(dlc::harness_api::checkpoint_agent::checkpoint_kind());
+    r.register(dlc::harness_api::checkpoint_agent::baseline_kind());
     r
 }
 

@@ -32,7 +32,7 @@ pub const RATING_REPS: usize = 10_000;
 /// Bootstrap replicates for the CIs of eval summaries and panels.
 pub const SUMMARY_REPS: usize = stats::DEFAULT_REPS;
 
-fn write_csv(path: &Path, header: &[String], rows: &[Vec<String>]) -> Result<()> {
+pub(crate) fn write_csv(path: &Path, header: &[String], rows: &[Vec<String>]) -> Result<()> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(header)?;
     for r in rows {
@@ -72,6 +72,8 @@ pub struct TournamentSummary {
     pub points: Vec<Vec<f64>>,
     pub games: Vec<Vec<usize>>,
     pub ratings: Vec<Estimate>,
+    /// Every race as a Bradley–Terry game (car 0's side), in races.csv order.
+    pub race_games: Vec<Game>,
 }
 
 impl TournamentSummary {
@@ -197,6 +199,7 @@ pub fn summarize_tournament(dir: &Path) -> Result<TournamentSummary> {
         points,
         games,
         ratings,
+        race_games: bt_games,
     })
 }
 
@@ -328,15 +331,15 @@ pub fn write_tournament(dir: &Path, s: &TournamentSummary) -> Result<Vec<PathBuf
         &dir.join("win_matrix"),
     )?);
     out.extend(figures::save(
-        &figures::RatingsFigure {
-            labels: &s.labels,
-            ratings: &s.ratings,
-            title: format!(
+        &figures::IntervalsFigure::ratings(
+            &s.labels,
+            &s.ratings,
+            format!(
                 "Bradley–Terry ratings — {total_races} races, {} [{preset}]",
                 seed_label(&s.config)
             ),
-            note: sweeps(s),
-        },
+            sweeps(s),
+        ),
         &dir.join("ratings"),
     )?);
     Ok(out)

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 mod common;
-use common::rows_without_wall;
+use common::{rows_without_wall, same_cpu_class};
 
 fn reference_run(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -35,17 +35,6 @@ fn method_and_seed(run: &Path) -> (String, u64) {
         .to_string();
     let seed = cfg["seed"].as_u64().expect("config.json has a u64 seed");
     (method, seed)
-}
-
-fn same_cpu_class() -> bool {
-    #[cfg(all(target_arch = "x86_64", target_os = "linux"))]
-    {
-        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
-    }
-    #[cfg(not(all(target_arch = "x86_64", target_os = "linux")))]
-    {
-        false
-    }
 }
 
 #[test]

@@ -37,3 +37,19 @@ def test_checkpoint_agent_acts_and_races_as_in_the_harness(harness, trained):
 
     with pytest.raises(mcr_bench.AgentSpecError, match="no checkpoint after 99 races"):
         mcr_bench.Agent(f"{spec}@99")
+
+
+@pytest.mark.parametrize("spec", ["baseline:dlc", "baseline:joint:s0", "baseline:individual:s0"])
+def test_committed_baselines_race_as_in_the_harness(harness, spec):
+    """The committed trained agents (results/reference/quick/agents/) need no training."""
+    want = json.loads(
+        harness("race", "--track-seed", "3", "--agents", f"{spec},racer", "--max-steps", "150", "--json")
+    )
+    assert mcr_bench.race([spec, "racer"], 3, max_steps=150) == want
+
+
+def test_bad_baseline_specs_say_what_exists():
+    with pytest.raises(mcr_bench.AgentSpecError, match="individual, joint, dlc"):
+        mcr_bench.Agent("baseline:dreamer")
+    with pytest.raises(mcr_bench.AgentSpecError, match="no seed"):
+        mcr_bench.Agent("baseline:dlc:s9")

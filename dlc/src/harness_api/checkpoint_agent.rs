@@ -66,7 +66,9 @@ pub fn baselines_dir(set: &str) -> PathBuf {
     match std::env::var_os("MCR_BASELINES") {
         Some(root) => PathBuf::from(root).join(set).join("agents"),
         None => Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../results/reference")
+            .parent()
+            .expect("the dlc crate sits in the repository root")
+            .join("results/reference")
             .join(set)
             .join("agents"),
     }

@@ -1,0 +1,92 @@
+//! `harness compare`: your agents against the committed DLC baselines (docs/protocol.md#harness-compare).
+
+use crate::commands::with_threads;
+use crate::compare::{self, CompareConfig};
+use crate::race;
+use anyhow::{Context, Result};
+use clap::Args as ClapArgs;
+use std::path::PathBuf;
+
+#[derive(ClapArgs, Debug)]
+pub struct Args {
+    /// An agent to compare, SPEC or LABEL@SPEC (repeatable), e.g. `racer` or
+    /// `"mine@external:python3 scripts/external_agent.py"`.
+    #[arg(long = "agent", required = true)]
+    pub agents: Vec<String>,
+    /// The committed baseline set (results/reference/SET/agents/).
+    #[arg(long, default_value = "quick")]
+    pub baselines: String,
+    /// Baseline seeds, comma-separated: one round robin each.
+    #[arg(long, default_value = "0,1,2")]
+    pub seeds: String,
+    /// Races per pairing (even: each track raced twice with the start slots swapped).
+    #[arg(long, default_value_t = 100)]
+    pub races_per_pairing: usize,
+    /// Env steps per race (the protocol's 1000).
+    #[arg(long, default_value_t = 1000)]
+    pub max_steps: u32,
+    /// Output directory: DIR/sK/ per seed, DIR/leaderboard.csv, DIR/leaderboard.png.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let seeds = a
+        .seeds
+        .split(',')
+        .map(|s| {
+            s.trim().parse::<usize>().with_context(|| {
+                format!("--seeds {:?}: comma-separated seed indices, e.g. 0,1,2", a.seeds)
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let agents = a
+        .agents
+        .iter()
+        .map(|s| baselines::LabeledSpec::parse(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let cfg = CompareConfig {
+        agents,
+        baselines: a.baselines.clone(),
+        seeds,
+        races_per_pairing: a.races_per_pairing,
+        max_steps: a.max_steps,
+    };
+    let registry = race::default_registry();
+    let t0 = std::time::Instant::now();
+    let lb = with_threads(a.threads, || compare::run(&cfg, &a.out, &registry, true))??;
+    println!(
+        "{:<4} {:<28} {:>6} {:>20} {:>24} {:>20}",
+        "rank", "agent", "races", "win ratio [95% CI]", "mean score [95% CI]", "rating [95% CI]"
+    );
+    for (r, s) in lb.standings.iter().enumerate() {
+        println!(
+            "{:<4} {:<28} {:>6} {:>20} {:>24} {:>20}",
+            r + 1,
+            crate::figures::short_label(&s.agent, 28),
+            s.races,
+            format!(
+                "{:.2} [{:.2}, {:.2}]",
+                s.win_ratio.point, s.win_ratio.ci[0], s.win_ratio.ci[1]
+            ),
+            format!(
+                "{:.1} [{:.1}, {:.1}]",
+                s.mean_score.point, s.mean_score.ci[0], s.mean_score.ci[1]
+            ),
+            format!(
+                "{:.0} [{:.0}, {:.0}]",
+                s.rating.point, s.rating.ci[0], s.rating.ci[1]
+            ),
+        );
+    }
+    println!(
+        "{:.1} s; {} and leaderboard.png in {}",
+        t0.elapsed().as_secs_f64(),
+        compare::LEADERBOARD_CSV,
+        a.out.display()
+    );
+    Ok(())
+}

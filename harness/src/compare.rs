@@ -1,0 +1,401 @@
+//! `harness compare`: agents raced against the committed baselines (docs/protocol.md#harness-compare).
+//!
+//! For each baseline seed K, one round robin (the protocol's: paired tracks, both start orders,
+//! 1000-step races) of the given agents, the three committed methods of seed K (`baseline:M:sK`,
+//! labelled `dlc`, `individual`, `joint`) and the fixed references `racer` and `random`, with
+//! tournament seed 1000 + K, in `DIR/sK/` (an ordinary tournament run: it resumes). The leaderboard
+//! pools the seeds: win ratio and mean race score are means over seeds with 95 % stratified-bootstrap
+//! CIs (as panel A), the Bradley–Terry rating is fitted to every race of every seed with a bootstrap
+//! over races stratified by pairing (a pairing's races of all seeds form one stratum), and the wins
+//! against each method are summed over seeds.
+
+use crate::figures::{self, Figure, IntervalsFigure, WinMatrixFigure};
+use crate::report::{self, TournamentSummary};
+use crate::run_dir::RunConfig;
+use crate::stats::{self, BtOptions, Estimate, Scores};
+use crate::tournament;
+use anyhow::{Result, bail, ensure};
+use baselines::{AgentSpec, LabeledSpec, Registry};
+use dlc::Method;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// The fixed references raced in every comparison besides the trained baselines.
+pub const REFERENCES: [&str; 2] = ["racer", "random"];
+/// Where `harness compare` writes its arguments (the root's manifest).
+pub const MANIFEST: &str = "compare.json";
+pub const LEADERBOARD_CSV: &str = "leaderboard.csv";
+/// Bootstrap replicates of the leaderboard's CIs.
+const REPS: usize = 2000;
+
+/// What a comparison races.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CompareConfig {
+    pub agents: Vec<LabeledSpec>,
+    /// The committed baseline set (`results/reference/SET/agents/`).
+    pub baselines: String,
+    pub seeds: Vec<usize>,
+    pub races_per_pairing: usize,
+    pub max_steps: u32,
+}
+
+/// The round robin's agents for baseline seed `k`: the given agents, then the three methods, then
+/// the references. A given agent with a reference's spec is that reference (raced once); a given
+/// label that a baseline or reference already uses is an error.
+pub fn roster(cfg: &CompareConfig, k: usize) -> Result<Vec<LabeledSpec>> {
+    let mut out: Vec<LabeledSpec> = cfg.agents.clone();
+    let fixed = Method::ALL
+        .iter()
+        .map(|m| (m.to_string(), format!("baseline:{m}:s{k}")))
+        .chain(REFERENCES.iter().map(|r| (r.to_string(), r.to_string())));
+    for (label, spec) in fixed {
+        let spec = AgentSpec::parse(&spec)?;
+        if let Some(mine) = out.iter().find(|a| a.label == label) {
+            if mine.spec == spec {
+                continue;
+            }
+            bail!(
+                "agent label {label:?} is taken by the comparison's own {label} ({spec}); give your agent another label: LABEL@{}",
+                mine.spec
+            );
+        }
+        out.push(LabeledSpec { label, spec });
+    }
+    Ok(out)
+}
+
+/// The tournament config of baseline seed `k`.
+pub fn tournament_config(cfg: &CompareConfig, k: usize) -> Result<RunConfig> {
+    let mut t = RunConfig::tournament(roster(cfg, k)?, cfg.races_per_pairing, 1000 + k as u64);
+    t.max_steps = cfg.max_steps;
+    t.meta = [
+        ("baselines", cfg.baselines.clone()),
+        ("replicate", format!("s{k}")),
+    ]
+    .into_iter()
+    .map(|(a, b)| (a.to_string(), b))
+    .collect();
+    Ok(t)
+}
+
+/// One agent's line of the leaderboard.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Standing {
+    pub agent: String,
+    pub seeds: usize,
+    pub races: usize,
+    pub win_ratio: Estimate,
+    pub mean_score: Estimate,
+    pub rating: Estimate,
+    /// Per method (in `Method::ALL` order): wins (draws ½) and races against it, over all seeds.
+    pub vs_methods: Vec<(f64, usize)>,
+}
+
+/// The pooled leaderboard, best win ratio first, and the pooled win matrix (over all seeds).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Leaderboard {
+    pub standings: Vec<Standing>,
+    pub labels: Vec<String>,
+    pub points: Vec<Vec<f64>>,
+    pub games: Vec<Vec<usize>>,
+}
+
+/// Pools tournaments that share their agents' labels (one per baseline seed).
+pub fn leaderboard(runs: &[TournamentSummary]) -> Result<Leaderboard> {
+    ensure!(!runs.is_empty(), "a leaderboard needs at least one tournament");
+    let labels = runs[0].labels.clone();
+    for r in runs {
+        ensure!(
+            r.labels == labels,
+            "the seeds' tournaments race different agents ({} vs {})",
+            r.labels.join(", "),
+            labels.join(", ")
+        );
+    }
+    let k = labels.len();
+    let mut points = vec![vec![0.0; k]; k];
+    let mut games = vec![vec![0usize; k]; k];
+    let mut bt_games = Vec::new();
+    for r in runs {
+        for i in 0..k {
+            for j in 0..k {
+                points[i][j] += r.points[i][j];
+                games[i][j] += r.games[i][j];
+            }
+        }
+        bt_games.extend(r.race_games.iter().copied());
+    }
+    let seed = crate::race::mix(&[crate::race::TAG_STATS, 0xC0, runs[0].config.races as u64]);
+    let ratings = stats::bradley_terry_estimates(k, &bt_games, &BtOptions::default(), REPS, seed)?;
+    let method_idx: Vec<Option<usize>> = Method::ALL
+        .iter()
+        .map(|m| labels.iter().position(|l| *l == m.to_string()))
+        .collect();
+    let mut standings = Vec::with_capacity(k);
+    for i in 0..k {
+        let per_seed = |f: &dyn Fn(&report::AgentSummary) -> f64| -> Result<Scores> {
+            Scores::single_task(runs.iter().map(|r| f(&r.agents[i])).collect())
+        };
+        let est = |s: Scores, tag: u64| -> Result<Estimate> {
+            let e = stats::aggregate_estimates(&s, REPS, crate::race::mix(&[seed, i as u64, tag]))?;
+            Ok(e.into_iter()
+                .find(|(a, _)| *a == stats::Aggregate::Mean)
+                .expect("the mean is an aggregate")
+                .1)
+        };
+        standings.push(Standing {
+            agent: labels[i].clone(),
+            seeds: runs.len(),
+            races: runs.iter().map(|r| r.agents[i].races).sum(),
+            win_ratio: est(per_seed(&|a| a.win_ratio)?, 1)?,
+            mean_score: est(per_seed(&|a| a.mean_score)?, 2)?,
+            rating: ratings[i],
+            vs_methods: method_idx
+                .iter()
+                .map(|m| m.map_or((0.0, 0), |j| (points[i][j], games[i][j])))
+                .collect(),
+        });
+    }
+    standings.sort_by(|a, b| {
+        b.win_ratio
+            .point
+            .total_cmp(&a.win_ratio.point)
+            .then(b.rating.point.total_cmp(&a.rating.point))
+    });
+    Ok(Leaderboard {
+        standings,
+        labels,
+        points,
+        games,
+    })
+}
+
+/// Races (or resumes) the comparison into `out` and writes its leaderboard; returns it.
+pub fn run(cfg: &CompareConfig, out: &Path, registry: &Registry, progress: bool) -> Result<Leaderboard> {
+    ensure!(!cfg.seeds.is_empty(), "--seeds names no seed");
+    ensure!(
+        !cfg.agents.is_empty(),
+        "name at least one agent to compare: --agent SPEC (e.g. --agent racer, --agent \"mine@external:python3 scripts/external_agent.py\")"
+    );
+    let valid = dlc::harness_api::checkpoint_agent::BASELINE_SEEDS;
+    for &k in &cfg.seeds {
+        ensure!(
+            k < valid,
+            "--seeds {k}: the {} baselines have seeds 0..{valid} (0,1,2)",
+            cfg.baselines
+        );
+    }
+    ensure!(
+        dlc::harness_api::checkpoint_agent::BASELINE_SETS.contains(&cfg.baselines.as_str()),
+        "--baselines {}: the committed sets are {}",
+        cfg.baselines,
+        dlc::harness_api::checkpoint_agent::BASELINE_SETS.join(", ")
+    );
+    let configs: Vec<RunConfig> = cfg
+        .seeds
+        .iter()
+        .map(|&k| tournament_config(cfg, k))
+        .collect::<Result<_>>()?;
+    // Every agent is built once before any race: a bad spec fails here, not after a seed's races.
+    for c in &configs {
+        c.validate(registry)?;
+    }
+    dlc::files::ensure_ours(out, MANIFEST, "comparison", &[])?;
+    let _lock = dlc::files::DirLock::acquire(out)?;
+    dlc::files::write_atomic(
+        &out.join(MANIFEST),
+        serde_json::to_string_pretty(cfg)?.as_bytes(),
+    )?;
+    let mut runs = Vec::new();
+    for (&k, c) in cfg.seeds.iter().zip(&configs) {
+        let dir = seed_dir(out, k);
+        if progress {
+            eprintln!(
+                "compare: baseline seed {k} ({} agents, {} races) in {}",
+                c.agents.len(),
+                c.races * c.pairings().len(),
+                dir.display()
+            );
+        }
+        tournament::run(c, &dir, registry, progress)?;
+        report::rebuild_run(&dir)?;
+        runs.push(report::summarize_tournament(&dir)?);
+    }
+    let lb = leaderboard(&runs)?;
+    write(out, &lb, cfg)?;
+    Ok(lb)
+}
+
+/// `DIR/sK`: the round robin of baseline seed K.
+pub fn seed_dir(out: &Path, k: usize) -> PathBuf {
+    out.join(format!("s{k}"))
+}
+
+fn f(x: f64) -> String {
+    format!("{x:.6}")
+}
+
+/// `leaderboard.csv` and `leaderboard.png`/`.svg`.
+pub fn write(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<Vec<PathBuf>> {
+    let mut header: Vec<String> = [
+        "rank",
+        "agent",
+        "seeds",
+        "races",
+        "win_ratio",
+        "win_ratio_lo",
+        "win_ratio_hi",
+        "mean_score",
+        "mean_score_lo",
+        "mean_score_hi",
+        "rating",
+        "rating_lo",
+        "rating_hi",
+    ]
+    .map(String::from)
+    .to_vec();
+    for m in Method::ALL {
+        header.push(format!("wins_vs_{m}"));
+        header.push(format!("races_vs_{m}"));
+    }
+    let rows: Vec<Vec<String>> = lb
+        .standings
+        .iter()
+        .enumerate()
+        .map(|(r, s)| {
+            let mut row = vec![
+                (r + 1).to_string(),
+                s.agent.clone(),
+                s.seeds.to_string(),
+                s.races.to_string(),
+                f(s.win_ratio.point),
+                f(s.win_ratio.ci[0]),
+                f(s.win_ratio.ci[1]),
+                f(s.mean_score.point),
+                f(s.mean_score.ci[0]),
+                f(s.mean_score.ci[1]),
+                f(s.rating.point),
+                f(s.rating.ci[0]),
+                f(s.rating.ci[1]),
+            ];
+            for &(w, n) in &s.vs_methods {
+                row.push(format!("{w}"));
+                row.push(n.to_string());
+            }
+            row
+        })
+        .collect();
+    let csv = out.join(LEADERBOARD_CSV);
+    report::write_csv(&csv, &header, &rows)?;
+    let fig = LeaderboardFigure {
+        lb,
+        title: format!(
+            "harness compare: {} baselines, seeds {}, {} races per pairing",
+            cfg.baselines,
+            cfg.seeds
+                .iter()
+                .map(|k| format!("s{k}"))
+                .collect::<Vec<_>>()
+                .join(","),
+            cfg.races_per_pairing
+        ),
+    };
+    let [png, svg] = figures::save(&fig, &out.join("leaderboard"))?;
+    Ok(vec![csv, png, svg])
+}
+
+/// Win ratio per agent with its CI (left) beside the pooled pairwise win matrix (right).
+pub struct LeaderboardFigure<'a> {
+    pub lb: &'a Leaderboard,
+    pub title: String,
+}
+
+impl LeaderboardFigure<'_> {
+    /// Labels, win ratios and the win matrix with its race counts, all in leaderboard order.
+    fn parts(&self) -> Parts {
+        let lb = self.lb;
+        let order: Vec<usize> = lb
+            .standings
+            .iter()
+            .map(|s| lb.labels.iter().position(|l| *l == s.agent).expect("a standing is an agent"))
+            .collect();
+        let ratio = order
+            .iter()
+            .map(|&i| {
+                order
+                    .iter()
+                    .map(|&j| (lb.games[i][j] > 0).then(|| lb.points[i][j] / lb.games[i][j] as f64))
+                    .collect()
+            })
+            .collect();
+        let races = order
+            .iter()
+            .map(|&i| order.iter().map(|&j| lb.games[i][j]).collect())
+            .collect();
+        Parts {
+            labels: lb.standings.iter().map(|s| s.agent.clone()).collect(),
+            win_ratios: lb.standings.iter().map(|s| s.win_ratio).collect(),
+            ratio,
+            races,
+        }
+    }
+}
+
+struct Parts {
+    labels: Vec<String>,
+    win_ratios: Vec<Estimate>,
+    ratio: Vec<Vec<Option<f64>>>,
+    races: Vec<Vec<usize>>,
+}
+
+impl Parts {
+    fn matrix(&self, title: String) -> WinMatrixFigure<'_> {
+        WinMatrixFigure {
+            labels: &self.labels,
+            ratio: &self.ratio,
+            races: &self.races,
+            title,
+        }
+    }
+}
+
+impl Figure for LeaderboardFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        let p = self.parts();
+        let left = self.intervals(&p.labels, &p.win_ratios).size();
+        let right = p.matrix(String::new()).size();
+        (left.0 + right.0, left.1.max(right.1) + 40)
+    }
+    fn draw<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<()> {
+        let p = self.parts();
+        let left_fig = self.intervals(&p.labels, &p.win_ratios);
+        let (lw, lh) = left_fig.size();
+        let (title, body) = area.split_vertically(40);
+        title
+            .titled(&self.title, (figures::FONT, 24).into_font())
+            .map_err(|e| anyhow::anyhow!("plotting failed: {e}"))?;
+        let (left, right) = body.split_horizontally(lw);
+        let (left, _) = left.split_vertically(lh);
+        left_fig.draw(&left)?;
+        p.matrix("pairwise win ratio, all seeds (row agent vs column agent)".into())
+            .draw(&right)
+    }
+}
+
+impl LeaderboardFigure<'_> {
+    fn intervals<'b>(&self, labels: &'b [String], est: &'b [Estimate]) -> IntervalsFigure<'b> {
+        IntervalsFigure {
+            labels,
+            estimates: est,
+            title: "win ratio per agent".into(),
+            x_desc: "win ratio (draws ½), mean over baseline seeds, 95% bootstrap CI".into(),
+            reference: 0.5,
+            min_margin: 0.05,
+            decimals: 2,
+            note: None,
+        }
+    }
+}

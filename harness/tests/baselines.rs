@@ -1,0 +1,126 @@
+//! The committed baselines (`results/reference/quick/agents/`): they are the weights of the runs
+//! whose CSVs are committed (their race-60 single-agent evaluation rows rerun to the digit from the
+//! safetensors files), `baseline:` resolves them with clear errors, and `harness compare` races them.
+use baselines::{AgentSpec, LabeledSpec};
+use harness::compare::{self, CompareConfig};
+use harness::race::default_registry;
+use std::path::{Path, PathBuf};
+
+mod common;
+use common::same_cpu_class;
+
+fn reference() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../results/reference/quick")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mcr-baselines-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// The first races of the committed race-60 evaluation of `method` seed `k`, rerun with
+/// `baseline:METHOD:sK` in place of the training's checkpoint, give the committed rows.
+fn evaluation_rows_rerun(method: &str, k: usize, races: usize) {
+    let committed = reference().join(format!("single/{method}/s{k}/stage-00060"));
+    let mut cfg = harness::run_dir::read_config(&committed).unwrap();
+    cfg.agents[0].spec = AgentSpec::parse(&format!("baseline:{method}:s{k}")).unwrap();
+    cfg.races = races;
+    let out = tmp(&format!("eval-{method}-{k}"));
+    harness::eval::run(&cfg, &out, &default_registry(), false).unwrap();
+    let read = |p: &Path| -> Vec<String> {
+        std::fs::read_to_string(p.join("scores.csv"))
+            .unwrap()
+            .lines()
+            .map(String::from)
+            .collect()
+    };
+    let (ours, theirs) = (read(&out), read(&committed));
+    assert_eq!(ours[..], theirs[..=races], "{method} s{k}: scores.csv rows");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn committed_weights_rerun_the_reference_evaluation_rows() {
+    if !same_cpu_class() {
+        eprintln!("skipped: the reference is bit-exact on Linux x86-64 CPUs with AVX2 and FMA only");
+        return;
+    }
+    evaluation_rows_rerun("dlc", 0, 3);
+    evaluation_rows_rerun("joint", 2, 2);
+}
+
+#[test]
+fn every_committed_baseline_loads_and_bad_specs_say_what_exists() {
+    let registry = default_registry();
+    for m in ["individual", "joint", "dlc"] {
+        for k in 0..3 {
+            let spec = AgentSpec::parse(&format!("baseline:{m}:s{k}")).unwrap();
+            registry
+                .build(&spec)
+                .unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
+    registry
+        .build(&AgentSpec::parse("baseline:dlc").unwrap())
+        .expect("seed 0 by default");
+    let err = |s: &str| match registry.build(&AgentSpec::parse(s).unwrap()) {
+        Ok(_) => panic!("{s} built"),
+        Err(e) => e.to_string(),
+    };
+    let e = err("baseline:dreamer");
+    assert!(e.contains("unknown method") && e.contains("individual, joint, dlc"), "{e}");
+    let e = err("baseline:dlc:s3");
+    assert!(e.contains("no seed") && e.contains("0..3"), "{e}");
+    let e = err("baseline:dlc:seven");
+    assert!(e.contains("no seed"), "{e}");
+}
+
+/// A small comparison: the leaderboard holds the given agent once (a given `racer` is the
+/// reference), the three methods and `random`; a rerun races nothing new; a taken label and an
+/// unknown seed are errors that say what is valid.
+#[test]
+fn compare_races_the_baselines_and_resumes() {
+    let out = tmp("compare");
+    let cfg = CompareConfig {
+        agents: vec![
+            LabeledSpec::parse("racer").unwrap(),
+            LabeledSpec::parse("pp@pure-pursuit").unwrap(),
+        ],
+        baselines: "quick".into(),
+        seeds: vec![1],
+        races_per_pairing: 2,
+        max_steps: 300,
+    };
+    let registry = default_registry();
+    let lb = compare::run(&cfg, &out, &registry, false).unwrap();
+    let mut names: Vec<&str> = lb.standings.iter().map(|s| s.agent.as_str()).collect();
+    names.sort();
+    assert_eq!(names, ["dlc", "individual", "joint", "pp", "racer", "random"]);
+    let csv = std::fs::read_to_string(out.join("leaderboard.csv")).unwrap();
+    assert!(csv.starts_with("rank,agent,seeds,races,win_ratio,"), "{csv}");
+    assert_eq!(csv.lines().count(), 7);
+    assert!(out.join("leaderboard.png").is_file());
+    assert!(out.join("s1/races.csv").is_file());
+    let rank = |a: &str| lb.standings.iter().position(|s| s.agent == a).unwrap();
+    assert!(rank("dlc") < rank("random"), "{csv}");
+    for s in &lb.standings {
+        assert_eq!(s.races, 5 * 2, "{}: 5 opponents × 2 races", s.agent);
+        let lo_hi = s.win_ratio.ci;
+        assert!(lo_hi[0] <= s.win_ratio.point && s.win_ratio.point <= lo_hi[1]);
+    }
+    let races = std::fs::read_to_string(out.join("s1/races.csv")).unwrap();
+    let again = compare::run(&cfg, &out, &registry, false).unwrap();
+    assert_eq!(again, lb);
+    assert_eq!(std::fs::read_to_string(out.join("s1/races.csv")).unwrap(), races);
+
+    let mut taken = cfg.clone();
+    taken.agents = vec![LabeledSpec::parse("dlc@racer").unwrap()];
+    let e = compare::run(&taken, &tmp("taken"), &registry, false).unwrap_err();
+    assert!(format!("{e:#}").contains("another label"), "{e:#}");
+    let mut seed = cfg.clone();
+    seed.seeds = vec![4];
+    let e = compare::run(&seed, &tmp("seed"), &registry, false).unwrap_err();
+    assert!(format!("{e:#}").contains("seeds 0..3"), "{e:#}");
+    let _ = std::fs::remove_dir_all(&out);
+}
