@@ -189,7 +189,10 @@ pub fn read(path: &Path) -> Result<WeightsFile> {
         .map_err(|e| anyhow!("{shown}: invalid config in the weights file: {e}"))?;
     let mut tensors = BTreeMap::new();
     for (name, view) in st.tensors() {
-        tensors.insert(name.clone(), f32_tensor(&name, &view).map_err(|e| anyhow!("{shown}: {e}"))?);
+        tensors.insert(
+            name.clone(),
+            f32_tensor(&name, &view).map_err(|e| anyhow!("{shown}: {e}"))?,
+        );
     }
     Ok(WeightsFile { meta, tensors })
 }
@@ -226,8 +229,9 @@ impl ModuleMapper for Fill<'_> {
         let (id, t, mapper) = param.consume();
         let dims = t.dims().to_vec();
         let Some((shape, vals)) = self.tensors.remove(&name) else {
-            self.error
-                .get_or_insert(format!("tensor {name} is missing (expected shape {dims:?})"));
+            self.error.get_or_insert(format!(
+                "tensor {name} is missing (expected shape {dims:?})"
+            ));
             return Param::from_mapped_value(id, t, mapper);
         };
         if shape != dims {
@@ -325,7 +329,10 @@ mod tests {
             let nets = Nets::new(&cfg, &d);
             let p = dir.join(format!("{m}.safetensors"));
             save(&p, &meta(&cfg), &nets).unwrap();
-            assert_eq!(std::fs::read(&p).unwrap(), encode(&meta(&cfg), &nets).unwrap());
+            assert_eq!(
+                std::fs::read(&p).unwrap(),
+                encode(&meta(&cfg), &nets).unwrap()
+            );
             let (back_meta, back) = load(&p, &d).unwrap();
             assert_eq!(back_meta.races_done, 7);
             assert_eq!(back_meta.config.method, m);
@@ -336,10 +343,16 @@ mod tests {
             assert!(names.contains("world.encoder.convs.0.weight"), "{names:?}");
             assert!(names.contains("world.rssm.gru.input.weight"));
             assert!(names.contains("actor.mlp.layers.4.bias"));
-            assert_eq!(names.contains("world.observer.convs.0.weight"), m == Method::Dlc);
-            assert_eq!(a.len(), crate::nets::read_params(&nets.world).len()
-                + crate::nets::read_params(&nets.value).len()
-                + crate::nets::read_params(&nets.actor).len());
+            assert_eq!(
+                names.contains("world.observer.convs.0.weight"),
+                m == Method::Dlc
+            );
+            assert_eq!(
+                a.len(),
+                crate::nets::read_params(&nets.world).len()
+                    + crate::nets::read_params(&nets.value).len()
+                    + crate::nets::read_params(&nets.actor).len()
+            );
         }
         let _ = std::fs::remove_dir_all(&dir);
     }
@@ -354,7 +367,13 @@ mod tests {
         let views: Vec<(String, F32View)> = t
             .iter()
             .map(|(n, (s, v))| {
-                (n.clone(), F32View { shape: s, bytes: v.iter().flat_map(|x| x.to_le_bytes()).collect() })
+                (
+                    n.clone(),
+                    F32View {
+                        shape: s,
+                        bytes: v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+                    },
+                )
             })
             .collect();
         let info = HashMap::from([(META_KEY.to_string(), serde_json::to_string(&m).unwrap())]);
@@ -374,22 +393,55 @@ mod tests {
         let name = "world.rssm.img_in.weight";
         let shape = src.tensors[name].0.clone();
         let cases: Vec<(Vec<u8>, String)> = vec![
-            (rewrite(&src, |t, _| { t.remove(name); }), format!("tensor {name} is missing (expected shape {shape:?})")),
-            (rewrite(&src, |t, _| { t.get_mut(name).unwrap().0 = vec![shape[1], shape[0]]; }),
-                format!("expects {shape:?}")),
-            (rewrite(&src, |t, _| { t.insert("actor.extra".into(), (vec![1], vec![0.0])); }),
-                "tensor actor.extra is not a parameter".into()),
-            (rewrite(&src, |_, m| m.format = "other".into()), "this version reads".into()),
-            (rewrite(&src, |_, m| m.config.method = Method::Individual), "individual".into()),
-            (b"not safetensors".to_vec(), "not a valid safetensors file".into()),
-            (serialize(Vec::<(String, F32View)>::new(), None).unwrap(), "not an mcr-bench weights file".into()),
+            (
+                rewrite(&src, |t, _| {
+                    t.remove(name);
+                }),
+                format!("tensor {name} is missing (expected shape {shape:?})"),
+            ),
+            (
+                rewrite(&src, |t, _| {
+                    t.get_mut(name).unwrap().0 = vec![shape[1], shape[0]];
+                }),
+                format!("expects {shape:?}"),
+            ),
+            (
+                rewrite(&src, |t, _| {
+                    t.insert("actor.extra".into(), (vec![1], vec![0.0]));
+                }),
+                "tensor actor.extra is not a parameter".into(),
+            ),
+            (
+                rewrite(&src, |_, m| m.format = "other".into()),
+                "this version reads".into(),
+            ),
+            (
+                rewrite(&src, |_, m| m.config.method = Method::Individual),
+                "individual".into(),
+            ),
+            (
+                b"not safetensors".to_vec(),
+                "not a valid safetensors file".into(),
+            ),
+            (
+                serialize(Vec::<(String, F32View)>::new(), None).unwrap(),
+                "not an mcr-bench weights file".into(),
+            ),
         ];
         for (i, (bytes, want)) in cases.into_iter().enumerate() {
             let p = dir.join(format!("bad{i}.safetensors"));
             std::fs::write(&p, bytes).unwrap();
-            let e = format!("{:#}", load(&p, &d).err().unwrap_or_else(|| panic!("case {i} loaded")));
+            let e = format!(
+                "{:#}",
+                load(&p, &d)
+                    .err()
+                    .unwrap_or_else(|| panic!("case {i} loaded"))
+            );
             assert!(e.contains(&want), "case {i}: {e}");
-            assert!(e.contains(&p.display().to_string()), "case {i} names the file: {e}");
+            assert!(
+                e.contains(&p.display().to_string()),
+                "case {i} names the file: {e}"
+            );
         }
         let _ = std::fs::remove_dir_all(&dir);
     }

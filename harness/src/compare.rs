@@ -102,7 +102,10 @@ pub struct Leaderboard {
 
 /// Pools tournaments that share their agents' labels (one per baseline seed).
 pub fn leaderboard(runs: &[TournamentSummary]) -> Result<Leaderboard> {
-    ensure!(!runs.is_empty(), "a leaderboard needs at least one tournament");
+    ensure!(
+        !runs.is_empty(),
+        "a leaderboard needs at least one tournament"
+    );
     let labels = runs[0].labels.clone();
     for r in runs {
         ensure!(
@@ -171,7 +174,12 @@ pub fn leaderboard(runs: &[TournamentSummary]) -> Result<Leaderboard> {
 }
 
 /// Races (or resumes) the comparison into `out` and writes its leaderboard; returns it.
-pub fn run(cfg: &CompareConfig, out: &Path, registry: &Registry, progress: bool) -> Result<Leaderboard> {
+pub fn run(
+    cfg: &CompareConfig,
+    out: &Path,
+    registry: &Registry,
+    progress: bool,
+) -> Result<Leaderboard> {
     ensure!(!cfg.seeds.is_empty(), "--seeds names no seed");
     ensure!(
         !cfg.agents.is_empty(),
@@ -317,7 +325,12 @@ impl LeaderboardFigure<'_> {
         let order: Vec<usize> = lb
             .standings
             .iter()
-            .map(|s| lb.labels.iter().position(|l| *l == s.agent).expect("a standing is an agent"))
+            .map(|s| {
+                lb.labels
+                    .iter()
+                    .position(|l| *l == s.agent)
+                    .expect("a standing is an agent")
+            })
             .collect();
         let ratio = order
             .iter()

@@ -43,7 +43,9 @@ fn evaluation_rows_rerun(method: &str, k: usize, races: usize) {
 #[test]
 fn committed_weights_rerun_the_reference_evaluation_rows() {
     if !same_cpu_class() {
-        eprintln!("skipped: the reference is bit-exact on Linux x86-64 CPUs with AVX2 and FMA only");
+        eprintln!(
+            "skipped: the reference is bit-exact on Linux x86-64 CPUs with AVX2 and FMA only"
+        );
         return;
     }
     evaluation_rows_rerun("dlc", 0, 3);
@@ -56,9 +58,7 @@ fn every_committed_baseline_loads_and_bad_specs_say_what_exists() {
     for m in ["individual", "joint", "dlc"] {
         for k in 0..3 {
             let spec = AgentSpec::parse(&format!("baseline:{m}:s{k}")).unwrap();
-            registry
-                .build(&spec)
-                .unwrap_or_else(|e| panic!("{e}"));
+            registry.build(&spec).unwrap_or_else(|e| panic!("{e}"));
         }
     }
     registry
@@ -69,7 +69,10 @@ fn every_committed_baseline_loads_and_bad_specs_say_what_exists() {
         Err(e) => e.to_string(),
     };
     let e = err("baseline:dreamer");
-    assert!(e.contains("unknown method") && e.contains("individual, joint, dlc"), "{e}");
+    assert!(
+        e.contains("unknown method") && e.contains("individual, joint, dlc"),
+        "{e}"
+    );
     let e = err("baseline:dlc:s3");
     assert!(e.contains("no seed") && e.contains("0..3"), "{e}");
     let e = err("baseline:dlc:seven");
@@ -96,9 +99,15 @@ fn compare_races_the_baselines_and_resumes() {
     let lb = compare::run(&cfg, &out, &registry, false).unwrap();
     let mut names: Vec<&str> = lb.standings.iter().map(|s| s.agent.as_str()).collect();
     names.sort();
-    assert_eq!(names, ["dlc", "individual", "joint", "pp", "racer", "random"]);
+    assert_eq!(
+        names,
+        ["dlc", "individual", "joint", "pp", "racer", "random"]
+    );
     let csv = std::fs::read_to_string(out.join("leaderboard.csv")).unwrap();
-    assert!(csv.starts_with("rank,agent,seeds,races,win_ratio,"), "{csv}");
+    assert!(
+        csv.starts_with("rank,agent,seeds,races,win_ratio,"),
+        "{csv}"
+    );
     assert_eq!(csv.lines().count(), 7);
     assert!(out.join("leaderboard.png").is_file());
     assert!(out.join("s1/races.csv").is_file());
@@ -112,7 +121,10 @@ fn compare_races_the_baselines_and_resumes() {
     let races = std::fs::read_to_string(out.join("s1/races.csv")).unwrap();
     let again = compare::run(&cfg, &out, &registry, false).unwrap();
     assert_eq!(again, lb);
-    assert_eq!(std::fs::read_to_string(out.join("s1/races.csv")).unwrap(), races);
+    assert_eq!(
+        std::fs::read_to_string(out.join("s1/races.csv")).unwrap(),
+        races
+    );
 
     let mut taken = cfg.clone();
     taken.agents = vec![LabeledSpec::parse("dlc@racer").unwrap()];

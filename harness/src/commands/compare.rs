@@ -39,7 +39,10 @@ pub fn run(a: Args) -> Result<()> {
         .split(',')
         .map(|s| {
             s.trim().parse::<usize>().with_context(|| {
-                format!("--seeds {:?}: comma-separated seed indices, e.g. 0,1,2", a.seeds)
+                format!(
+                    "--seeds {:?}: comma-separated seed indices, e.g. 0,1,2",
+                    a.seeds
+                )
             })
         })
         .collect::<Result<Vec<_>>>()?;
