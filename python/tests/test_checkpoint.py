@@ -43,7 +43,8 @@ def test_checkpoint_agent_acts_and_races_as_in_the_harness(harness, trained):
 def test_committed_baselines_race_as_in_the_harness(harness, spec):
     """The committed trained agents (results/reference/quick/agents/) need no training."""
     want = json.loads(
-        harness("race", "--track-seed", "3", "--agents", f"{spec},racer", "--max-steps", "150", "--json")
+        harness("race", "--track-seed", "3", "--agents", f"{spec},racer", "--max-steps", "150",
+                "--direction", "ccw", "--start-order", "identity", "--json")
     )
     assert mcr_bench.race([spec, "racer"], 3, max_steps=150) == want
 
