@@ -249,12 +249,18 @@ impl ModuleMapper for GlorotInit<'_> {
                 .map(|_| ((self.rng.uniform() * 2.0 - 1.0) * limit) as f32)
                 .collect()
         };
-        let req = t.is_require_grad();
-        let mut nt: Tensor<D> = Tensor::from_data(TensorData::new(vals, dims), &t.device());
-        if req {
-            nt = nt.require_grad();
-        }
-        Param::from_mapped_value(id, nt, mapper)
+        Param::from_mapped_value(id, with_values(&t, vals), mapper)
+    }
+}
+
+/// A tensor of `t`'s shape and device holding `vals` (which must fit the shape), an autodiff leaf
+/// if `t` is one: how initialisation, checkpoints and weights files set a parameter's values.
+pub fn with_values<const D: usize>(t: &Tensor<D>, vals: Vec<f32>) -> Tensor<D> {
+    let nt: Tensor<D> = Tensor::from_data(TensorData::new(vals, t.dims()), &t.device());
+    if t.is_require_grad() {
+        nt.require_grad()
+    } else {
+        nt
     }
 }
 
@@ -356,12 +362,7 @@ impl ModuleMapper for WriteParams {
             ));
             return Param::from_mapped_value(id, t, mapper);
         }
-        let req = t.is_require_grad();
-        let mut nt: Tensor<D> = Tensor::from_data(TensorData::new(vals, dims), &t.device());
-        if req {
-            nt = nt.require_grad();
-        }
-        Param::from_mapped_value(id, nt, mapper)
+        Param::from_mapped_value(id, with_values(&t, vals), mapper)
     }
 }
 

@@ -14,7 +14,7 @@ use crate::files::write_atomic;
 use crate::model::Nets;
 use anyhow::{Context, Result, anyhow, bail};
 use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::{Device, Tensor};
 use safetensors::tensor::{Dtype, TensorView};
 use safetensors::{SafeTensors, serialize};
 use serde::{Deserialize, Serialize};
@@ -47,11 +47,11 @@ pub struct NamedParam {
 /// Module path of the parameter being visited: burn calls `enter_module` with each field name (and
 /// each index of a `Vec`) on the way down.
 #[derive(Default)]
-struct Path_ {
+struct ModulePath {
     parts: Vec<String>,
 }
 
-impl Path_ {
+impl ModulePath {
     fn enter(&mut self, name: &str) {
         self.parts.push(name.to_string());
     }
@@ -68,7 +68,7 @@ impl Path_ {
 
 struct Collect<'a> {
     prefix: &'a str,
-    path: Path_,
+    path: ModulePath,
     out: Vec<NamedParam>,
 }
 
@@ -93,7 +93,7 @@ impl ModuleVisitor for Collect<'_> {
 pub fn named_params<M: Module>(prefix: &str, m: &M) -> Vec<NamedParam> {
     let mut c = Collect {
         prefix,
-        path: Path_::default(),
+        path: ModulePath::default(),
         out: vec![],
     };
     m.visit(&mut c);
@@ -212,7 +212,7 @@ fn f32_tensor(name: &str, v: &TensorView) -> Result<(Vec<usize>, Vec<f32>), Stri
 /// Replaces each parameter by the file's tensor of the same name; remembers the first problem.
 struct Fill<'a> {
     prefix: &'a str,
-    path: Path_,
+    path: ModulePath,
     tensors: &'a mut BTreeMap<String, (Vec<usize>, Vec<f32>)>,
     error: Option<String>,
 }
@@ -240,12 +240,7 @@ impl ModuleMapper for Fill<'_> {
             ));
             return Param::from_mapped_value(id, t, mapper);
         }
-        let req = t.is_require_grad();
-        let mut nt: Tensor<D> = Tensor::from_data(TensorData::new(vals, dims), &t.device());
-        if req {
-            nt = nt.require_grad();
-        }
-        Param::from_mapped_value(id, nt, mapper)
+        Param::from_mapped_value(id, crate::nets::with_values(&t, vals), mapper)
     }
 }
 
@@ -256,7 +251,7 @@ fn fill<M: Module>(
 ) -> Result<M, String> {
     let mut f = Fill {
         prefix,
-        path: Path_::default(),
+        path: ModulePath::default(),
         tensors,
         error: None,
     };
