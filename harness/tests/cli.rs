@@ -222,3 +222,39 @@ fn a_resumed_reproduce_removes_the_temp_files_a_kill_left() {
     assert!(unit.join("eval_summary.csv").is_file());
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// A run is its content, not the path it was reached by: a reproduce moved elsewhere, with one unit
+/// lost, resumes under another spelling of `--out` (relative to another working directory) and
+/// reruns the lost unit to the same rows.
+#[test]
+fn a_moved_reproduce_resumes_under_another_spelling_of_its_path() {
+    let d = tmp("moved-from");
+    let s = d.to_string_lossy().into_owned();
+    let (rc, err) = harness(&["reproduce", "--preset", "smoke", "--out", &s]);
+    assert_eq!(rc, 0, "{err}");
+    let unit = "tournament/s0/stage-00002";
+    let races = std::fs::read(d.join(unit).join("races.csv")).unwrap();
+    let summary = std::fs::read(d.join("stage_summary.csv")).unwrap();
+    std::fs::remove_dir_all(d.join(unit)).unwrap();
+    let moved = tmp("moved-to");
+    std::fs::rename(&d, &moved).unwrap();
+    let parent = moved.parent().unwrap();
+    let relative = format!("./{}/", moved.file_name().unwrap().to_string_lossy());
+    let out = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["reproduce", "--preset", "smoke", "--out", &relative])
+        .current_dir(parent)
+        .output()
+        .expect("harness runs");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("already done"), "{err}");
+    assert_eq!(
+        std::fs::read(moved.join(unit).join("races.csv")).unwrap(),
+        races
+    );
+    assert_eq!(
+        std::fs::read(moved.join("stage_summary.csv")).unwrap(),
+        summary
+    );
+    std::fs::remove_dir_all(&moved).unwrap();
+}

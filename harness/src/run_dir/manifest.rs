@@ -1,5 +1,7 @@
 //! `run.json`: a run directory's identity. A directory holding another config is refused untouched;
-//! the same config resumes.
+//! the same config resumes. The identity is the content, never the path a run was reached by: a
+//! reproduce unit's checkpoints are compared by their place in the experiment (`train/dlc-s0@60`),
+//! so a moved, copied or differently spelled `--out` resumes (docs/protocol.md#run-directories).
 
 use super::RunConfig;
 use anyhow::{Context, Result, bail, ensure};
@@ -35,7 +37,7 @@ pub fn open_run_dir(dir: &Path, cfg: &RunConfig) -> Result<()> {
                 manifest_path.display()
             )
         })?;
-        if have != want {
+        if identity(&have.config) != identity(&want.config) || have.format != want.format {
             bail!(
                 "{} holds a different run; refusing to touch it (use another --out, or delete it).\n  existing: {}\n  requested: {}",
                 dir.display(),
@@ -52,6 +54,29 @@ pub fn open_run_dir(dir: &Path, cfg: &RunConfig) -> Result<()> {
     )
 }
 
+/// What makes two configs the same run. In a reproduce unit (`meta.preset` set) every
+/// `checkpoint:ROOT/train/NAME@N` is one of the experiment's own trainings, so ROOT, the `--out` as
+/// it was typed then, is dropped: `checkpoint:train/NAME@N`.
+fn identity(cfg: &RunConfig) -> RunConfig {
+    let mut cfg = cfg.clone();
+    if !cfg.meta.contains_key("preset") {
+        return cfg;
+    }
+    for a in &mut cfg.agents {
+        if a.spec.name != "checkpoint" {
+            continue;
+        }
+        let Some(arg) = a.spec.arg.as_mut() else {
+            continue;
+        };
+        let parts: Vec<&str> = arg.split('/').filter(|p| !p.is_empty()).collect();
+        if parts.len() >= 2 && parts[parts.len() - 2] == "train" {
+            *arg = format!("train/{}", parts[parts.len() - 1]);
+        }
+    }
+    cfg
+}
+
 /// Reads a run directory's config.
 pub fn read_config(dir: &Path) -> Result<RunConfig> {
     let p = dir.join(MANIFEST);
@@ -66,4 +91,37 @@ pub fn read_config(dir: &Path) -> Result<RunConfig> {
         m.format
     );
     Ok(m.config)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use baselines::LabeledSpec;
+
+    fn with_agent(spec: &str, preset: bool) -> RunConfig {
+        let mut c = RunConfig::tournament(vec![LabeledSpec::parse(spec).unwrap()], 2, 7);
+        if preset {
+            c.meta.insert("preset".into(), "smoke".into());
+        }
+        c
+    }
+
+    #[test]
+    fn a_reproduce_unit_is_the_same_run_wherever_its_root_is() {
+        let a = with_agent("dlc@checkpoint:results/runs/x/train/dlc-s0@2", true);
+        let b = with_agent("dlc@checkpoint:/tmp/elsewhere/./train/dlc-s0@2", true);
+        assert_eq!(identity(&a), identity(&b));
+        // Another training or stage of the experiment is another run.
+        let c = with_agent("dlc@checkpoint:results/runs/x/train/dlc-s1@2", true);
+        let d = with_agent("dlc@checkpoint:results/runs/x/train/dlc-s0@1", true);
+        assert_ne!(identity(&a), identity(&c));
+        assert_ne!(identity(&a), identity(&d));
+    }
+
+    #[test]
+    fn outside_reproduce_a_checkpoint_path_is_part_of_the_run() {
+        let a = with_agent("dlc@checkpoint:/a/train/dlc-s0@2", false);
+        let b = with_agent("dlc@checkpoint:/b/train/dlc-s0@2", false);
+        assert_ne!(identity(&a), identity(&b));
+    }
 }
