@@ -285,9 +285,12 @@ class TorchPolicy:
     """One car's decentralised filter in evaluation mode, as `Racer::act` with one car
     (`dlc/src/agent.rs`) and the harness's `CheckpointAgent` (`harness_api/checkpoint_agent.rs`)."""
 
-    def __init__(self, path):
-        self.path = path
+    def __init__(self, path, dtype=torch.float32):
+        """`dtype` float64 runs the same networks in double precision (the burn agent is f32):
+        `check_torch_policy.py` uses it to measure how far f32 rounding alone moves the actions."""
+        self.path, self.dtype = path, dtype
         self.info, self.nets = load(path)
+        self.nets.to(dtype)
         self.cfg = self.info['config']
         self.method = self.cfg['method']
         self.n = 1 if self.method == 'individual' else 2
@@ -296,10 +299,10 @@ class TorchPolicy:
     def reset(self):
         """Back to the initial state (new race): zero deter and stoch, zero previous actions."""
         c, n = self.cfg, self.n
-        self.deter = torch.zeros(1, n * c['deter'])
-        self.stoch = torch.zeros(1, n * c['stoch'])
+        self.deter = torch.zeros(1, n * c['deter'], dtype=self.dtype)
+        self.stoch = torch.zeros(1, n * c['stoch'], dtype=self.dtype)
         # Previous actions in cell layout [1, n·3]: ego, then (joint cells) opponent, policy space.
-        self.prev = torch.zeros(1, n * ACT)
+        self.prev = torch.zeros(1, n * ACT, dtype=self.dtype)
 
     @torch.no_grad()
     def act(self, own_frame, opponent_frame=None, opponent_prev_env_action=None):
@@ -312,7 +315,7 @@ class TorchPolicy:
         action in the opponent slot (racing alone)."""
         w, c = self.nets.world, self.cfg
         size = c['image_size']
-        own = network_input(own_frame, size)
+        own = network_input(own_frame, size).to(self.dtype)
         z = w.encoder(own)
         if self.method == 'individual':
             emb = z
@@ -321,8 +324,8 @@ class TorchPolicy:
             # space by `from_env_action`) overwrite the opponent halves.
             opp_a = np.zeros(ACT, np.float32) if opponent_prev_env_action is None \
                 else from_env(c['action_map'], opponent_prev_env_action)
-            self.prev[0, ACT:] = torch.from_numpy(opp_a)
-            opp = own if opponent_frame is None else network_input(opponent_frame, size)
+            self.prev[0, ACT:] = torch.from_numpy(opp_a).to(self.dtype)
+            opp = own if opponent_frame is None else network_input(opponent_frame, size).to(self.dtype)
             emb = torch.cat([z, w.encoder(opp)], 1)
         else:  # dlc: the observer predicts the opponent's embedding from the ego frame.
             emb = torch.cat([z, w.observer(own)], 1)
