@@ -223,7 +223,7 @@ fn open_run_dir(out: &Path, cfg: &DlcConfig) -> Result<PathBuf> {
     let ck_dir = out.join("checkpoints");
     let ep_dir = out.join("episodes");
     let cfg_path = out.join("config.json");
-    if cfg_path.exists() {
+    if cfg_path.exists() && has_training(out)? {
         let old: DlcConfig = serde_json::from_slice(&std::fs::read(&cfg_path)?)
             .with_context(|| format!("{}: not a DLC config", cfg_path.display()))?;
         if !old.extended_by(cfg) {
@@ -241,6 +241,8 @@ fn open_run_dir(out: &Path, cfg: &DlcConfig) -> Result<PathBuf> {
             files::write_atomic(&cfg_path, cfg.to_json().as_bytes())?;
         }
     } else {
+        // No config yet, or one whose training never wrote anything (a command killed or failed
+        // right after writing it): this command's config becomes the directory's.
         files::write_atomic(&cfg_path, cfg.to_json().as_bytes())?;
     }
     for d in [out, ck_dir.as_path(), ep_dir.as_path()] {
@@ -248,6 +250,26 @@ fn open_run_dir(out: &Path, cfg: &DlcConfig) -> Result<PathBuf> {
         files::remove_temp_files(d)?;
     }
     Ok(ck_dir)
+}
+
+/// Whether a training has written anything into `out` beyond its config: `train.csv`, or a file in
+/// `checkpoints/` or `episodes/` that is not a temp file.
+fn has_training(out: &Path) -> Result<bool> {
+    if out.join("train.csv").exists() {
+        return Ok(true);
+    }
+    for sub in ["checkpoints", "episodes"] {
+        let d = out.join(sub);
+        if !d.is_dir() {
+            continue;
+        }
+        for e in std::fs::read_dir(&d).with_context(|| format!("reading {}", d.display()))? {
+            if !files::is_temp_name(&e?.file_name().to_string_lossy()) {
+                return Ok(true);
+            }
+        }
+    }
+    Ok(false)
 }
 
 /// Runs (or resumes) Algorithm 1 in `opts.out` with `env_factory` building the race env.
@@ -262,9 +284,10 @@ pub fn train(
     // Nothing is written into a directory of something else, not even the lock.
     files::ensure_ours(out, "config.json", "training run", &[])?;
     let _lock = files::DirLock::acquire(out)?;
+    // The env is built before anything is written, so a config it refuses leaves no trace.
+    let mut envr = env_factory()?;
     let ck_dir = open_run_dir(out, cfg)?;
     let device = crate::default_device();
-    let mut envr = env_factory()?;
     let resume_path = ck_dir.join(RESUME);
     let t_start = Instant::now();
     let (mut tr, mut meta, mut replay) = if resume_path.exists() {

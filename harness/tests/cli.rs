@@ -258,3 +258,43 @@ fn a_moved_reproduce_resumes_under_another_spelling_of_its_path() {
     );
     std::fs::remove_dir_all(&moved).unwrap();
 }
+
+/// A config.json with no training beside it (a wrong command killed, or failed, right after writing
+/// it) does not claim the directory: the right command trains there. Once a training has written
+/// its rows, another config is refused as before.
+#[test]
+fn a_config_without_a_training_does_not_poison_the_directory() {
+    let wrong = tmp("poison-wrong");
+    let w = wrong.to_string_lossy().into_owned();
+    let train = |seed: &str, out: &str| {
+        harness(&[
+            "train",
+            "--method",
+            "individual",
+            "--preset",
+            "smoke",
+            "--seed",
+            seed,
+            "--out",
+            out,
+        ])
+    };
+    let (rc, err) = train("1", &w);
+    assert_eq!(rc, 0, "{err}");
+    // What a kill just after writing the wrong command's config leaves.
+    let d = tmp("poison");
+    let s = d.to_string_lossy().into_owned();
+    std::fs::create_dir_all(d.join("checkpoints")).unwrap();
+    std::fs::copy(wrong.join("config.json"), d.join("config.json")).unwrap();
+    std::fs::write(d.join("checkpoints/.ckpt-00000.ckpt.4242.tmp"), "half").unwrap();
+    let (rc, err) = train("0", &s);
+    assert_eq!(rc, 0, "{err}");
+    let cfg = std::fs::read_to_string(d.join("config.json")).unwrap();
+    assert!(cfg.contains("\"seed\": 0"), "{cfg}");
+    // A directory that holds a finished training of seed 1 is still refused for seed 0.
+    let (rc, err) = train("0", &w);
+    assert_eq!(rc, 2, "{err}");
+    assert!(err.contains("different config"), "{err}");
+    std::fs::remove_dir_all(&d).unwrap();
+    std::fs::remove_dir_all(&wrong).unwrap();
+}
