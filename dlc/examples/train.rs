@@ -4,8 +4,13 @@ fn main() -> anyhow::Result<()> {
     dlc::alloc::keep_freed_memory();
     let a: Vec<String> = std::env::args().collect();
     let get = |i: usize, d: &str| a.get(i).cloned().unwrap_or_else(|| d.to_string());
-    let cfg =
-        dlc::harness_api::cli::config(&get(1, "dlc"), &get(2, "quick"), get(3, "0").parse()?, &[])?;
+    let cfg = dlc::harness_api::cli::config(
+        &get(1, "dlc"),
+        &get(2, "quick"),
+        get(3, "0").parse()?,
+        &[],
+        "cpu",
+    )?;
     let mut opts = dlc::train_loop::TrainOptions::new(get(4, "/tmp/dlc-train"));
     opts.progress = true;
     let s = dlc::harness_api::cli::train_command(&cfg, &mut opts)?;

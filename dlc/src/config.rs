@@ -61,6 +61,39 @@ impl std::fmt::Display for Method {
     }
 }
 
+/// The device a training runs on (`docs/dlc.md#devices`): burn's flex backend on the CPU, or burn's
+/// wgpu backend (Vulkan, Metal, DX12) in a build with the `gpu` feature.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Device {
+    #[default]
+    Cpu,
+    Wgpu,
+}
+
+impl Device {
+    pub const NAMES: [&'static str; 2] = ["cpu", "wgpu"];
+
+    pub fn parse(s: &str) -> Result<Self, String> {
+        match s {
+            "cpu" => Ok(Device::Cpu),
+            "wgpu" => Ok(Device::Wgpu),
+            other => Err(format!(
+                "unknown device {other:?}; valid devices: {}",
+                Self::NAMES.join(", ")
+            )),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    pub fn is_cpu(&self) -> bool {
+        *self == Device::Cpu
+    }
+}
+
 /// How the policy's [−1, 1] gas and brake outputs become the env's [0, 1] pedals (steering is [−1, 1] in
 /// both). The paper is silent; Dreamer's `NormalizeActions` wrapper is affine.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -290,6 +323,11 @@ pub struct DlcConfig {
     /// A resumable checkpoint is also written after every `resume_every` races (kill -9 loses at most
     /// that many races of work; 1 = every race).
     pub resume_every: usize,
+    /// The device the training runs on. Absent from the `config.json` of a CPU run, so every
+    /// config written before the field existed reads as what it ran. It changes the numbers
+    /// (other kernels, other rounding), so it is part of a run's identity.
+    #[serde(default, skip_serializing_if = "Device::is_cpu")]
+    pub device: Device,
 }
 
 impl DlcConfig {
@@ -341,6 +379,7 @@ impl DlcConfig {
             replay_races: 200,
             checkpoint_every: 50,
             resume_every: 1,
+            device: Device::Cpu,
         }
     }
 
@@ -597,12 +636,33 @@ impl DlcConfig {
         let (Some(a), Some(b)) = (a.as_object(), b.as_object()) else {
             return vec![];
         };
-        a.iter()
-            .filter_map(|(k, v)| {
-                let w = b.get(k).unwrap_or(&serde_json::Value::Null);
+        // A key one side omits (`device` on the CPU) has its default there.
+        let default = |k: &str| match k {
+            "device" => serde_json::Value::String(Device::Cpu.name().into()),
+            _ => serde_json::Value::Null,
+        };
+        let get = |o: &serde_json::Map<String, serde_json::Value>, k: &str| {
+            o.get(k).cloned().unwrap_or_else(|| default(k))
+        };
+        let mut keys: Vec<&String> = a.keys().collect();
+        keys.extend(b.keys().filter(|k| !a.contains_key(*k)));
+        keys.into_iter()
+            .filter_map(|k| {
+                let (v, w) = (get(a, k), get(b, k));
                 (v != w).then(|| format!("{k}: {v} → {w}"))
             })
             .collect()
+    }
+
+    /// This config on `device`. On wgpu the flex-only kernels are off (`fused_gru`, `gemm_convs`:
+    /// burn's composition runs there), so that `config.json` records what ran.
+    pub fn on_device(mut self, device: Device) -> Self {
+        self.device = device;
+        if device == Device::Wgpu {
+            self.fused_gru = false;
+            self.gemm_convs = false;
+        }
+        self
     }
 
     pub fn to_json(&self) -> String {
@@ -683,6 +743,27 @@ mod tests {
                 assert_eq!(back, c);
             }
         }
+    }
+
+    #[test]
+    fn the_device_is_recorded_only_off_the_cpu_and_is_part_of_the_identity() {
+        let cpu = DlcConfig::quick(Method::Dlc, 7);
+        assert!(
+            !cpu.to_json().contains("device"),
+            "a CPU config.json is as before"
+        );
+        let gpu = cpu.clone().on_device(Device::Wgpu);
+        assert!(gpu.to_json().contains("\"device\": \"wgpu\""));
+        // What runs there: burn's own ops in place of the flex-only kernels.
+        assert!(!gpu.fused_gru && !gpu.gemm_convs);
+        let back: DlcConfig = serde_json::from_str(&gpu.to_json()).unwrap();
+        assert_eq!(back, gpu);
+        assert!(!cpu.extended_by(&gpu) && !gpu.extended_by(&cpu));
+        for (a, b) in [(&cpu, &gpu), (&gpu, &cpu)] {
+            let d = a.differences(b);
+            assert!(d.iter().any(|l| l.starts_with("device:")), "{d:?}");
+        }
+        assert!(Device::parse("tpu").unwrap_err().contains("cpu, wgpu"));
     }
 
     #[test]

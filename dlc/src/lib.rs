@@ -34,12 +34,34 @@ pub use config::{ActionMap, DlcConfig, Method};
 
 use burn::tensor::Device;
 
-/// The compute device: burn's pure-Rust `flex` CPU backend with autodiff. With the `gpu` feature and
-/// `MCR_DLC_DEVICE=wgpu`, burn's wgpu backend instead.
+/// The CPU device training and acting use: burn's pure-Rust `flex` backend with autodiff.
 pub fn default_device() -> Device {
-    #[cfg(feature = "gpu")]
-    if std::env::var("MCR_DLC_DEVICE").as_deref() == Ok("wgpu") {
-        return Device::wgpu(burn::tensor::DeviceKind::DefaultDevice).autodiff();
-    }
     Device::flex().autodiff()
+}
+
+/// The compute device of `choice` (`docs/dlc.md#devices`). `wgpu` needs a build with the `gpu`
+/// feature; without it, an error that says how to build one.
+pub fn device(choice: config::Device) -> anyhow::Result<Device> {
+    match choice {
+        config::Device::Cpu => Ok(default_device()),
+        #[cfg(feature = "gpu")]
+        config::Device::Wgpu => {
+            Ok(Device::wgpu(burn::tensor::DeviceKind::DefaultDevice).autodiff())
+        }
+        #[cfg(not(feature = "gpu"))]
+        config::Device::Wgpu => anyhow::bail!(
+            "--device wgpu: this harness was built without its GPU backend; build it with \
+             `cargo build --release -p harness --features gpu` (burn's wgpu backend: Vulkan, Metal \
+             or DX12) and run target/release/harness"
+        ),
+    }
+}
+
+/// The line `train` and `bench-train` print on a GPU device: what runs there.
+pub fn device_note(cfg: &DlcConfig) -> Option<String> {
+    (cfg.device == config::Device::Wgpu).then(|| {
+        "device wgpu: the flex-only kernels (fused GRU gates and ELU, GEMM convs) are off and burn's \
+         own ops run in their place (config.json: fused_gru false, gemm_convs false; docs/dlc.md#devices)"
+            .to_string()
+    })
 }

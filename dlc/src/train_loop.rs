@@ -281,13 +281,17 @@ pub fn train(
     cfg.validate()
         .map_err(|e| anyhow::anyhow!("invalid config: {e}"))?;
     let out = &opts.out;
+    // The device and the env are set up before anything is written, so a config they refuse
+    // leaves no trace.
+    let device = crate::device(cfg.device)?;
+    if let Some(note) = crate::device_note(cfg) {
+        eprintln!("{note}");
+    }
     // Nothing is written into a directory of something else, not even the lock.
     files::ensure_ours(out, "config.json", "training run", &[])?;
     let _lock = files::DirLock::acquire(out)?;
-    // The env is built before anything is written, so a config it refuses leaves no trace.
     let mut envr = env_factory()?;
     let ck_dir = open_run_dir(out, cfg)?;
-    let device = crate::default_device();
     let resume_path = ck_dir.join(RESUME);
     let t_start = Instant::now();
     let (mut tr, mut meta, mut replay) = if resume_path.exists() {

@@ -298,3 +298,46 @@ fn a_config_without_a_training_does_not_poison_the_directory() {
     std::fs::remove_dir_all(&d).unwrap();
     std::fs::remove_dir_all(&wrong).unwrap();
 }
+
+/// `--device wgpu` in a build without the `gpu` feature, or an unknown device, is an error that says
+/// what to do, before anything is written.
+#[test]
+fn a_device_this_build_cannot_run_is_refused_before_anything_is_written() {
+    let d = tmp("device");
+    let s = d.to_string_lossy().into_owned();
+    for args in [
+        vec![
+            "train", "--method", "dlc", "--preset", "smoke", "--device", "wgpu", "--out", &s,
+        ],
+        vec![
+            "reproduce",
+            "--preset",
+            "smoke",
+            "--device",
+            "wgpu",
+            "--out",
+            &s,
+        ],
+        vec![
+            "bench-train",
+            "--preset",
+            "smoke",
+            "--device",
+            "wgpu",
+            "--steps",
+            "1",
+        ],
+    ] {
+        if cfg!(feature = "gpu") {
+            break; // that build runs them
+        }
+        let (rc, err) = harness(&args);
+        assert_eq!(rc, 2, "{args:?}: {err}");
+        assert!(err.contains("--features gpu"), "{args:?}: {err}");
+        assert!(!d.exists(), "{args:?} wrote {}", d.display());
+    }
+    let (rc, err) = harness(&["train", "--method", "dlc", "--device", "tpu", "--out", &s]);
+    assert_eq!(rc, 2, "{err}");
+    assert!(err.contains("valid devices: cpu, wgpu"), "{err}");
+    assert!(!d.exists());
+}

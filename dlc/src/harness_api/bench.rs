@@ -13,6 +13,8 @@ use std::time::Instant;
 pub struct BenchResult {
     pub method: String,
     pub preset: String,
+    /// `cpu` or `wgpu` (`docs/dlc.md#devices`).
+    pub device: String,
     pub threads: usize,
     pub params: usize,
     pub batch: usize,
@@ -79,8 +81,7 @@ pub fn synthetic_replay(cfg: &DlcConfig, rng: &mut Rng) -> Replay {
 }
 
 /// Times `steps` train steps (after one warm-up) and 50 acting steps.
-pub fn bench_train(cfg: &DlcConfig, steps: usize) -> BenchResult {
-    let device = crate::default_device();
+pub fn bench_train(cfg: &DlcConfig, steps: usize, device: burn::tensor::Device) -> BenchResult {
     let mut rng = Rng::new(cfg.seed);
     let replay = synthetic_replay(cfg, &mut rng);
     let mut tr = Trainer::new(cfg.clone(), device.clone());
@@ -126,6 +127,7 @@ pub fn bench_train(cfg: &DlcConfig, steps: usize) -> BenchResult {
     BenchResult {
         method: cfg.method.name().into(),
         preset: cfg.preset.clone(),
+        device: cfg.device.name().into(),
         threads: rayon::current_num_threads(),
         params: tr.nets.num_params(),
         batch: cfg.batch,

@@ -15,7 +15,7 @@
 
 use crate::agent::{Policy, Racer, View, to_env_action};
 use crate::checkpoint;
-use crate::config::{DlcConfig, Method};
+use crate::config::{Device, DlcConfig, Method};
 use crate::rssm::ACT;
 use crate::seeds::Rng;
 use crate::weights;
@@ -24,11 +24,16 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
 
-static CACHE: OnceLock<Mutex<BTreeMap<PathBuf, Policy>>> = OnceLock::new();
+static CACHE: OnceLock<Mutex<BTreeMap<(PathBuf, Device), Policy>>> = OnceLock::new();
 
 /// Loads (once per process) the policy of a checkpoint spec `DIR[@N]`, a checkpoint file or a
-/// `.safetensors` weights file.
+/// `.safetensors` weights file, on the CPU (what every agent acts on).
 pub fn load_policy(spec: &str) -> anyhow::Result<Policy> {
+    load_policy_on(spec, Device::Cpu)
+}
+
+/// [`load_policy`] on `device` (`harness imagine --device`).
+pub fn load_policy_on(spec: &str, on: Device) -> anyhow::Result<Policy> {
     let weights = Path::new(spec);
     let path = if is_weights_file(weights) {
         weights.to_path_buf()
@@ -36,10 +41,11 @@ pub fn load_policy(spec: &str) -> anyhow::Result<Policy> {
         checkpoint::resolve(spec)?
     };
     let cache = CACHE.get_or_init(|| Mutex::new(BTreeMap::new()));
-    if let Some(p) = cache.lock().unwrap().get(&path) {
+    let key = (path.clone(), on);
+    if let Some(p) = cache.lock().unwrap().get(&key) {
         return Ok(p.clone());
     }
-    let device = crate::default_device();
+    let device = crate::device(on)?;
     let p = if is_weights_file(&path) {
         let (meta, nets) = weights::load(&path, &device)?;
         Policy::new(&meta.config, &device, &nets.world, &nets.actor)
@@ -47,7 +53,7 @@ pub fn load_policy(spec: &str) -> anyhow::Result<Policy> {
         let (tr, _) = checkpoint::load_trainer(&path, None, &device)?;
         Policy::new(&tr.cfg, &device, &tr.nets.world, &tr.nets.actor)
     };
-    cache.lock().unwrap().insert(path, p.clone());
+    cache.lock().unwrap().insert(key, p.clone());
     Ok(p)
 }
 

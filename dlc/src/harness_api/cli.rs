@@ -1,17 +1,25 @@
 //! Entry points of the harness subcommands `train`, `bench-train` and `imagine` (the harness parses
 //! arguments and writes files; the work is here).
 
-use crate::config::{DlcConfig, Method};
+use crate::config::{Device, DlcConfig, Method};
 use crate::harness_api::bench::{BenchResult, bench_train};
 use crate::harness_api::imagine::Image;
 use crate::train_loop::{McrEnv, RaceEnv, TrainOptions, TrainSummary, train};
 use anyhow::{Result, anyhow};
 
-/// The config of `--method M --preset P --seed S [--set KEY=VALUE ...]`.
-pub fn config(method: &str, preset: &str, seed: u64, sets: &[String]) -> Result<DlcConfig> {
+/// The config of `--method M --preset P --seed S [--set KEY=VALUE ...] [--device D]`.
+pub fn config(
+    method: &str,
+    preset: &str,
+    seed: u64,
+    sets: &[String],
+    device: &str,
+) -> Result<DlcConfig> {
     let m = Method::parse(method).map_err(|e| anyhow!(e))?;
+    let device = Device::parse(device).map_err(|e| anyhow!("--device: {e}"))?;
     DlcConfig::preset(preset, m, seed)
         .and_then(|c| c.with_overrides(sets))
+        .map(|c| c.on_device(device))
         .map_err(|e| anyhow!(e))
 }
 
@@ -25,7 +33,11 @@ pub fn train_command(cfg: &DlcConfig, opts: &mut TrainOptions) -> Result<TrainSu
 
 /// `harness bench-train --method M --preset P [--steps N] --json`.
 pub fn bench_command(cfg: &DlcConfig, steps: usize) -> Result<BenchResult> {
-    Ok(bench_train(cfg, steps.max(1)))
+    let device = crate::device(cfg.device)?;
+    if let Some(note) = crate::device_note(cfg) {
+        eprintln!("{note}");
+    }
+    Ok(bench_train(cfg, steps.max(1), device))
 }
 
 /// `harness imagine --checkpoint SPEC --track-seed S --context C --horizon H`: the figure's pixels.
@@ -34,8 +46,10 @@ pub fn imagine_command(
     track_seed: u64,
     context: usize,
     horizon: usize,
+    device: &str,
 ) -> Result<Image> {
-    let policy = crate::harness_api::checkpoint_agent::load_policy(checkpoint)?;
+    let device = Device::parse(device).map_err(|e| anyhow!("--device: {e}"))?;
+    let policy = crate::harness_api::checkpoint_agent::load_policy_on(checkpoint, device)?;
     let mut envr = McrEnv::training(((context + horizon) * policy.cfg.action_repeat) as u32)?;
     crate::harness_api::imagine::imagine(&policy, &mut envr, track_seed, context, horizon)
 }

@@ -20,18 +20,22 @@ pub struct Args {
     /// Override one config field, e.g. `--set batch=8` (repeatable; the keys are `config.json`'s).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
+    /// cpu, or wgpu (burn's GPU backend, in a build with `--features gpu`; docs/dlc.md#devices).
+    #[arg(long, default_value = "cpu")]
+    pub device: String,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let cfg = dlc::harness_api::cli::config(&a.method, &a.preset, 0, &a.sets)?;
+    let cfg = dlc::harness_api::cli::config(&a.method, &a.preset, 0, &a.sets, &a.device)?;
     let r = dlc::harness_api::cli::bench_command(&cfg, a.steps)?;
     if a.json {
         println!("{}", serde_json::to_string(&r)?);
     } else {
         println!(
-            "{} {}: {:.3} s per train step (median of {}, min {:.3}), {:.5} s per acting step (2 cars), {} params, peak {:.0} MiB, {} threads, {} grad shards, {} GRU gates, {} convs, final model loss {}",
+            "{} {} on {}: {:.3} s per train step (median of {}, min {:.3}), {:.5} s per acting step (2 cars), {} params, peak {:.0} MiB, {} threads, {} grad shards, {} GRU gates, {} convs, final model loss {}",
             r.method,
             r.preset,
+            r.device,
             r.train_step_s,
             r.train_steps_timed,
             r.train_step_min_s,

@@ -23,11 +23,19 @@ pub struct Args {
     /// The figure's PNG.
     #[arg(long)]
     pub png: PathBuf,
+    /// cpu, or wgpu (burn's GPU backend, in a build with `--features gpu`; docs/dlc.md#devices).
+    #[arg(long, default_value = "cpu")]
+    pub device: String,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let img =
-        dlc::harness_api::cli::imagine_command(&a.checkpoint, a.track_seed, a.context, a.horizon)?;
+    let img = dlc::harness_api::cli::imagine_command(
+        &a.checkpoint,
+        a.track_seed,
+        a.context,
+        a.horizon,
+        &a.device,
+    )?;
     write_labelled(&img, &a.png)?;
     eprintln!("wrote {}", a.png.display());
     Ok(())

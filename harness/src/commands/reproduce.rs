@@ -6,7 +6,7 @@
 //! always safe.
 
 use crate::reproduce::{self, ReproduceConfig, Unit};
-use anyhow::{Result, bail};
+use anyhow::{Result, anyhow, bail};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -38,10 +38,16 @@ pub struct Args {
     /// on 2 cores already keeps both busy during training. Results do not depend on N.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=64))]
     pub jobs: u16,
+    /// The device the trainings run on: cpu, or wgpu (burn's GPU backend, in a build with
+    /// `--features gpu`; docs/dlc.md#devices). Evaluations act on the CPU either way.
+    #[arg(long, default_value = "cpu")]
+    pub device: String,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let cfg = ReproduceConfig::preset(&a.preset, a.seed)?;
+    let device = dlc::config::Device::parse(&a.device).map_err(|e| anyhow!("--device: {e}"))?;
+    let mut cfg = ReproduceConfig::preset(&a.preset, a.seed)?;
+    cfg.train = cfg.train.on_device(device);
     let units = reproduce::plan(&cfg);
     if a.plan {
         for u in &units {
@@ -50,6 +56,8 @@ pub fn run(a: Args) -> Result<()> {
         return Ok(());
     }
     let out = a.out.clone().expect("clap requires --out without --plan");
+    // A device this build cannot run is an error before anything is written.
+    dlc::device(device)?;
     reproduce::open(&out, &cfg)?;
     let selected: Vec<Unit> = match (&a.unit, a.phase) {
         (Some(id), _) => {
