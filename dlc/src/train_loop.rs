@@ -227,6 +227,14 @@ fn open_run_dir(out: &Path, cfg: &DlcConfig) -> Result<PathBuf> {
         let old: DlcConfig = serde_json::from_slice(&std::fs::read(&cfg_path)?)
             .with_context(|| format!("{}: not a DLC config", cfg_path.display()))?;
         if !old.extended_by(cfg) {
+            if old.device != cfg.device {
+                bail!(
+                    "{}: this directory was trained on --device {}; resume it with --device {} (the device changes the numbers, so a run stays on one)",
+                    cfg_path.display(),
+                    old.device.name(),
+                    old.device.name()
+                );
+            }
             bail!(
                 "{}: this directory was trained with a different config (method {}, preset {}, seed {}); it differs in {} (directory → now); use another --out, or `--set KEY=VALUE` with the directory's values to resume it (only `races` may change, and only upwards: train longer)",
                 cfg_path.display(),

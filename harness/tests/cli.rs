@@ -341,3 +341,38 @@ fn a_device_this_build_cannot_run_is_refused_before_anything_is_written() {
     assert!(err.contains("valid devices: cpu, wgpu"), "{err}");
     assert!(!d.exists());
 }
+
+/// A training resumed on another device is refused, naming the device it ran on.
+#[test]
+fn a_training_resumed_on_another_device_is_refused() {
+    let d = tmp("other-device");
+    let s = d.to_string_lossy().into_owned();
+    let train = || {
+        harness(&[
+            "train",
+            "--method",
+            "individual",
+            "--preset",
+            "smoke",
+            "--out",
+            &s,
+        ])
+    };
+    let (rc, err) = train();
+    assert_eq!(rc, 0, "{err}");
+    // What `--device wgpu` writes: the device, and the flex-only kernels off.
+    let p = d.join("config.json");
+    let mut cfg: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+    cfg["device"] = "wgpu".into();
+    cfg["fused_gru"] = false.into();
+    cfg["gemm_convs"] = false.into();
+    std::fs::write(&p, serde_json::to_string_pretty(&cfg).unwrap()).unwrap();
+    let (rc, err) = train();
+    assert_eq!(rc, 2, "{err}");
+    assert!(
+        err.contains("trained on --device wgpu; resume it with --device wgpu"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -19,6 +19,7 @@ import argparse
 import json
 import math
 import statistics
+import sys
 import time
 
 import torch
@@ -200,9 +201,18 @@ def main():
     ap.add_argument('--config', help='a config.json written by `harness train` (overrides method/preset)')
     ap.add_argument('--threads', type=int, default=2)
     ap.add_argument('--steps', type=int, default=5)
+    ap.add_argument('--device', default='cpu',
+                    help='cpu (default), or cuda / cuda:N: the same step on a CUDA GPU (scripts/gpu/check.sh)')
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
+    cuda = args.device.startswith('cuda')
+    if cuda and not torch.cuda.is_available():
+        sys.exit(f'--device {args.device}: this torch {torch.__version__} sees no CUDA GPU '
+                 f'(torch.cuda.is_available() is False)')
+    if args.device != 'cpu':
+        # Every module and tensor below is made on the device.
+        torch.set_default_device(args.device)
     if args.config:
         c = json.load(open(args.config))
         c['lambda_'] = c.pop('lambda')
@@ -316,17 +326,29 @@ def main():
             clip_and_step(o, list(m.parameters()), c['grad_clip'])
         return float(model_loss)
 
+    sync = torch.cuda.synchronize if cuda else (lambda: None)
     times = []
     for i in range(args.steps + 1):
+        sync()
         t0 = time.perf_counter()
         ml = train_step()
+        sync()
         dt = time.perf_counter() - t0
         print(f'step {i}: {dt:.3f}s model_loss {ml:.2f}', flush=True)
         if i > 0:
             times.append(dt)
     print(json.dumps(dict(impl='pytorch', torch=torch.__version__, method=method, image_size=S, batch=B, seq_len=L,
-                          horizon=H, threads=args.threads, train_step_s=statistics.median(times),
-                          train_step_min_s=min(times))))
+                          horizon=H, threads=args.threads, device=args.device,
+                          train_step_s=statistics.median(times), train_step_min_s=min(times),
+                          peak_mib=peak_mib(cuda))))
+
+
+def peak_mib(cuda):
+    """Peak memory: the CUDA caching allocator's on a GPU, the process's maximum RSS on the CPU."""
+    if cuda:
+        return torch.cuda.max_memory_allocated() / 2**20
+    import resource
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
 if __name__ == '__main__':
