@@ -32,11 +32,52 @@ const REPS: usize = 2000;
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CompareConfig {
     pub agents: Vec<LabeledSpec>,
-    /// The committed baseline set (`results/reference/SET/agents/`).
+    /// The committed baseline set (`results/reference/SET/agents/`); unused with `run`.
     pub baselines: String,
     pub seeds: Vec<usize>,
     pub races_per_pairing: usize,
     pub max_steps: u32,
+    /// The methods' checkpoints of one stage of a finished `harness reproduce` instead of the
+    /// committed baselines (`harness compare --run DIR --stage N`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub run: Option<RunStage>,
+    /// Whether `racer` and `random` race as fixed references (`--no-references`: not).
+    #[serde(default = "yes", skip_serializing_if = "is_yes")]
+    pub references: bool,
+}
+
+/// One stage of a reproduce experiment: its directory as given, the stage and the run's preset.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunStage {
+    pub dir: String,
+    pub stage: usize,
+    pub preset: String,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn is_yes(b: &bool) -> bool {
+    *b
+}
+
+impl CompareConfig {
+    /// The method spec of seed `k`: the committed baseline, or the run's checkpoint at the stage.
+    fn method_spec(&self, m: Method, k: usize) -> String {
+        match &self.run {
+            None => format!("baseline:{m}:s{k}"),
+            Some(r) => format!("checkpoint:{}/train/{m}-s{k}@{}", r.dir, r.stage),
+        }
+    }
+
+    /// What the methods are, for titles and messages.
+    pub fn source(&self) -> String {
+        match &self.run {
+            None => format!("{} baselines", self.baselines),
+            Some(r) => format!("{} stage {}", r.dir, r.stage),
+        }
+    }
 }
 
 /// The round robin's agents for baseline seed `k`: the given agents, then the three methods, then
@@ -44,10 +85,11 @@ pub struct CompareConfig {
 /// label that a baseline or reference already uses is an error.
 pub fn roster(cfg: &CompareConfig, k: usize) -> Result<Vec<LabeledSpec>> {
     let mut out: Vec<LabeledSpec> = cfg.agents.clone();
+    let references: &[&str] = if cfg.references { &REFERENCES } else { &[] };
     let fixed = Method::ALL
         .iter()
-        .map(|m| (m.to_string(), format!("baseline:{m}:s{k}")))
-        .chain(REFERENCES.iter().map(|r| (r.to_string(), r.to_string())));
+        .map(|m| (m.to_string(), cfg.method_spec(*m, k)))
+        .chain(references.iter().map(|r| (r.to_string(), r.to_string())));
     for (label, spec) in fixed {
         let spec = AgentSpec::parse(&spec)?;
         if let Some(mine) = out.iter().find(|a| a.label == label) {
@@ -68,13 +110,19 @@ pub fn roster(cfg: &CompareConfig, k: usize) -> Result<Vec<LabeledSpec>> {
 pub fn tournament_config(cfg: &CompareConfig, k: usize) -> Result<RunConfig> {
     let mut t = RunConfig::tournament(roster(cfg, k)?, cfg.races_per_pairing, 1000 + k as u64);
     t.max_steps = cfg.max_steps;
-    t.meta = [
-        ("baselines", cfg.baselines.clone()),
-        ("replicate", format!("s{k}")),
-    ]
-    .into_iter()
-    .map(|(a, b)| (a.to_string(), b))
-    .collect();
+    let meta = match &cfg.run {
+        None => vec![
+            ("baselines", cfg.baselines.clone()),
+            ("replicate", format!("s{k}")),
+        ],
+        // As `scripts/protocol_tournament.sh` has always labelled a stage's rerun.
+        Some(r) => vec![
+            ("preset", r.preset.clone()),
+            ("replicate", k.to_string()),
+            ("stage", r.stage.to_string()),
+        ],
+    };
+    t.meta = meta.into_iter().map(|(a, b)| (a.to_string(), b)).collect();
     Ok(t)
 }
 
@@ -182,23 +230,25 @@ pub fn run(
 ) -> Result<Leaderboard> {
     ensure!(!cfg.seeds.is_empty(), "--seeds names no seed");
     ensure!(
-        !cfg.agents.is_empty(),
+        !cfg.agents.is_empty() || cfg.run.is_some(),
         "name at least one agent to compare: --agent SPEC (e.g. --agent racer, --agent \"mine@external:python3 scripts/external_agent.py\")"
     );
-    let valid = dlc::harness_api::checkpoint_agent::BASELINE_SEEDS;
-    for &k in &cfg.seeds {
+    if cfg.run.is_none() {
+        let valid = dlc::harness_api::checkpoint_agent::BASELINE_SEEDS;
+        for &k in &cfg.seeds {
+            ensure!(
+                k < valid,
+                "--seeds {k}: the {} baselines have seeds 0..{valid} (0,1,2)",
+                cfg.baselines
+            );
+        }
         ensure!(
-            k < valid,
-            "--seeds {k}: the {} baselines have seeds 0..{valid} (0,1,2)",
-            cfg.baselines
+            dlc::harness_api::checkpoint_agent::BASELINE_SETS.contains(&cfg.baselines.as_str()),
+            "--baselines {}: the committed sets are {}",
+            cfg.baselines,
+            dlc::harness_api::checkpoint_agent::BASELINE_SETS.join(", ")
         );
     }
-    ensure!(
-        dlc::harness_api::checkpoint_agent::BASELINE_SETS.contains(&cfg.baselines.as_str()),
-        "--baselines {}: the committed sets are {}",
-        cfg.baselines,
-        dlc::harness_api::checkpoint_agent::BASELINE_SETS.join(", ")
-    );
     let configs: Vec<RunConfig> = cfg
         .seeds
         .iter()
@@ -219,7 +269,7 @@ pub fn run(
         let dir = seed_dir(out, k);
         if progress {
             eprintln!(
-                "compare: baseline seed {k} ({} agents, {} races) in {}",
+                "compare: seed {k} ({} agents, {} races) in {}",
                 c.agents.len(),
                 c.races * c.pairings().len(),
                 dir.display()
@@ -234,7 +284,34 @@ pub fn run(
     Ok(lb)
 }
 
-/// `DIR/sK`: the round robin of baseline seed K.
+/// `--run DIR --stage N`: the stage of a reproduce experiment, checked against its
+/// `reproduce.json`, and the experiment's seed count.
+pub fn run_stage(dir: &Path, stage: usize) -> Result<(RunStage, usize)> {
+    let manifest = dir.join("reproduce.json");
+    let text = std::fs::read_to_string(&manifest).map_err(|e| {
+        anyhow::anyhow!(
+            "--run {}: no reproduce.json ({e}); --run names the --out of a `harness reproduce`",
+            dir.display()
+        )
+    })?;
+    let cfg: crate::reproduce::ReproduceConfig = serde_json::from_str(&text)
+        .map_err(|e| anyhow::anyhow!("{}: not a reproduce manifest: {e}", manifest.display()))?;
+    let every = cfg.train.checkpoint_every;
+    ensure!(
+        stage <= cfg.train.races && every > 0 && stage.is_multiple_of(every),
+        "--stage {stage}: the stages of {} are 0, {every}, … {} (every {every} races)",
+        dir.display(),
+        cfg.train.races
+    );
+    let run = RunStage {
+        dir: dir.display().to_string(),
+        stage,
+        preset: cfg.preset.clone(),
+    };
+    Ok((run, cfg.seeds as usize))
+}
+
+/// `DIR/sK`: the round robin of seed K.
 pub fn seed_dir(out: &Path, k: usize) -> PathBuf {
     out.join(format!("s{k}"))
 }
@@ -298,8 +375,8 @@ pub fn write(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<Vec<Pa
     let fig = LeaderboardFigure {
         lb,
         title: format!(
-            "harness compare: {} baselines, seeds {}, {} races per pairing",
-            cfg.baselines,
+            "harness compare: {}, seeds {}, {} races per pairing",
+            cfg.source(),
             cfg.seeds
                 .iter()
                 .map(|k| format!("s{k}"))

@@ -94,6 +94,8 @@ fn compare_races_the_baselines_and_resumes() {
         seeds: vec![1],
         races_per_pairing: 2,
         max_steps: 300,
+        run: None,
+        references: true,
     };
     let registry = default_registry();
     let lb = compare::run(&cfg, &out, &registry, false).unwrap();

@@ -376,3 +376,70 @@ fn a_training_resumed_on_another_device_is_refused() {
     );
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// `harness compare --run DIR --stage N --no-references` is the protocol's rerun of one stage: for
+/// each seed it writes the same run directory, to the byte, as the `harness tournament` command
+/// `scripts/protocol_tournament.sh` ran before it became a wrapper of compare (the command that
+/// made `results/reference/quick-r60-protocol/`).
+#[test]
+fn compare_on_a_reproduce_stage_is_the_protocol_tournament() {
+    let d = tmp("protocol-run");
+    let s = d.to_string_lossy().into_owned();
+    let (rc, err) = harness(&["reproduce", "--preset", "smoke", "--out", &s]);
+    assert_eq!(rc, 0, "{err}");
+    let out = tmp("protocol-compare");
+    let o = out.to_string_lossy().into_owned();
+    let (rc, err) = harness(&[
+        "compare",
+        "--run",
+        &s,
+        "--stage",
+        "2",
+        "--no-references",
+        "--races-per-pairing",
+        "2",
+        "--out",
+        &o,
+    ]);
+    assert_eq!(rc, 0, "{err}");
+    let old = tmp("protocol-tournament");
+    for k in 0..2 {
+        let t = format!("{s}/train");
+        let agents = format!(
+            "individual@checkpoint:{t}/individual-s{k}@2,joint@checkpoint:{t}/joint-s{k}@2,dlc@checkpoint:{t}/dlc-s{k}@2"
+        );
+        let dir = old.join(format!("s{k}"));
+        let (rc, err) = harness(&[
+            "tournament",
+            "--agents",
+            &agents,
+            "--races-per-pairing",
+            "2",
+            "--seed",
+            &(1000 + k).to_string(),
+            "--max-steps",
+            "1000",
+            "--meta",
+            "preset=smoke",
+            "--meta",
+            "stage=2",
+            "--meta",
+            &format!("replicate={k}"),
+            "--out",
+            &dir.to_string_lossy(),
+        ]);
+        assert_eq!(rc, 0, "{err}");
+        for f in ["run.json", "races.csv", "summary.csv", "win_matrix.csv"] {
+            let a = std::fs::read(out.join(format!("s{k}")).join(f)).unwrap();
+            let b = std::fs::read(dir.join(f)).unwrap();
+            assert!(a == b, "s{k}/{f} differs from the tournament command's");
+        }
+    }
+    assert!(out.join("leaderboard.csv").is_file());
+    let (rc, err) = harness(&["compare", "--run", &s, "--stage", "3", "--out", &o]);
+    assert_eq!(rc, 2, "{err}");
+    assert!(err.contains("the stages of"), "{err}");
+    for p in [&d, &out, &old] {
+        std::fs::remove_dir_all(p).unwrap();
+    }
+}

@@ -11,14 +11,25 @@ use std::path::PathBuf;
 pub struct Args {
     /// An agent to compare, SPEC or LABEL@SPEC (repeatable), e.g. `racer` or
     /// `"mine@external:python3 scripts/external_agent.py"`.
-    #[arg(long = "agent", required = true)]
+    #[arg(long = "agent", required_unless_present = "run")]
     pub agents: Vec<String>,
     /// The committed baseline set (results/reference/SET/agents/).
-    #[arg(long, default_value = "quick")]
+    #[arg(long, default_value = "quick", conflicts_with = "run")]
     pub baselines: String,
-    /// Baseline seeds, comma-separated: one round robin each.
-    #[arg(long, default_value = "0,1,2")]
-    pub seeds: String,
+    /// Race the methods' checkpoints of a finished `harness reproduce` DIR (with --stage) instead
+    /// of the committed baselines.
+    #[arg(long, value_name = "DIR", requires = "stage")]
+    pub run: Option<PathBuf>,
+    /// With --run: the stage (training races) whose checkpoints race, e.g. 60.
+    #[arg(long, requires = "run")]
+    pub stage: Option<usize>,
+    /// Leave out the fixed references `racer` and `random`.
+    #[arg(long)]
+    pub no_references: bool,
+    /// Seeds, comma-separated: one round robin each (default 0,1,2; with --run, every seed of the
+    /// run).
+    #[arg(long)]
+    pub seeds: Option<String>,
     /// Races per pairing (even: each track raced twice with the start slots swapped).
     #[arg(long, default_value_t = 100)]
     pub races_per_pairing: usize,
@@ -34,18 +45,22 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let seeds = a
-        .seeds
-        .split(',')
-        .map(|s| {
-            s.trim().parse::<usize>().with_context(|| {
-                format!(
-                    "--seeds {:?}: comma-separated seed indices, e.g. 0,1,2",
-                    a.seeds
-                )
+    let run = match (&a.run, a.stage) {
+        (Some(dir), Some(stage)) => Some(compare::run_stage(dir, stage)?),
+        _ => None,
+    };
+    let seeds = match (&a.seeds, &run) {
+        (Some(list), _) => list
+            .split(',')
+            .map(|s| {
+                s.trim().parse::<usize>().with_context(|| {
+                    format!("--seeds {list:?}: comma-separated seed indices, e.g. 0,1,2")
+                })
             })
-        })
-        .collect::<Result<Vec<_>>>()?;
+            .collect::<Result<Vec<_>>>()?,
+        (None, Some((_, n))) => (0..*n).collect(),
+        (None, None) => vec![0, 1, 2],
+    };
     let agents = a
         .agents
         .iter()
@@ -57,6 +72,8 @@ pub fn run(a: Args) -> Result<()> {
         seeds,
         races_per_pairing: a.races_per_pairing,
         max_steps: a.max_steps,
+        run: run.map(|(r, _)| r),
+        references: !a.no_references,
     };
     let registry = race::default_registry();
     let t0 = std::time::Instant::now();
