@@ -187,6 +187,9 @@ pub struct StagePanel {
     pub y_range: Option<(f64, f64)>,
     /// A dashed horizontal reference line (0.5 for win ratios).
     pub reference: Option<f64>,
+    /// Dashed levels of the scripted references (`racer`, `random`): what they score on the same
+    /// tracks, the mean over seeds (docs/protocol.md#figures).
+    pub levels: Vec<(String, f64)>,
     pub series: Vec<(String, BTreeMap<u64, Vec<f64>>)>,
     /// Methods in colour order, shared by all panels of a figure so a method keeps its colour;
     /// empty = by series position.
@@ -320,6 +323,7 @@ fn draw_stage_panel<DB: DrawingBackend>(
                 .iter()
                 .flat_map(|s| [s.mean.ci[0], s.mean.ci[1], s.iqm.point, s.mean.point])
                 .chain(panel.reference)
+                .chain(panel.levels.iter().map(|l| l.1))
                 .collect();
             let (lo, hi) = min_max(&ys);
             let m = ((hi - lo) * 0.08).max(1e-6);
@@ -368,6 +372,17 @@ fn draw_stage_panel<DB: DrawingBackend>(
             ))
             .map_err(pe)?;
     }
+    for (li, (_, y)) in panel.levels.iter().enumerate() {
+        let ink = level_ink(li);
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(x0 - pad, *y), (x1 + pad, *y)],
+                10,
+                5,
+                ink.stroke_width(2),
+            ))
+            .map_err(pe)?;
+    }
     let mut drawn = Vec::new();
     for (mi, (method, _)) in panel.series.iter().enumerate() {
         let color = panel.color(mi);
@@ -403,6 +418,28 @@ fn draw_stage_panel<DB: DrawingBackend>(
                 TriangleMarker::new((s.stage as f64, s.iqm.point), 7, color.stroke_width(2))
             }))
             .map_err(pe)?;
+    }
+    // The levels' labels last, so no band covers them.
+    for (li, (agent, y)) in panel.levels.iter().enumerate() {
+        let ink = level_ink(li);
+        use plotters::style::text_anchor::{HPos, Pos, VPos};
+        let at = local(&plot, chart.backend_coord(&(x1 + pad, *y)));
+        // At the right end (the last stage, where trained curves have left the start), above the
+        // line in the upper half of the panel and below it in the lower half.
+        let (dy, v) = if *y > (y0 + y1) / 2.0 {
+            (-4, VPos::Bottom)
+        } else {
+            (4, VPos::Top)
+        };
+        plot.draw(&Text::new(
+            format!("{agent} {}", tick(*y)),
+            (at.0 - 6, at.1 + dy),
+            (FONT, 14)
+                .into_font()
+                .color(&ink)
+                .pos(Pos::new(HPos::Right, v)),
+        ))
+        .map_err(pe)?;
     }
     // Legend beside the plot, so it never hides data.
     let text = (FONT, 15).into_font();
@@ -450,7 +487,41 @@ fn draw_stage_panel<DB: DrawingBackend>(
     legend
         .draw(&Text::new("IQM", (30, y + 58), text.clone()))
         .map_err(pe)?;
+    let mut y = y + 92;
+    for (li, (agent, _)) in panel.levels.iter().enumerate() {
+        let ink = level_ink(li);
+        legend
+            .draw(&PathElement::new(
+                vec![(4, y), (12, y)],
+                ink.stroke_width(2),
+            ))
+            .map_err(pe)?;
+        legend
+            .draw(&PathElement::new(
+                vec![(18, y), (26, y)],
+                ink.stroke_width(2),
+            ))
+            .map_err(pe)?;
+        legend
+            .draw(&Text::new(
+                short_label(agent, 14),
+                (32, y - 8),
+                text.clone(),
+            ))
+            .map_err(pe)?;
+        y += 24;
+    }
+    if !panel.levels.is_empty() {
+        legend
+            .draw(&Text::new("  same tracks", (4, y - 8), text.clone()))
+            .map_err(pe)?;
+    }
     Ok(())
+}
+
+/// The ink of the `i`-th reference level: dark, then light grey.
+fn level_ink(i: usize) -> RGBColor {
+    [RGBColor(70, 70, 70), RGBColor(150, 150, 150)][i % 2]
 }
 
 /// Tick text without spurious decimals ("500", "0.25").
@@ -830,6 +901,7 @@ mod tests {
             x_label: "training races".into(),
             y_range: Some((0.0, 1.0)),
             reference: Some(0.5),
+            levels: vec![("racer".into(), 0.9)],
             series: vec![("dlc".into(), a), ("individual".into(), b)],
             palette: vec![],
         }

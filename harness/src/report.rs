@@ -519,8 +519,13 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
     }
     if !grid.cells.is_empty() {
         let preset = grid.preset.unwrap_or_else(|| "custom".into());
-        out.files
-            .extend(write_panels(dir, &grid.cells, &order, &preset)?);
+        out.files.extend(write_panels(
+            dir,
+            &grid.cells,
+            &grid.levels,
+            &order,
+            &preset,
+        )?);
     }
     if out.missing.is_empty() {
         // A stale list from an earlier report would now be wrong.
@@ -539,7 +544,7 @@ fn legend_order(runs: &[PathBuf]) -> Result<Vec<String>> {
     for want in [RunKind::Tournament, RunKind::Eval] {
         for run in runs {
             let cfg = run_dir::read_config(run)?;
-            if cfg.kind == want {
+            if cfg.kind == want && !cfg.meta.contains_key("reference") {
                 for a in &cfg.agents {
                     if !order.contains(&a.label) {
                         order.push(a.label.clone());
@@ -564,7 +569,12 @@ struct StageGrid {
     checkpoint_ratings: Vec<Vec<String>>,
     units: UnitMap,
     preset: Option<String>,
+    /// (panel, reference agent) → replicate → value: the dashed levels of panels C and D.
+    levels: PanelLevels,
 }
+
+/// (panel, reference agent) → replicate → value.
+type PanelLevels = BTreeMap<(char, String), BTreeMap<String, f64>>;
 
 /// Rebuilds every run's own summaries (into `out`) and collects the stage grid from them; a run
 /// that fails to summarise is reported in `out.missing`.
@@ -593,6 +603,8 @@ fn stage_grid(dir: &Path, runs: &[PathBuf], out: &mut ReportOutcome) -> Result<S
                 out.files.extend(write_eval(run, &s)?);
                 if let (Some(st), Some(r)) = (stage, &rep) {
                     put(&mut grid.cells, 'D', &s.agent, st, r, s.mean.point);
+                } else if let (Some(r), true) = (&rep, cfg.meta.contains_key("reference")) {
+                    put_level(&mut grid.levels, 'D', &s.agent, r, s.mean.point);
                 }
                 Ok(None)
             }),
@@ -616,13 +628,26 @@ fn stage_grid(dir: &Path, runs: &[PathBuf], out: &mut ReportOutcome) -> Result<S
         if grid.preset.is_none() && stage.is_some() {
             grid.preset = cfg.meta.get("preset").cloned();
         }
-        if let (Some(s), Some(st), Some(r)) = (summary, stage, &rep) {
+        if let (Some(s), Some(st), Some(r)) = (&summary, stage, &rep) {
             // Relative to the report root, so the same experiment reports the same bytes anywhere.
             let rel = run.strip_prefix(dir).unwrap_or(run).display().to_string();
-            add_tournament(&mut grid, &cfg, &s, st, r, &rel);
+            add_tournament(&mut grid, &cfg, s, st, r, &rel);
+        } else if let (Some(s), Some(r), true) =
+            (&summary, &rep, cfg.meta.contains_key("reference"))
+        {
+            for a in &s.agents {
+                put_level(&mut grid.levels, 'C', &a.agent, r, a.mean_score);
+            }
         }
     }
     Ok(grid)
+}
+
+fn put_level(levels: &mut PanelLevels, panel: char, agent: &str, rep: &str, value: f64) {
+    levels
+        .entry((panel, agent.to_string()))
+        .or_default()
+        .insert(rep.to_string(), value);
 }
 
 fn put(cells: &mut PanelCells, panel: char, method: &str, stage: u64, rep: &str, value: f64) {
@@ -768,6 +793,7 @@ pub fn stage_panels(cells: &PanelCells, order: &[String]) -> Vec<StagePanel> {
                 x_label: "training races".into(),
                 y_range: yr,
                 reference,
+                levels: Vec::new(),
                 series,
                 palette: order.to_vec(),
             })
@@ -775,13 +801,40 @@ pub fn stage_panels(cells: &PanelCells, order: &[String]) -> Vec<StagePanel> {
         .collect()
 }
 
+/// Each panel's reference levels: (agent, mean over replicates, replicates), in `REFERENCES`
+/// order.
+fn panel_levels(levels: &PanelLevels, tag: char) -> Vec<(String, f64, usize)> {
+    crate::reproduce::REFERENCES
+        .iter()
+        .filter_map(|r| {
+            let reps = levels.get(&(tag, r.to_string()))?;
+            let mean = reps.values().sum::<f64>() / reps.len() as f64;
+            Some((r.to_string(), mean, reps.len()))
+        })
+        .collect()
+}
+
 fn write_panels(
     dir: &Path,
     cells: &PanelCells,
+    levels: &PanelLevels,
     order: &[String],
     preset: &str,
 ) -> Result<Vec<PathBuf>> {
-    let panels = stage_panels(cells, order);
+    let mut panels = stage_panels(cells, order);
+    let mut level_rows = Vec::new();
+    for p in &mut panels {
+        let tag = p.tag.chars().next().expect("a panel has a tag");
+        for (agent, mean, reps) in panel_levels(levels, tag) {
+            level_rows.push(vec![
+                p.tag.clone(),
+                agent.clone(),
+                reps.to_string(),
+                f(mean),
+            ]);
+            p.levels.push((agent, mean));
+        }
+    }
     let mut files = Vec::new();
     let mut sums = Vec::new();
     let mut rows = Vec::new();
@@ -829,6 +882,14 @@ fn write_panels(
     let p = dir.join("stage_summary.csv");
     write_csv(&p, &header, &rows)?;
     files.push(p);
+    if !level_rows.is_empty() {
+        let header: Vec<String> = ["panel", "agent", "seeds", "mean"]
+            .map(String::from)
+            .to_vec();
+        let p = dir.join("reference_levels.csv");
+        write_csv(&p, &header, &level_rows)?;
+        files.push(p);
+    }
     let combined = figures::CombinedFigure {
         panels: panels.iter().zip(&sums).map(|(p, s)| (p, &s[..])).collect(),
         preset,

@@ -1,11 +1,13 @@
 //! `harness reproduce`: the paper's experiment (docs/protocol.md) as a list of independent units —
-//! train(method, seed), tournament(seed, stage), single(method, seed, stage), report — each writing its
+//! train(method, seed), tournament(seed, stage), single(method, seed, stage), references(seed),
+//! report — each writing its
 //! own run directory, each resumable, each runnable anywhere (`--unit ID`, e.g. as a Slurm array task:
 //! `scripts/slurm/reproduce.sh`) in any order once its inputs exist.
 //!
 //! Layout of a reproduce directory:
 //! `reproduce.json` (preset and full config) · `train/<method>-s<k>/` (dlc training runs) ·
-//! `tournament/s<k>/stage-<N>/` · `single/<method>/s<k>/stage-<N>/` · `report/` (figures, CSVs).
+//! `tournament/s<k>/stage-<N>/` · `single/<method>/s<k>/stage-<N>/` · `references/s<k>/` (the
+//! scripted references' levels) · the report's figures and CSVs at the root.
 
 use crate::run_dir::RunConfig;
 use crate::{eval, report, tournament};
@@ -97,8 +99,15 @@ pub enum Unit {
         replicate: u64,
         stage: usize,
     },
+    /// `racer` and `random` on the seed's tracks: the dashed reference levels of panels C and D.
+    References {
+        replicate: u64,
+    },
     Report,
 }
+
+/// The scripted references whose levels panels C and D draw (docs/protocol.md#figures).
+pub const REFERENCES: [&str; 2] = ["racer", "random"];
 
 impl Unit {
     /// The unit's id as `--unit` takes it: `train:dlc:s0`, `tournament:s0:50`, `single:joint:s1:100`, `report`.
@@ -111,6 +120,7 @@ impl Unit {
                 replicate,
                 stage,
             } => format!("single:{}:s{replicate}:{stage}", method.name()),
+            Unit::References { replicate } => format!("references:s{replicate}"),
             Unit::Report => "report".into(),
         }
     }
@@ -118,7 +128,7 @@ impl Unit {
     pub fn parse(id: &str) -> Result<Unit> {
         let bad = || {
             anyhow::anyhow!(
-                "unit `{id}` is not of the form train:METHOD:sK, tournament:sK:STAGE, single:METHOD:sK:STAGE or report"
+                "unit `{id}` is not of the form train:METHOD:sK, tournament:sK:STAGE, single:METHOD:sK:STAGE, references:sK or report"
             )
         };
         let rep = |s: &str| {
@@ -142,6 +152,7 @@ impl Unit {
                 replicate: rep(k)?,
                 stage: st.parse().map_err(|_| bad())?,
             },
+            ["references", k] => Unit::References { replicate: rep(k)? },
             ["report"] => Unit::Report,
             _ => return Err(bad()),
         })
@@ -151,7 +162,7 @@ impl Unit {
     pub fn phase(&self) -> u8 {
         match self {
             Unit::Train { .. } => 0,
-            Unit::Tournament { .. } | Unit::Single { .. } => 1,
+            Unit::Tournament { .. } | Unit::Single { .. } | Unit::References { .. } => 1,
             Unit::Report => 2,
         }
     }
@@ -176,6 +187,7 @@ pub fn plan(cfg: &ReproduceConfig) -> Vec<Unit> {
                 });
             }
         }
+        units.push(Unit::References { replicate });
     }
     units.push(Unit::Report);
     units
@@ -222,6 +234,9 @@ fn unit_dir(root: &Path, unit: &Unit) -> Option<PathBuf> {
             *replicate,
             *stage,
         )),
+        Unit::References { replicate } => {
+            Some(root.join("references").join(format!("s{replicate}")))
+        }
         Unit::Report => None,
     }
 }
@@ -318,6 +333,23 @@ fn meta(
     .collect()
 }
 
+/// The meta of a references unit's runs: no `stage` (they are levels, not points of a curve) and
+/// `reference`, which the report reads them by.
+fn reference_meta(
+    cfg: &ReproduceConfig,
+    replicate: u64,
+    what: &str,
+) -> std::collections::BTreeMap<String, String> {
+    [
+        ("preset", cfg.preset.clone()),
+        ("replicate", format!("s{replicate}")),
+        ("reference", what.to_string()),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect()
+}
+
 /// Runs one unit (idempotent: a finished unit is skipped, an interrupted one resumes).
 pub fn run_unit(
     root: &Path,
@@ -375,6 +407,42 @@ pub fn run_unit(
             eval::run(&rc, &dir, registry, progress)
                 .and_then(|_| report::rebuild_run(&dir))
                 .with_context(|| format!("unit {}", unit.id()))?;
+        }
+        Unit::References { replicate } => {
+            // The same tracks as the seed's tournaments and single-agent runs, so the levels are
+            // what a scripted driver scores on exactly those tracks.
+            let dir = unit_dir(root, unit).expect("a references unit has a directory");
+            let labeled = |r: &str| LabeledSpec {
+                label: r.into(),
+                spec: AgentSpec {
+                    name: r.into(),
+                    arg: None,
+                },
+            };
+            let mut meta = reference_meta(cfg, *replicate, "round robin");
+            let seed = mix(&[TAG_TOURNAMENT, cfg.master_seed, *replicate]);
+            let mut rc = RunConfig::tournament(
+                REFERENCES.iter().map(|r| labeled(r)).collect(),
+                cfg.races_per_pairing,
+                seed,
+            );
+            rc.max_steps = cfg.max_steps;
+            rc.meta = meta.clone();
+            let rr = dir.join("round-robin");
+            tournament::run(&rc, &rr, registry, progress)
+                .and_then(|_| report::rebuild_run(&rr))
+                .with_context(|| format!("unit {}", unit.id()))?;
+            meta.insert("reference".into(), "alone".into());
+            for r in REFERENCES {
+                let seed = mix(&[TAG_SINGLE, cfg.master_seed, *replicate]);
+                let mut rc = RunConfig::eval(labeled(r), cfg.single_races, seed);
+                rc.max_steps = cfg.max_steps;
+                rc.meta = meta.clone();
+                let d = dir.join(r);
+                eval::run(&rc, &d, registry, progress)
+                    .and_then(|_| report::rebuild_run(&d))
+                    .with_context(|| format!("unit {}", unit.id()))?;
+            }
         }
         Unit::Report => {
             let _lock = dlc::files::DirLock::acquire(root)?;
@@ -501,8 +569,9 @@ mod tests {
             "protocol: 11 stages"
         );
         let units = plan(&cfg);
-        // 3 methods × 5 seeds training; 5 seeds × 11 stages × (1 tournament + 3 single); report.
-        assert_eq!(units.len(), 15 + 5 * 11 * 4 + 1);
+        // 3 methods × 5 seeds training; 5 seeds × 11 stages × (1 tournament + 3 single); one
+        // references unit per seed; report.
+        assert_eq!(units.len(), 15 + 5 * 11 * 4 + 5 + 1);
         let ids: std::collections::BTreeSet<String> = units.iter().map(Unit::id).collect();
         assert_eq!(ids.len(), units.len());
         for u in &units {

@@ -232,6 +232,29 @@ fn a_moved_reproduce_resumes_under_another_spelling_of_its_path() {
     let s = d.to_string_lossy().into_owned();
     let (rc, err) = harness(&["reproduce", "--preset", "smoke", "--out", &s]);
     assert_eq!(rc, 0, "{err}");
+    // The references unit gives panels C and D their dashed levels: racer far above random.
+    let levels = std::fs::read_to_string(d.join("reference_levels.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = levels
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    let keys: Vec<(&str, &str)> = rows.iter().map(|r| (r[0], r[1])).collect();
+    assert_eq!(
+        keys,
+        [
+            ("C", "racer"),
+            ("C", "random"),
+            ("D", "racer"),
+            ("D", "random")
+        ],
+        "{levels}"
+    );
+    for pair in rows.chunks(2) {
+        let mean = |r: &Vec<&str>| r[3].parse::<f64>().unwrap();
+        assert!(mean(&pair[0]) > mean(&pair[1]) + 50.0, "{levels}");
+        assert_eq!(pair[0][2], "2", "a level per seed: {levels}");
+    }
     let unit = "tournament/s0/stage-00002";
     let races = std::fs::read(d.join(unit).join("races.csv")).unwrap();
     let summary = std::fs::read(d.join("stage_summary.csv")).unwrap();
