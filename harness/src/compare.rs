@@ -52,6 +52,8 @@ pub struct RunStage {
     pub dir: String,
     pub stage: usize,
     pub preset: String,
+    /// The experiment's seed count (its `reproduce.json`).
+    pub seeds: usize,
 }
 
 fn yes() -> bool {
@@ -233,7 +235,16 @@ pub fn run(
         !cfg.agents.is_empty() || cfg.run.is_some(),
         "name at least one agent to compare: --agent SPEC (e.g. --agent racer, --agent \"mine@external:python3 scripts/external_agent.py\")"
     );
-    if cfg.run.is_none() {
+    if let Some(r) = &cfg.run {
+        for &k in &cfg.seeds {
+            ensure!(
+                k < r.seeds,
+                "--seeds {k}: {} has seeds 0..{} (its reproduce.json)",
+                r.dir,
+                r.seeds
+            );
+        }
+    } else {
         let valid = dlc::harness_api::checkpoint_agent::BASELINE_SEEDS;
         for &k in &cfg.seeds {
             ensure!(
@@ -307,6 +318,7 @@ pub fn run_stage(dir: &Path, stage: usize) -> Result<(RunStage, usize)> {
         dir: dir.display().to_string(),
         stage,
         preset: cfg.preset.clone(),
+        seeds: cfg.seeds as usize,
     };
     Ok((run, cfg.seeds as usize))
 }

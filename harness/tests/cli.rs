@@ -462,6 +462,11 @@ fn compare_on_a_reproduce_stage_is_the_protocol_tournament() {
     let (rc, err) = harness(&["compare", "--run", &s, "--stage", "3", "--out", &o]);
     assert_eq!(rc, 2, "{err}");
     assert!(err.contains("the stages of"), "{err}");
+    let (rc, err) = harness(&[
+        "compare", "--run", &s, "--stage", "2", "--seeds", "5", "--out", &o,
+    ]);
+    assert_eq!(rc, 2, "{err}");
+    assert!(err.contains("has seeds 0..2"), "{err}");
     for p in [&d, &out, &old] {
         std::fs::remove_dir_all(p).unwrap();
     }
