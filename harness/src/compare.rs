@@ -296,8 +296,8 @@ pub fn run(
 }
 
 /// `--run DIR --stage N`: the stage of a reproduce experiment, checked against its
-/// `reproduce.json`, and the experiment's seed count.
-pub fn run_stage(dir: &Path, stage: usize) -> Result<(RunStage, usize)> {
+/// `reproduce.json`.
+pub fn run_stage(dir: &Path, stage: usize) -> Result<RunStage> {
     let manifest = dir.join("reproduce.json");
     let text = std::fs::read_to_string(&manifest).map_err(|e| {
         anyhow::anyhow!(
@@ -314,13 +314,12 @@ pub fn run_stage(dir: &Path, stage: usize) -> Result<(RunStage, usize)> {
         dir.display(),
         cfg.train.races
     );
-    let run = RunStage {
+    Ok(RunStage {
         dir: dir.display().to_string(),
         stage,
         preset: cfg.preset.clone(),
         seeds: cfg.seeds as usize,
-    };
-    Ok((run, cfg.seeds as usize))
+    })
 }
 
 /// `DIR/sK`: the round robin of seed K.

@@ -412,17 +412,13 @@ pub fn run_unit(
             // The same tracks as the seed's tournaments and single-agent runs, so the levels are
             // what a scripted driver scores on exactly those tracks.
             let dir = unit_dir(root, unit).expect("a references unit has a directory");
-            let labeled = |r: &str| LabeledSpec {
-                label: r.into(),
-                spec: AgentSpec {
-                    name: r.into(),
-                    arg: None,
-                },
-            };
             let mut meta = reference_meta(cfg, *replicate, "round robin");
             let seed = mix(&[TAG_TOURNAMENT, cfg.master_seed, *replicate]);
             let mut rc = RunConfig::tournament(
-                REFERENCES.iter().map(|r| labeled(r)).collect(),
+                REFERENCES
+                    .iter()
+                    .map(|r| LabeledSpec::parse(r))
+                    .collect::<Result<_, _>>()?,
                 cfg.races_per_pairing,
                 seed,
             );
@@ -435,7 +431,7 @@ pub fn run_unit(
             meta.insert("reference".into(), "alone".into());
             for r in REFERENCES {
                 let seed = mix(&[TAG_SINGLE, cfg.master_seed, *replicate]);
-                let mut rc = RunConfig::eval(labeled(r), cfg.single_races, seed);
+                let mut rc = RunConfig::eval(LabeledSpec::parse(r)?, cfg.single_races, seed);
                 rc.max_steps = cfg.max_steps;
                 rc.meta = meta.clone();
                 let d = dir.join(r);

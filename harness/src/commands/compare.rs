@@ -58,7 +58,7 @@ pub fn run(a: Args) -> Result<()> {
                 })
             })
             .collect::<Result<Vec<_>>>()?,
-        (None, Some((_, n))) => (0..*n).collect(),
+        (None, Some(r)) => (0..r.seeds).collect(),
         (None, None) => vec![0, 1, 2],
     };
     let agents = a
@@ -72,7 +72,7 @@ pub fn run(a: Args) -> Result<()> {
         seeds,
         races_per_pairing: a.races_per_pairing,
         max_steps: a.max_steps,
-        run: run.map(|(r, _)| r),
+        run,
         references: !a.no_references,
     };
     let registry = race::default_registry();
