@@ -20,6 +20,15 @@ fn tmp(name: &str) -> std::path::PathBuf {
     d
 }
 
+/// A finished smoke reproduce in a fresh temp directory, as (path, path as a string).
+fn smoke_reproduce(name: &str) -> (std::path::PathBuf, String) {
+    let d = tmp(name);
+    let s = d.to_string_lossy().into_owned();
+    let (rc, err) = harness(&["reproduce", "--preset", "smoke", "--out", &s]);
+    assert_eq!(rc, 0, "{err}");
+    (d, s)
+}
+
 #[test]
 fn a_negative_number_says_what_is_valid() {
     let (rc, err) = harness(&["track", "--seed", "-1", "--json"]);
@@ -187,10 +196,7 @@ fn trace_streams_refuses_actions_outside_the_box_and_says_what_it_ignored() {
 /// blocks the rerun, and the rerun leaves none of it.
 #[test]
 fn a_resumed_reproduce_removes_the_temp_files_a_kill_left() {
-    let d = tmp("resume");
-    let s = d.to_string_lossy().into_owned();
-    let (rc, err) = harness(&["reproduce", "--preset", "smoke", "--out", &s]);
-    assert_eq!(rc, 0, "{err}");
+    let (d, s) = smoke_reproduce("resume");
     let stale = [
         d.join(".panel_A.png.999999.tmp"),
         d.join("tournament/s0/stage-00002/.races.csv.999999.tmp"),
@@ -228,10 +234,7 @@ fn a_resumed_reproduce_removes_the_temp_files_a_kill_left() {
 /// reruns the lost unit to the same rows.
 #[test]
 fn a_moved_reproduce_resumes_under_another_spelling_of_its_path() {
-    let d = tmp("moved-from");
-    let s = d.to_string_lossy().into_owned();
-    let (rc, err) = harness(&["reproduce", "--preset", "smoke", "--out", &s]);
-    assert_eq!(rc, 0, "{err}");
+    let (d, _) = smoke_reproduce("moved-from");
     // The references unit gives panels C and D their dashed levels: racer far above random.
     let levels = std::fs::read_to_string(d.join("reference_levels.csv")).unwrap();
     let rows: Vec<Vec<&str>> = levels
@@ -406,10 +409,7 @@ fn a_training_resumed_on_another_device_is_refused() {
 /// made `results/reference/quick-r60-protocol/`).
 #[test]
 fn compare_on_a_reproduce_stage_is_the_protocol_tournament() {
-    let d = tmp("protocol-run");
-    let s = d.to_string_lossy().into_owned();
-    let (rc, err) = harness(&["reproduce", "--preset", "smoke", "--out", &s]);
-    assert_eq!(rc, 0, "{err}");
+    let (d, s) = smoke_reproduce("protocol-run");
     let out = tmp("protocol-compare");
     let o = out.to_string_lossy().into_owned();
     let (rc, err) = harness(&[
