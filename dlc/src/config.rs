@@ -629,26 +629,20 @@ impl DlcConfig {
     /// The fields whose values differ from `other`'s, as `key: self → other` (config.json's keys, in
     /// its order), for an error that says what changed.
     pub fn differences(&self, other: &DlcConfig) -> Vec<String> {
-        let (a, b) = (
-            serde_json::to_value(self).expect("config serialises"),
-            serde_json::to_value(other).expect("config serialises"),
-        );
+        // `device` is omitted from a CPU config's JSON (config.json stays as before); compare it
+        // on both sides all the same.
+        let json = |c: &DlcConfig| {
+            let mut v = serde_json::to_value(c).expect("config serialises");
+            v["device"] = c.device.name().into();
+            v
+        };
+        let (a, b) = (json(self), json(other));
         let (Some(a), Some(b)) = (a.as_object(), b.as_object()) else {
             return vec![];
         };
-        // A key one side omits (`device` on the CPU) has its default there.
-        let default = |k: &str| match k {
-            "device" => serde_json::Value::String(Device::Cpu.name().into()),
-            _ => serde_json::Value::Null,
-        };
-        let get = |o: &serde_json::Map<String, serde_json::Value>, k: &str| {
-            o.get(k).cloned().unwrap_or_else(|| default(k))
-        };
-        let mut keys: Vec<&String> = a.keys().collect();
-        keys.extend(b.keys().filter(|k| !a.contains_key(*k)));
-        keys.into_iter()
-            .filter_map(|k| {
-                let (v, w) = (get(a, k), get(b, k));
+        a.iter()
+            .filter_map(|(k, v)| {
+                let w = b.get(k).unwrap_or(&serde_json::Value::Null);
                 (v != w).then(|| format!("{k}: {v} → {w}"))
             })
             .collect()

@@ -20,6 +20,21 @@ fn tmp(name: &str) -> std::path::PathBuf {
     d
 }
 
+/// `harness train` of `individual` at the smoke preset with training seed `seed` into `out`.
+fn smoke_train(seed: &str, out: &str) -> (i32, String) {
+    harness(&[
+        "train",
+        "--method",
+        "individual",
+        "--preset",
+        "smoke",
+        "--seed",
+        seed,
+        "--out",
+        out,
+    ])
+}
+
 /// A finished smoke reproduce in a fresh temp directory, as (path, path as a string).
 fn smoke_reproduce(name: &str) -> (std::path::PathBuf, String) {
     let d = tmp(name);
@@ -292,19 +307,7 @@ fn a_moved_reproduce_resumes_under_another_spelling_of_its_path() {
 fn a_config_without_a_training_does_not_poison_the_directory() {
     let wrong = tmp("poison-wrong");
     let w = wrong.to_string_lossy().into_owned();
-    let train = |seed: &str, out: &str| {
-        harness(&[
-            "train",
-            "--method",
-            "individual",
-            "--preset",
-            "smoke",
-            "--seed",
-            seed,
-            "--out",
-            out,
-        ])
-    };
+    let train = smoke_train;
     let (rc, err) = train("1", &w);
     assert_eq!(rc, 0, "{err}");
     // What a kill just after writing the wrong command's config leaves.
@@ -373,17 +376,7 @@ fn a_device_this_build_cannot_run_is_refused_before_anything_is_written() {
 fn a_training_resumed_on_another_device_is_refused() {
     let d = tmp("other-device");
     let s = d.to_string_lossy().into_owned();
-    let train = || {
-        harness(&[
-            "train",
-            "--method",
-            "individual",
-            "--preset",
-            "smoke",
-            "--out",
-            &s,
-        ])
-    };
+    let train = || smoke_train("0", &s);
     let (rc, err) = train();
     assert_eq!(rc, 0, "{err}");
     // What `--device wgpu` writes: the device, and the flex-only kernels off.
