@@ -187,13 +187,43 @@ pub struct StagePanel {
     pub y_range: Option<(f64, f64)>,
     /// A dashed horizontal reference line (0.5 for win ratios).
     pub reference: Option<f64>,
-    /// Dashed levels of the scripted references (`racer`, `random`): what they score on the same
-    /// tracks, the mean over seeds (docs/protocol.md#figures).
-    pub levels: Vec<(String, f64)>,
+    /// Dashed levels of the scripted references (`racer`, `random`): what they score or win on
+    /// the same tracks, the mean over seeds (docs/protocol.md#figures).
+    pub levels: Vec<(String, Level)>,
     pub series: Vec<(String, BTreeMap<u64, Vec<f64>>)>,
     /// Methods in colour order, shared by all panels of a figure so a method keeps its colour;
     /// empty = by series position.
     pub palette: Vec<String>,
+}
+
+/// A reference's dashed level in a stage panel.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Level {
+    /// One value for every stage (a score, which does not depend on the methods).
+    Flat(f64),
+    /// One value per stage (a win ratio against that stage's checkpoints).
+    PerStage(BTreeMap<u64, f64>),
+}
+
+impl Level {
+    fn values(&self) -> Vec<f64> {
+        match self {
+            Level::Flat(y) => vec![*y],
+            Level::PerStage(m) => m.values().copied().collect(),
+        }
+    }
+
+    /// The line to draw between the x limits, and its right end (where its label goes).
+    fn line(&self, x0: f64, x1: f64) -> (Vec<(f64, f64)>, (f64, f64)) {
+        match self {
+            Level::Flat(y) => (vec![(x0, *y), (x1, *y)], (x1, *y)),
+            Level::PerStage(m) => {
+                let pts: Vec<(f64, f64)> = m.iter().map(|(&s, &y)| (s as f64, y)).collect();
+                let end = pts.last().copied().unwrap_or((x1, 0.0));
+                (pts, end)
+            }
+        }
+    }
 }
 
 impl StagePanel {
@@ -323,7 +353,7 @@ fn draw_stage_panel<DB: DrawingBackend>(
                 .iter()
                 .flat_map(|s| [s.mean.ci[0], s.mean.ci[1], s.iqm.point, s.mean.point])
                 .chain(panel.reference)
-                .chain(panel.levels.iter().map(|l| l.1))
+                .chain(panel.levels.iter().flat_map(|l| l.1.values()))
                 .collect();
             let (lo, hi) = min_max(&ys);
             let m = ((hi - lo) * 0.08).max(1e-6);
@@ -372,16 +402,22 @@ fn draw_stage_panel<DB: DrawingBackend>(
             ))
             .map_err(pe)?;
     }
-    for (li, (_, y)) in panel.levels.iter().enumerate() {
+    for (li, (_, level)) in panel.levels.iter().enumerate() {
         let ink = level_ink(li);
+        let (line, _) = level.line(x0 - pad, x1 + pad);
         chart
             .draw_series(DashedLineSeries::new(
-                vec![(x0 - pad, *y), (x1 + pad, *y)],
+                line.clone(),
                 10,
                 5,
                 ink.stroke_width(2),
             ))
             .map_err(pe)?;
+        if matches!(level, Level::PerStage(_)) {
+            chart
+                .draw_series(line.iter().map(|&p| Cross::new(p, 4, ink.stroke_width(2))))
+                .map_err(pe)?;
+        }
     }
     let mut drawn = Vec::new();
     for (mi, (method, _)) in panel.series.iter().enumerate() {
@@ -420,19 +456,26 @@ fn draw_stage_panel<DB: DrawingBackend>(
             .map_err(pe)?;
     }
     // The levels' labels last, so no band covers them.
-    for (li, (agent, y)) in panel.levels.iter().enumerate() {
+    for (li, (agent, level)) in panel.levels.iter().enumerate() {
         let ink = level_ink(li);
         use plotters::style::text_anchor::{HPos, Pos, VPos};
-        let at = local(&plot, chart.backend_coord(&(x1 + pad, *y)));
-        // At the right end (the last stage, where trained curves have left the start), above the
-        // line in the upper half of the panel and below it in the lower half.
-        let (dy, v) = if *y > (y0 + y1) / 2.0 {
+        let (_, (x, y)) = level.line(x0 - pad, x1 + pad);
+        let at = local(&plot, chart.backend_coord(&(x, y)));
+        // At the right end (the last stage, where trained curves have left the start), on the
+        // side of the line away from the panel's middle, unless that side has no room.
+        let room = 0.07 * (y1 - y0);
+        let above = if y > (y0 + y1) / 2.0 {
+            y1 - y > room
+        } else {
+            y - y0 < room
+        };
+        let (dy, v) = if above {
             (-4, VPos::Bottom)
         } else {
             (4, VPos::Top)
         };
         plot.draw(&Text::new(
-            format!("{agent} {}", tick(*y)),
+            format!("{agent} {}", tick(y)),
             (at.0 - 6, at.1 + dy),
             (FONT, 14)
                 .into_font()
@@ -511,9 +554,13 @@ fn draw_stage_panel<DB: DrawingBackend>(
             .map_err(pe)?;
         y += 24;
     }
-    if !panel.levels.is_empty() {
+    if let Some((_, level)) = panel.levels.first() {
+        let note = match level {
+            Level::Flat(_) => "  same tracks",
+            Level::PerStage(_) => "  vs the methods",
+        };
         legend
-            .draw(&Text::new("  same tracks", (4, y - 8), text.clone()))
+            .draw(&Text::new(note, (4, y - 8), text.clone()))
             .map_err(pe)?;
     }
     Ok(())
@@ -901,7 +948,7 @@ mod tests {
             x_label: "training races".into(),
             y_range: Some((0.0, 1.0)),
             reference: Some(0.5),
-            levels: vec![("racer".into(), 0.9)],
+            levels: vec![("racer".into(), Level::Flat(0.9))],
             series: vec![("dlc".into(), a), ("individual".into(), b)],
             palette: vec![],
         }

@@ -13,7 +13,9 @@
 //!   single-agent evals) are combined into panels A–D (docs/protocol.md#figures):
 //!   `stage_summary.csv`, `panel_{A,B,C,D}.{png,svg}` and `competition_combined.{png,svg}`, plus
 //!   `checkpoint_ratings.csv` (every checkpoint's Bradley–Terry rating within its tournament).
-//!   Units that are missing or incomplete are listed in `missing.txt` and returned.
+//!   Runs whose `meta` carries `reference` (reproduce's references units) give the panels' dashed
+//!   levels instead, written to `reference_levels.csv`. Units that are missing or incomplete are
+//!   listed in `missing.txt` and returned.
 //!
 //! Conventions of the stage panels: an agent's label is its method; B compares every method with
 //! the run's `baseline` meta value (default `individual`, else the first agent).
@@ -569,12 +571,12 @@ struct StageGrid {
     checkpoint_ratings: Vec<Vec<String>>,
     units: UnitMap,
     preset: Option<String>,
-    /// (panel, reference agent) → replicate → value: the dashed levels of panels C and D.
+    /// The dashed levels of the references in panels A–D.
     levels: PanelLevels,
 }
 
-/// (panel, reference agent) → replicate → value.
-type PanelLevels = BTreeMap<(char, String), BTreeMap<String, f64>>;
+/// (panel, reference agent) → stage (none: one level for every stage) → replicate → value.
+type PanelLevels = BTreeMap<(char, String), BTreeMap<Option<u64>, BTreeMap<String, f64>>>;
 
 /// Rebuilds every run's own summaries (into `out`) and collects the stage grid from them; a run
 /// that fails to summarise is reported in `out.missing`.
@@ -584,7 +586,9 @@ fn stage_grid(dir: &Path, runs: &[PathBuf], out: &mut ReportOutcome) -> Result<S
         let cfg = run_dir::read_config(run)?;
         let stage = cfg.meta.get("stage").and_then(|s| s.parse::<u64>().ok());
         let rep = cfg.meta.get("replicate").cloned();
+        let is_reference = cfg.meta.contains_key("reference");
         let (kind_name, who) = match cfg.kind {
+            RunKind::Tournament if is_reference => ("references", String::new()),
             RunKind::Tournament => ("tournament", String::new()),
             RunKind::Eval => ("single", cfg.agents[0].label.clone()),
         };
@@ -603,8 +607,8 @@ fn stage_grid(dir: &Path, runs: &[PathBuf], out: &mut ReportOutcome) -> Result<S
                 out.files.extend(write_eval(run, &s)?);
                 if let (Some(st), Some(r)) = (stage, &rep) {
                     put(&mut grid.cells, 'D', &s.agent, st, r, s.mean.point);
-                } else if let (Some(r), true) = (&rep, cfg.meta.contains_key("reference")) {
-                    put_level(&mut grid.levels, 'D', &s.agent, r, s.mean.point);
+                } else if let (Some(r), true) = (&rep, is_reference) {
+                    put_level(&mut grid.levels, 'D', &s.agent, None, r, s.mean.point);
                 }
                 Ok(None)
             }),
@@ -629,25 +633,67 @@ fn stage_grid(dir: &Path, runs: &[PathBuf], out: &mut ReportOutcome) -> Result<S
             grid.preset = cfg.meta.get("preset").cloned();
         }
         if let (Some(s), Some(st), Some(r)) = (&summary, stage, &rep) {
-            // Relative to the report root, so the same experiment reports the same bytes anywhere.
-            let rel = run.strip_prefix(dir).unwrap_or(run).display().to_string();
-            add_tournament(&mut grid, &cfg, s, st, r, &rel);
-        } else if let (Some(s), Some(r), true) =
-            (&summary, &rep, cfg.meta.contains_key("reference"))
-        {
+            if is_reference {
+                add_stage_levels(&mut grid.levels, &cfg, s, st, r);
+            } else {
+                // Relative to the report root, so the same experiment reports the same bytes
+                // anywhere.
+                let rel = run.strip_prefix(dir).unwrap_or(run).display().to_string();
+                add_tournament(&mut grid, &cfg, s, st, r, &rel);
+            }
+        } else if let (Some(s), Some(r), true) = (&summary, &rep, is_reference) {
             for a in &s.agents {
-                put_level(&mut grid.levels, 'C', &a.agent, r, a.mean_score);
+                put_level(&mut grid.levels, 'C', &a.agent, None, r, a.mean_score);
             }
         }
     }
     Ok(grid)
 }
 
-fn put_level(levels: &mut PanelLevels, panel: char, agent: &str, rep: &str, value: f64) {
+fn put_level(
+    levels: &mut PanelLevels,
+    panel: char,
+    agent: &str,
+    stage: Option<u64>,
+    rep: &str,
+    value: f64,
+) {
     levels
         .entry((panel, agent.to_string()))
         .or_default()
+        .entry(stage)
+        .or_default()
         .insert(rep.to_string(), value);
+}
+
+/// The references raced against a stage's checkpoints (a tournament with a field): each
+/// reference's win ratio against the methods is its panel A level at that stage, its win ratio
+/// against the baseline its panel B level.
+fn add_stage_levels(
+    levels: &mut PanelLevels,
+    cfg: &RunConfig,
+    s: &TournamentSummary,
+    stage: u64,
+    rep: &str,
+) {
+    let field = cfg.field.unwrap_or(0);
+    let b = baseline_index(cfg, s);
+    for (i, a) in s.agents.iter().enumerate().skip(field) {
+        put_level(levels, 'A', &a.agent, Some(stage), rep, a.win_ratio);
+        if let Some(w) = s.win_ratio(i, b) {
+            put_level(levels, 'B', &a.agent, Some(stage), rep, w);
+        }
+    }
+}
+
+/// The agent that panel B compares the others with: the run's `baseline` meta value (default
+/// `individual`, else the first agent).
+fn baseline_index(cfg: &RunConfig, s: &TournamentSummary) -> usize {
+    cfg.meta
+        .get("baseline")
+        .and_then(|b| s.labels.iter().position(|l| l == b))
+        .or_else(|| s.labels.iter().position(|l| l == "individual"))
+        .unwrap_or(0)
 }
 
 fn put(cells: &mut PanelCells, panel: char, method: &str, stage: u64, rep: &str, value: f64) {
@@ -669,14 +715,7 @@ fn add_tournament(
     rep: &str,
     run: &str,
 ) {
-    let baseline = cfg
-        .meta
-        .get("baseline")
-        .cloned()
-        .filter(|b| s.labels.contains(b))
-        .or_else(|| s.labels.iter().find(|l| *l == "individual").cloned())
-        .unwrap_or_else(|| s.labels[0].clone());
-    let b = s.labels.iter().position(|l| *l == baseline).unwrap();
+    let b = baseline_index(cfg, s);
     for (i, a) in s.agents.iter().enumerate() {
         grid.checkpoint_ratings.push(vec![
             rep.to_string(),
@@ -702,7 +741,7 @@ fn missing_units(units: &UnitMap) -> Vec<String> {
     let reps: BTreeSet<&String> = units.keys().map(|k| &k.1).collect();
     let stages: BTreeSet<u64> = units.keys().map(|k| k.2).collect();
     let mut missing = Vec::new();
-    for kind in ["tournament", "single"] {
+    for kind in ["tournament", "single", "references"] {
         let whos: BTreeSet<&String> = units.keys().filter(|k| k.0 == kind).map(|k| &k.3).collect();
         for r in &reps {
             for &s in &stages {
@@ -801,18 +840,35 @@ pub fn stage_panels(cells: &PanelCells, order: &[String]) -> Vec<StagePanel> {
         .collect()
 }
 
-/// Each panel's reference levels: (agent, mean over replicates, replicates), in `REFERENCES`
-/// order.
-fn panel_levels(levels: &PanelLevels, tag: char) -> Vec<(String, f64, usize)> {
+/// Each panel's reference levels, in `REFERENCES` order: the agent, its level, and one row per
+/// stage (none for a flat level) of (stage, replicates, mean over them).
+fn panel_levels(levels: &PanelLevels, tag: char) -> Vec<(String, figures::Level, Vec<LevelRow>)> {
     crate::reproduce::REFERENCES
         .iter()
         .filter_map(|r| {
-            let reps = levels.get(&(tag, r.to_string()))?;
-            let mean = reps.values().sum::<f64>() / reps.len() as f64;
-            Some((r.to_string(), mean, reps.len()))
+            let by_stage = levels.get(&(tag, r.to_string()))?;
+            let rows: Vec<LevelRow> = by_stage
+                .iter()
+                .map(|(&stage, reps)| {
+                    let mean = reps.values().sum::<f64>() / reps.len() as f64;
+                    (stage, reps.len(), mean)
+                })
+                .collect();
+            let level = match rows.as_slice() {
+                [(None, _, mean)] => figures::Level::Flat(*mean),
+                _ => figures::Level::PerStage(
+                    rows.iter()
+                        .filter_map(|&(st, _, mean)| Some((st?, mean)))
+                        .collect(),
+                ),
+            };
+            Some((r.to_string(), level, rows))
         })
         .collect()
 }
+
+/// One row of `reference_levels.csv`: the stage (none: every stage), the replicates, the mean.
+type LevelRow = (Option<u64>, usize, f64);
 
 fn write_panels(
     dir: &Path,
@@ -825,14 +881,17 @@ fn write_panels(
     let mut level_rows = Vec::new();
     for p in &mut panels {
         let tag = p.tag.chars().next().expect("a panel has a tag");
-        for (agent, mean, reps) in panel_levels(levels, tag) {
-            level_rows.push(vec![
-                p.tag.clone(),
-                agent.clone(),
-                reps.to_string(),
-                f(mean),
-            ]);
-            p.levels.push((agent, mean));
+        for (agent, level, rows) in panel_levels(levels, tag) {
+            for (stage, reps, mean) in rows {
+                level_rows.push(vec![
+                    p.tag.clone(),
+                    agent.clone(),
+                    stage.map(|s| s.to_string()).unwrap_or_default(),
+                    reps.to_string(),
+                    f(mean),
+                ]);
+            }
+            p.levels.push((agent, level));
         }
     }
     let mut files = Vec::new();
@@ -883,7 +942,7 @@ fn write_panels(
     write_csv(&p, &header, &rows)?;
     files.push(p);
     if !level_rows.is_empty() {
-        let header: Vec<String> = ["panel", "agent", "seeds", "mean"]
+        let header: Vec<String> = ["panel", "agent", "stage", "seeds", "mean"]
             .map(String::from)
             .to_vec();
         let p = dir.join("reference_levels.csv");
@@ -933,6 +992,19 @@ mod tests {
                     false,
                 )
                 .unwrap();
+                // The references against the stage's three "methods".
+                let mut refs = t.clone();
+                refs.field = Some(3);
+                refs.agents
+                    .extend(entries_from_list("racer,random").unwrap());
+                refs.meta.insert("reference".into(), "against".into());
+                tournament::run(
+                    &refs,
+                    &root.join(format!("r/seed-{rep}/stage-{stage}")),
+                    &reg,
+                    false,
+                )
+                .unwrap();
                 for a in &agents {
                     if rep == 1 && stage == 50 && a.label == "joint" {
                         continue; // a missing single-agent unit
@@ -951,7 +1023,19 @@ mod tests {
             }
         }
         let out = rebuild(&root).unwrap();
-        assert_eq!(out.runs.len(), 4 + 11);
+        assert_eq!(out.runs.len(), 4 + 4 + 11);
+        // The references runs give A and B a level per stage and no cell of their own.
+        let levels = Table::read(&root.join("reference_levels.csv")).unwrap();
+        let keys: Vec<String> = levels.rows.iter().map(|r| r[..4].join(" ")).collect();
+        let want: Vec<String> = ["A", "B"]
+            .iter()
+            .flat_map(|p| {
+                ["racer", "random"]
+                    .iter()
+                    .flat_map(move |a| ["0", "50"].map(|s| format!("{p} {a} {s} 2")))
+            })
+            .collect();
+        assert_eq!(keys, want);
         let t = Table::read(&root.join("stage_summary.csv")).unwrap();
         let panels: std::collections::BTreeSet<&str> =
             t.rows.iter().map(|r| r[0].as_str()).collect();

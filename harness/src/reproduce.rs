@@ -1,13 +1,14 @@
 //! `harness reproduce`: the paper's experiment (docs/protocol.md) as a list of independent units —
 //! train(method, seed), tournament(seed, stage), single(method, seed, stage), references(seed),
-//! report — each writing its
+//! references(seed, stage), report — each writing its
 //! own run directory, each resumable, each runnable anywhere (`--unit ID`, e.g. as a Slurm array task:
 //! `scripts/slurm/reproduce.sh`) in any order once its inputs exist.
 //!
 //! Layout of a reproduce directory:
 //! `reproduce.json` (preset and full config) · `train/<method>-s<k>/` (dlc training runs) ·
 //! `tournament/s<k>/stage-<N>/` · `single/<method>/s<k>/stage-<N>/` · `references/s<k>/` (the
-//! scripted references' levels) · the report's figures and CSVs at the root.
+//! scripted references' levels) · `references/s<k>/stage-<N>/` (the references against that
+//! stage's checkpoints) · the report's figures and CSVs at the root.
 
 use crate::run_dir::RunConfig;
 use crate::{eval, report, tournament};
@@ -103,10 +104,16 @@ pub enum Unit {
     References {
         replicate: u64,
     },
+    /// `racer` and `random` each against the three checkpoints of a stage, on the stage
+    /// tournament's tracks: the dashed levels of panels A and B.
+    StageReferences {
+        replicate: u64,
+        stage: usize,
+    },
     Report,
 }
 
-/// The scripted references whose levels panels C and D draw (docs/protocol.md#figures).
+/// The scripted references whose levels panels A–D draw (docs/protocol.md#figures).
 pub const REFERENCES: [&str; 2] = ["racer", "random"];
 
 impl Unit {
@@ -121,6 +128,9 @@ impl Unit {
                 stage,
             } => format!("single:{}:s{replicate}:{stage}", method.name()),
             Unit::References { replicate } => format!("references:s{replicate}"),
+            Unit::StageReferences { replicate, stage } => {
+                format!("references:s{replicate}:{stage}")
+            }
             Unit::Report => "report".into(),
         }
     }
@@ -128,7 +138,7 @@ impl Unit {
     pub fn parse(id: &str) -> Result<Unit> {
         let bad = || {
             anyhow::anyhow!(
-                "unit `{id}` is not of the form train:METHOD:sK, tournament:sK:STAGE, single:METHOD:sK:STAGE, references:sK or report"
+                "unit `{id}` is not of the form train:METHOD:sK, tournament:sK:STAGE, single:METHOD:sK:STAGE, references:sK, references:sK:STAGE or report"
             )
         };
         let rep = |s: &str| {
@@ -153,6 +163,10 @@ impl Unit {
                 stage: st.parse().map_err(|_| bad())?,
             },
             ["references", k] => Unit::References { replicate: rep(k)? },
+            ["references", k, st] => Unit::StageReferences {
+                replicate: rep(k)?,
+                stage: st.parse().map_err(|_| bad())?,
+            },
             ["report"] => Unit::Report,
             _ => return Err(bad()),
         })
@@ -162,7 +176,10 @@ impl Unit {
     pub fn phase(&self) -> u8 {
         match self {
             Unit::Train { .. } => 0,
-            Unit::Tournament { .. } | Unit::Single { .. } | Unit::References { .. } => 1,
+            Unit::Tournament { .. }
+            | Unit::Single { .. }
+            | Unit::References { .. }
+            | Unit::StageReferences { .. } => 1,
             Unit::Report => 2,
         }
     }
@@ -186,6 +203,7 @@ pub fn plan(cfg: &ReproduceConfig) -> Vec<Unit> {
                     stage,
                 });
             }
+            units.push(Unit::StageReferences { replicate, stage });
         }
         units.push(Unit::References { replicate });
     }
@@ -236,6 +254,9 @@ fn unit_dir(root: &Path, unit: &Unit) -> Option<PathBuf> {
         )),
         Unit::References { replicate } => {
             Some(root.join("references").join(format!("s{replicate}")))
+        }
+        Unit::StageReferences { replicate, stage } => {
+            Some(stage_dir(root.join("references"), *replicate, *stage))
         }
         Unit::Report => None,
     }
@@ -333,6 +354,20 @@ fn meta(
     .collect()
 }
 
+/// The round robin of a stage's three checkpoints. Paired design: the same tracks for every
+/// pairing and stage of a replicate.
+fn stage_tournament(root: &Path, cfg: &ReproduceConfig, replicate: u64, stage: usize) -> RunConfig {
+    let agents = Method::ALL
+        .iter()
+        .map(|m| checkpoint_agent(root, *m, replicate, stage))
+        .collect();
+    let seed = mix(&[TAG_TOURNAMENT, cfg.master_seed, replicate]);
+    let mut rc = RunConfig::tournament(agents, cfg.races_per_pairing, seed);
+    rc.max_steps = cfg.max_steps;
+    rc.meta = meta(cfg, replicate, stage);
+    rc
+}
+
 /// The meta of a references unit's runs: no `stage` (they are levels, not points of a curve) and
 /// `reference`, which the report reads them by.
 fn reference_meta(
@@ -379,16 +414,22 @@ pub fn run_unit(
             }
         }
         Unit::Tournament { replicate, stage } => {
-            let agents = Method::ALL
-                .iter()
-                .map(|m| checkpoint_agent(root, *m, *replicate, *stage))
-                .collect();
-            // Paired design: the same tracks for every pairing and stage of a replicate.
-            let seed = mix(&[TAG_TOURNAMENT, cfg.master_seed, *replicate]);
-            let mut rc = RunConfig::tournament(agents, cfg.races_per_pairing, seed);
-            rc.max_steps = cfg.max_steps;
-            rc.meta = meta(cfg, *replicate, *stage);
+            let rc = stage_tournament(root, cfg, *replicate, *stage);
             let dir = unit_dir(root, unit).expect("a tournament unit has a directory");
+            tournament::run(&rc, &dir, registry, progress)
+                .and_then(|_| report::rebuild_run(&dir))
+                .with_context(|| format!("unit {}", unit.id()))?;
+        }
+        Unit::StageReferences { replicate, stage } => {
+            // The stage's tournament with the references added as challengers of its field.
+            let mut rc = stage_tournament(root, cfg, *replicate, *stage);
+            rc.field = Some(rc.agents.len());
+            for r in REFERENCES {
+                rc.agents.push(LabeledSpec::parse(r)?);
+            }
+            rc.meta
+                .insert("reference".into(), "against the methods".into());
+            let dir = unit_dir(root, unit).expect("a references unit has a directory");
             tournament::run(&rc, &dir, registry, progress)
                 .and_then(|_| report::rebuild_run(&dir))
                 .with_context(|| format!("unit {}", unit.id()))?;
@@ -565,9 +606,9 @@ mod tests {
             "protocol: 11 stages"
         );
         let units = plan(&cfg);
-        // 3 methods × 5 seeds training; 5 seeds × 11 stages × (1 tournament + 3 single); one
-        // references unit per seed; report.
-        assert_eq!(units.len(), 15 + 5 * 11 * 4 + 5 + 1);
+        // 3 methods × 5 seeds training; 5 seeds × 11 stages × (1 tournament + 3 single + the
+        // references against the stage); one references unit per seed; report.
+        assert_eq!(units.len(), 15 + 5 * 11 * 5 + 5 + 1);
         let ids: std::collections::BTreeSet<String> = units.iter().map(Unit::id).collect();
         assert_eq!(ids.len(), units.len());
         for u in &units {

@@ -83,6 +83,36 @@ mod tests {
     }
 
     #[test]
+    fn a_field_races_only_the_challengers_against_it_on_the_same_tracks() {
+        let round_robin = cfg();
+        let mut c = round_robin.clone();
+        c.agents = entries_from_list("random,pure-pursuit,racer,a@random:seed=3").unwrap();
+        c.field = Some(2);
+        assert_eq!(c.pairings(), vec![(0, 2), (0, 3), (1, 2), (1, 3)]);
+        let j = jobs(&c);
+        assert_eq!(j.len(), 4 * 4);
+        for job in &j {
+            assert_eq!(
+                job.setup.track_seed,
+                jobs(&round_robin)[job.race_in_pairing].setup.track_seed
+            );
+        }
+        let r = Registry::builtin();
+        c.validate(&r).unwrap();
+        // A round robin's run.json has no `field`, so the committed ones read back unchanged.
+        assert!(
+            !serde_json::to_string(&round_robin)
+                .unwrap()
+                .contains("field")
+        );
+        for bad in [0, 4] {
+            c.field = Some(bad);
+            let e = c.validate(&r).unwrap_err().to_string();
+            assert!(e.contains("field") && e.contains("of 4 agents"), "{e}");
+        }
+    }
+
+    #[test]
     fn bad_configs_are_rejected_with_what_is_valid() {
         let r = Registry::builtin();
         let mut c = cfg();

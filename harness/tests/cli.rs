@@ -250,28 +250,53 @@ fn a_resumed_reproduce_removes_the_temp_files_a_kill_left() {
 #[test]
 fn a_moved_reproduce_resumes_under_another_spelling_of_its_path() {
     let (d, _) = smoke_reproduce("moved-from");
-    // The references unit gives panels C and D their dashed levels: racer far above random.
+    // The references units give every panel its dashed levels: in A and B a win ratio against
+    // each stage's checkpoints, in C and D one score for all stages; racer above random in each.
     let levels = std::fs::read_to_string(d.join("reference_levels.csv")).unwrap();
+    assert!(
+        levels.starts_with("panel,agent,stage,seeds,mean\n"),
+        "{levels}"
+    );
     let rows: Vec<Vec<&str>> = levels
         .lines()
         .skip(1)
         .map(|l| l.split(',').collect())
         .collect();
-    let keys: Vec<(&str, &str)> = rows.iter().map(|r| (r[0], r[1])).collect();
-    assert_eq!(
-        keys,
-        [
-            ("C", "racer"),
-            ("C", "random"),
-            ("D", "racer"),
-            ("D", "random")
-        ],
-        "{levels}"
+    let keys: Vec<String> = rows
+        .iter()
+        .map(|r| format!("{}{}{}", r[0], r[1], r[2]))
+        .collect();
+    let mut want = Vec::new();
+    for panel in ["A", "B"] {
+        for agent in ["racer", "random"] {
+            want.extend(["0", "1", "2"].map(|st| format!("{panel}{agent}{st}")));
+        }
+    }
+    want.extend(["Cracer", "Crandom", "Dracer", "Drandom"].map(String::from));
+    assert_eq!(keys, want, "{levels}");
+    assert!(
+        rows.iter().all(|r| r[3] == "2"),
+        "a level per seed: {levels}"
     );
-    for pair in rows.chunks(2) {
-        let mean = |r: &Vec<&str>| r[3].parse::<f64>().unwrap();
-        assert!(mean(&pair[0]) > mean(&pair[1]) + 50.0, "{levels}");
-        assert_eq!(pair[0][2], "2", "a level per seed: {levels}");
+    let mean = |panel: &str, agent: &str, stage: &str| -> f64 {
+        let r = rows
+            .iter()
+            .find(|r| (r[0], r[1], r[2]) == (panel, agent, stage))
+            .unwrap();
+        r[4].parse().unwrap()
+    };
+    for panel in ["A", "B"] {
+        for st in ["0", "1", "2"] {
+            let (hi, lo) = (mean(panel, "racer", st), mean(panel, "random", st));
+            assert!((0.0..=1.0).contains(&hi) && (0.0..=1.0).contains(&lo));
+            assert!(hi > lo, "{panel} stage {st}: {levels}");
+        }
+    }
+    for panel in ["C", "D"] {
+        assert!(
+            mean(panel, "racer", "") > mean(panel, "random", "") + 50.0,
+            "{levels}"
+        );
     }
     let unit = "tournament/s0/stage-00002";
     let races = std::fs::read(d.join(unit).join("races.csv")).unwrap();

@@ -30,6 +30,10 @@ pub struct RunConfig {
     pub direction: DirectionChoice,
     pub start_order: StartChoice,
     pub max_steps: u32,
+    /// A tournament's field: `Some(n)` races each agent after the first n against each of those n
+    /// and against no other (the references against a stage's methods); `None` is the round robin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub field: Option<usize>,
     /// Free labels carried into reports, e.g. `preset`, `stage`, `replicate`, `baseline`.
     #[serde(default)]
     pub meta: BTreeMap<String, String>,
@@ -46,6 +50,7 @@ impl RunConfig {
             direction: DirectionChoice::Random,
             start_order: StartChoice::Identity,
             max_steps: 1000,
+            field: None,
             meta: BTreeMap::new(),
         }
     }
@@ -97,6 +102,14 @@ impl RunConfig {
                     "a tournament needs at least two agents (got {})",
                     self.agents.len()
                 );
+                if let Some(n) = self.field {
+                    ensure!(
+                        (1..self.agents.len()).contains(&n),
+                        "a tournament's field must hold at least one agent and leave at least one to \
+                         race it: {n} of {} agents",
+                        self.agents.len()
+                    );
+                }
                 ensure!(
                     self.races >= 2 && self.races.is_multiple_of(2),
                     "--races-per-pairing must be a positive even number (each track is raced twice with the start \
@@ -105,6 +118,7 @@ impl RunConfig {
                 );
             }
             RunKind::Eval => {
+                ensure!(self.field.is_none(), "an evaluation has no field");
                 ensure!(
                     self.agents.len() == 1,
                     "an evaluation has exactly one agent"
@@ -133,11 +147,14 @@ impl RunConfig {
         }
     }
 
-    /// The pairings (a, b) with a < b, in order.
+    /// The pairings (a, b) with a < b, in order: every pair, or with a field of n the pairs of a
+    /// field agent (a < n) and another (b ≥ n).
     pub fn pairings(&self) -> Vec<(usize, usize)> {
         let k = self.agents.len();
+        let field = self.field.unwrap_or(k);
         (0..k)
             .flat_map(|a| (a + 1..k).map(move |b| (a, b)))
+            .filter(|&(a, b)| self.field.is_none() || (a < field && b >= field))
             .collect()
     }
 }
