@@ -213,6 +213,19 @@ impl Level {
         }
     }
 
+    /// The lowest and highest y of the line's last segment, which its label must clear.
+    fn tail(&self) -> (f64, f64) {
+        match self {
+            Level::Flat(y) => (*y, *y),
+            Level::PerStage(m) => {
+                let mut back = m.values().rev().copied();
+                let last = back.next().unwrap_or(0.0);
+                let prev = back.next().unwrap_or(last);
+                (last.min(prev), last.max(prev))
+            }
+        }
+    }
+
     /// The line to draw between the x limits, and its right end (where its label goes).
     fn line(&self, x0: f64, x1: f64) -> (Vec<(f64, f64)>, (f64, f64)) {
         match self {
@@ -460,15 +473,20 @@ fn draw_stage_panel<DB: DrawingBackend>(
         let ink = level_ink(li);
         use plotters::style::text_anchor::{HPos, Pos, VPos};
         let (_, (x, y)) = level.line(x0 - pad, x1 + pad);
-        let at = local(&plot, chart.backend_coord(&(x, y)));
         // At the right end (the last stage, where trained curves have left the start), on the
-        // side of the line away from the panel's middle, unless that side has no room.
-        let room = 0.07 * (y1 - y0);
+        // side of the line away from the panel's middle, unless that side has no room, and clear
+        // of the line's last segment.
+        let room = 0.05 * (y1 - y0);
         let above = if y > (y0 + y1) / 2.0 {
             y1 - y > room
         } else {
             y - y0 < room
         };
+        let (lo, hi) = level.tail();
+        let at = local(
+            &plot,
+            chart.backend_coord(&(x, if above { hi } else { lo })),
+        );
         let (dy, v) = if above {
             (-4, VPos::Bottom)
         } else {

@@ -24,7 +24,8 @@ pub struct Args {
     /// Print the units (`PHASE ID` per line) and exit.
     #[arg(long, conflicts_with_all = ["unit", "phase"])]
     pub plan: bool,
-    /// Run only this unit (e.g. train:dlc:s0, tournament:s1:50, single:joint:s0:100, report).
+    /// Run only this unit (e.g. train:dlc:s0, tournament:s1:50, single:joint:s0:100,
+    /// references:s0:50, references:s0, report).
     #[arg(long, conflicts_with = "phase")]
     pub unit: Option<String>,
     /// Run only the units of this phase (0 train, 1 tournaments and single-agent runs, 2 report).
