@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// smoke (seconds), quick (3 methods × 3 seeds that learn; 80–120 min of training and 9 of
+    /// smoke (seconds), quick (3 methods × 3 seeds that learn; 80–120 min of training and 11 of
     /// 1000-step evaluations on 2 cores, measured) or paper (the protocol's numbers).
     #[arg(long, default_value = "smoke")]
     pub preset: String,
