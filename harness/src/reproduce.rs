@@ -416,9 +416,10 @@ pub fn run_unit(
         Unit::Tournament { replicate, stage } => {
             let rc = stage_tournament(root, cfg, *replicate, *stage);
             let dir = unit_dir(root, unit).expect("a tournament unit has a directory");
-            tournament::run(&rc, &dir, registry, progress)
-                .and_then(|_| report::rebuild_run(&dir))
+            let o = tournament::run(&rc, &dir, registry, progress)
+                .and_then(|o| report::rebuild_run(&dir).map(|_| o))
                 .with_context(|| format!("unit {}", unit.id()))?;
+            say_if_resumed(unit, &[o]);
         }
         Unit::StageReferences { replicate, stage } => {
             // The stage's tournament with the references added as challengers of its field.
@@ -430,9 +431,10 @@ pub fn run_unit(
             rc.meta
                 .insert("reference".into(), "against the methods".into());
             let dir = unit_dir(root, unit).expect("a references unit has a directory");
-            tournament::run(&rc, &dir, registry, progress)
-                .and_then(|_| report::rebuild_run(&dir))
+            let o = tournament::run(&rc, &dir, registry, progress)
+                .and_then(|o| report::rebuild_run(&dir).map(|_| o))
                 .with_context(|| format!("unit {}", unit.id()))?;
+            say_if_resumed(unit, &[o]);
         }
         Unit::Single {
             method,
@@ -445,9 +447,10 @@ pub fn run_unit(
             rc.max_steps = cfg.max_steps;
             rc.meta = meta(cfg, *replicate, *stage);
             let dir = unit_dir(root, unit).expect("a single-agent unit has a directory");
-            eval::run(&rc, &dir, registry, progress)
-                .and_then(|_| report::rebuild_run(&dir))
+            let o = eval::run(&rc, &dir, registry, progress)
+                .and_then(|o| report::rebuild_run(&dir).map(|_| o))
                 .with_context(|| format!("unit {}", unit.id()))?;
+            say_if_resumed(unit, &[o]);
         }
         Unit::References { replicate } => {
             // The same tracks as the seed's tournaments and single-agent runs, so the levels are
@@ -466,9 +469,11 @@ pub fn run_unit(
             rc.max_steps = cfg.max_steps;
             rc.meta = meta.clone();
             let rr = dir.join("round-robin");
-            tournament::run(&rc, &rr, registry, progress)
-                .and_then(|_| report::rebuild_run(&rr))
-                .with_context(|| format!("unit {}", unit.id()))?;
+            let mut outcomes = vec![
+                tournament::run(&rc, &rr, registry, progress)
+                    .and_then(|o| report::rebuild_run(&rr).map(|_| o))
+                    .with_context(|| format!("unit {}", unit.id()))?,
+            ];
             meta.insert("reference".into(), "alone".into());
             for r in REFERENCES {
                 let seed = mix(&[TAG_SINGLE, cfg.master_seed, *replicate]);
@@ -476,10 +481,13 @@ pub fn run_unit(
                 rc.max_steps = cfg.max_steps;
                 rc.meta = meta.clone();
                 let d = dir.join(r);
-                eval::run(&rc, &d, registry, progress)
-                    .and_then(|_| report::rebuild_run(&d))
-                    .with_context(|| format!("unit {}", unit.id()))?;
+                outcomes.push(
+                    eval::run(&rc, &d, registry, progress)
+                        .and_then(|o| report::rebuild_run(&d).map(|_| o))
+                        .with_context(|| format!("unit {}", unit.id()))?,
+                );
             }
+            say_if_resumed(unit, &outcomes);
         }
         Unit::Report => {
             let _lock = dlc::files::DirLock::acquire(root)?;
@@ -511,6 +519,22 @@ pub fn run_unit(
         }
     }
     Ok(())
+}
+
+/// Says so when an evaluation unit found races already done, so a resumed unit does not look like
+/// a fresh run (a training unit says it itself).
+fn say_if_resumed(unit: &Unit, outcomes: &[crate::run_dir::RunOutcome]) {
+    let total: usize = outcomes.iter().map(|o| o.races_total).sum();
+    let run: usize = outcomes.iter().map(|o| o.races_run).sum();
+    if run == 0 {
+        eprintln!("{}: already done ({total} races)", unit.id());
+    } else if run < total {
+        eprintln!(
+            "{}: resumed: {} of {total} races were done, {run} run now",
+            unit.id(),
+            total - run
+        );
+    }
 }
 
 /// Runs `units` in order: consecutive training units `jobs` at a time, everything else one by one

@@ -227,6 +227,16 @@ fn a_resumed_reproduce_removes_the_temp_files_a_kill_left() {
     std::fs::write(unit.join(".run.json.999999.tmp"), "{").unwrap();
     let (rc, err) = harness(&["reproduce", "--preset", "smoke", "--out", &s]);
     assert_eq!(rc, 0, "{err}");
+    // Finished units say so; the lost one runs afresh.
+    for done in [
+        "train:dlc:s0: already done (2 races)",
+        "tournament:s0:2: already done (6 races)",
+        "references:s1:0: already done (12 races)",
+        "references:s0: already done (6 races)",
+    ] {
+        assert!(err.contains(done), "{done}: {err}");
+    }
+    assert!(!err.contains("single:dlc:s0:2: already"), "{err}");
     let mut left = Vec::new();
     let mut stack = vec![d.clone()];
     while let Some(dir) = stack.pop() {
