@@ -575,8 +575,10 @@ struct StageGrid {
     levels: PanelLevels,
 }
 
-/// (panel, reference agent) → stage (none: one level for every stage) → replicate → value.
-type PanelLevels = BTreeMap<(char, String), BTreeMap<Option<u64>, BTreeMap<String, f64>>>;
+/// (panel, agent) → stage → replicate → value.
+type ByPanel<S> = BTreeMap<(char, String), BTreeMap<S, BTreeMap<String, f64>>>;
+/// The references' levels; the stage is none for a level that holds at every stage.
+type PanelLevels = ByPanel<Option<u64>>;
 
 /// Rebuilds every run's own summaries (into `out`) and collects the stage grid from them; a run
 /// that fails to summarise is reported in `out.missing`.
@@ -608,7 +610,7 @@ fn stage_grid(dir: &Path, runs: &[PathBuf], out: &mut ReportOutcome) -> Result<S
                 if let (Some(st), Some(r)) = (stage, &rep) {
                     put(&mut grid.cells, 'D', &s.agent, st, r, s.mean.point);
                 } else if let (Some(r), true) = (&rep, is_reference) {
-                    put_level(&mut grid.levels, 'D', &s.agent, None, r, s.mean.point);
+                    put(&mut grid.levels, 'D', &s.agent, None, r, s.mean.point);
                 }
                 Ok(None)
             }),
@@ -643,27 +645,11 @@ fn stage_grid(dir: &Path, runs: &[PathBuf], out: &mut ReportOutcome) -> Result<S
             }
         } else if let (Some(s), Some(r), true) = (&summary, &rep, is_reference) {
             for a in &s.agents {
-                put_level(&mut grid.levels, 'C', &a.agent, None, r, a.mean_score);
+                put(&mut grid.levels, 'C', &a.agent, None, r, a.mean_score);
             }
         }
     }
     Ok(grid)
-}
-
-fn put_level(
-    levels: &mut PanelLevels,
-    panel: char,
-    agent: &str,
-    stage: Option<u64>,
-    rep: &str,
-    value: f64,
-) {
-    levels
-        .entry((panel, agent.to_string()))
-        .or_default()
-        .entry(stage)
-        .or_default()
-        .insert(rep.to_string(), value);
 }
 
 /// The references raced against a stage's checkpoints (a tournament with a field): each
@@ -679,9 +665,9 @@ fn add_stage_levels(
     let field = cfg.field.unwrap_or(0);
     let b = baseline_index(cfg, s);
     for (i, a) in s.agents.iter().enumerate().skip(field) {
-        put_level(levels, 'A', &a.agent, Some(stage), rep, a.win_ratio);
+        put(levels, 'A', &a.agent, Some(stage), rep, a.win_ratio);
         if let Some(w) = s.win_ratio(i, b) {
-            put_level(levels, 'B', &a.agent, Some(stage), rep, w);
+            put(levels, 'B', &a.agent, Some(stage), rep, w);
         }
     }
 }
@@ -696,9 +682,10 @@ fn baseline_index(cfg: &RunConfig, s: &TournamentSummary) -> usize {
         .unwrap_or(0)
 }
 
-fn put(cells: &mut PanelCells, panel: char, method: &str, stage: u64, rep: &str, value: f64) {
-    cells
-        .entry((panel, method.to_string()))
+/// Files `value` under (panel, agent) → stage → replicate, for panel cells (the stage a number)
+/// and for reference levels (the stage optional) alike.
+fn put<S: Ord>(map: &mut ByPanel<S>, panel: char, agent: &str, stage: S, rep: &str, value: f64) {
+    map.entry((panel, agent.to_string()))
         .or_default()
         .entry(stage)
         .or_default()
@@ -782,7 +769,7 @@ fn write_checkpoint_ratings(dir: &Path, rows: &[Vec<String>]) -> Result<PathBuf>
     Ok(p)
 }
 
-type PanelCells = BTreeMap<(char, String), BTreeMap<u64, BTreeMap<String, f64>>>;
+type PanelCells = ByPanel<u64>;
 
 /// The four panels from per-(method, stage, replicate) values.
 pub fn stage_panels(cells: &PanelCells, order: &[String]) -> Vec<StagePanel> {

@@ -416,24 +416,18 @@ pub fn run_unit(
         Unit::Tournament { replicate, stage } => {
             let rc = stage_tournament(root, cfg, *replicate, *stage);
             let dir = unit_dir(root, unit).expect("a tournament unit has a directory");
-            let o = tournament::run(&rc, &dir, registry, progress)
-                .and_then(|o| report::rebuild_run(&dir).map(|_| o))
-                .with_context(|| format!("unit {}", unit.id()))?;
+            let o = run_and_summarise(unit, &rc, &dir, registry, progress)?;
             say_if_resumed(unit, &[o]);
         }
         Unit::StageReferences { replicate, stage } => {
             // The stage's tournament with the references added as challengers of its field.
             let mut rc = stage_tournament(root, cfg, *replicate, *stage);
             rc.field = Some(rc.agents.len());
-            for r in REFERENCES {
-                rc.agents.push(LabeledSpec::parse(r)?);
-            }
+            rc.agents.extend(reference_agents()?);
             rc.meta
                 .insert("reference".into(), "against the methods".into());
             let dir = unit_dir(root, unit).expect("a references unit has a directory");
-            let o = tournament::run(&rc, &dir, registry, progress)
-                .and_then(|o| report::rebuild_run(&dir).map(|_| o))
-                .with_context(|| format!("unit {}", unit.id()))?;
+            let o = run_and_summarise(unit, &rc, &dir, registry, progress)?;
             say_if_resumed(unit, &[o]);
         }
         Unit::Single {
@@ -447,9 +441,7 @@ pub fn run_unit(
             rc.max_steps = cfg.max_steps;
             rc.meta = meta(cfg, *replicate, *stage);
             let dir = unit_dir(root, unit).expect("a single-agent unit has a directory");
-            let o = eval::run(&rc, &dir, registry, progress)
-                .and_then(|o| report::rebuild_run(&dir).map(|_| o))
-                .with_context(|| format!("unit {}", unit.id()))?;
+            let o = run_and_summarise(unit, &rc, &dir, registry, progress)?;
             say_if_resumed(unit, &[o]);
         }
         Unit::References { replicate } => {
@@ -458,34 +450,24 @@ pub fn run_unit(
             let dir = unit_dir(root, unit).expect("a references unit has a directory");
             let mut meta = reference_meta(cfg, *replicate, "round robin");
             let seed = mix(&[TAG_TOURNAMENT, cfg.master_seed, *replicate]);
-            let mut rc = RunConfig::tournament(
-                REFERENCES
-                    .iter()
-                    .map(|r| LabeledSpec::parse(r))
-                    .collect::<Result<_, _>>()?,
-                cfg.races_per_pairing,
-                seed,
-            );
+            let mut rc = RunConfig::tournament(reference_agents()?, cfg.races_per_pairing, seed);
             rc.max_steps = cfg.max_steps;
             rc.meta = meta.clone();
-            let rr = dir.join("round-robin");
-            let mut outcomes = vec![
-                tournament::run(&rc, &rr, registry, progress)
-                    .and_then(|o| report::rebuild_run(&rr).map(|_| o))
-                    .with_context(|| format!("unit {}", unit.id()))?,
-            ];
+            let mut outcomes = vec![run_and_summarise(
+                unit,
+                &rc,
+                &dir.join("round-robin"),
+                registry,
+                progress,
+            )?];
             meta.insert("reference".into(), "alone".into());
-            for r in REFERENCES {
+            for agent in reference_agents()? {
                 let seed = mix(&[TAG_SINGLE, cfg.master_seed, *replicate]);
-                let mut rc = RunConfig::eval(LabeledSpec::parse(r)?, cfg.single_races, seed);
+                let d = dir.join(&agent.label);
+                let mut rc = RunConfig::eval(agent, cfg.single_races, seed);
                 rc.max_steps = cfg.max_steps;
                 rc.meta = meta.clone();
-                let d = dir.join(r);
-                outcomes.push(
-                    eval::run(&rc, &d, registry, progress)
-                        .and_then(|o| report::rebuild_run(&d).map(|_| o))
-                        .with_context(|| format!("unit {}", unit.id()))?,
-                );
+                outcomes.push(run_and_summarise(unit, &rc, &d, registry, progress)?);
             }
             say_if_resumed(unit, &outcomes);
         }
@@ -519,6 +501,32 @@ pub fn run_unit(
         }
     }
     Ok(())
+}
+
+/// `REFERENCES` as agents.
+fn reference_agents() -> Result<Vec<LabeledSpec>> {
+    REFERENCES
+        .iter()
+        .map(|r| LabeledSpec::parse(r).map_err(anyhow::Error::from))
+        .collect()
+}
+
+/// Runs (or resumes) one run directory of a unit, tournament or evaluation, and writes its
+/// summaries.
+fn run_and_summarise(
+    unit: &Unit,
+    rc: &RunConfig,
+    dir: &Path,
+    registry: &Registry,
+    progress: bool,
+) -> Result<crate::run_dir::RunOutcome> {
+    let run = match rc.kind {
+        crate::run_dir::RunKind::Tournament => tournament::run,
+        crate::run_dir::RunKind::Eval => eval::run,
+    };
+    run(rc, dir, registry, progress)
+        .and_then(|o| report::rebuild_run(dir).map(|_| o))
+        .with_context(|| format!("unit {}", unit.id()))
 }
 
 /// Says so when an evaluation unit found races already done, so a resumed unit does not look like

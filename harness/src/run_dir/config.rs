@@ -151,10 +151,9 @@ impl RunConfig {
     /// field agent (a < n) and another (b ≥ n).
     pub fn pairings(&self) -> Vec<(usize, usize)> {
         let k = self.agents.len();
-        let field = self.field.unwrap_or(k);
         (0..k)
             .flat_map(|a| (a + 1..k).map(move |b| (a, b)))
-            .filter(|&(a, b)| self.field.is_none() || (a < field && b >= field))
+            .filter(|&(a, b)| self.field.is_none_or(|n| a < n && b >= n))
             .collect()
     }
 }
