@@ -23,7 +23,8 @@ fn main() -> anyhow::Result<()> {
     }
     let mut rng = Rng::new(99);
     let batch = replay.sample(cfg.batch, cfg.seq_len, &mut rng);
-    let rep = tr.representation(&tr.nets.world, &batch, &mut rng);
+    let noise = dlc::train::StepNoise::draw(&cfg, batch.b, &mut rng);
+    let rep = tr.representation(&tr.nets.world, &batch, &noise);
     let world = tr.nets.world.clone();
     let rssm = &world.rssm;
     let starts = rep.starts.detach();
@@ -92,7 +93,7 @@ fn main() -> anyhow::Result<()> {
             &tr.nets.value,
             &tr.nets.actor,
             starts.clone(),
-            &mut Rng::new(5),
+            &noise,
         );
         if i % 10 == 0 {
             let f = rssm.agent_feats(&starts);

@@ -17,8 +17,9 @@ fn main() {
     let iters: usize = a.get(3).and_then(|s| s.parse().ok()).unwrap_or(4);
     for _ in 0..iters {
         let batch = replay.sample(cfg.batch, cfg.seq_len, &mut rng);
+        let noise = dlc::train::StepNoise::draw(&cfg, batch.b, &mut rng);
         let t0 = Instant::now();
-        let rep = tr.representation(&tr.nets.world, &batch, &mut rng);
+        let rep = tr.representation(&tr.nets.world, &batch, &noise);
         let _ = rep.model_loss.clone().into_scalar::<f32>();
         let t1 = Instant::now();
         let beh = tr.behaviour(
@@ -26,7 +27,7 @@ fn main() {
             &tr.nets.value,
             &tr.nets.actor,
             rep.starts.clone(),
-            &mut rng,
+            &noise,
         );
         let _ = beh.actor_loss.clone().into_scalar::<f32>();
         let t2 = Instant::now();

@@ -7,7 +7,8 @@
 //! **[choice]** where the code makes it.
 //!
 //! Map: [`config`] (hyperparameters and presets) → [`nets`], [`rssm`], [`model`] (networks) →
-//! [`train`] (losses and one train step) with [`optim`] (Adam, global-norm clipping) and [`replay`] →
+//! [`train`] (losses and one train step) with [`optim`] (Adam, global-norm clipping), [`replay`] and
+//! [`flops`] (the step's FLOP count) →
 //! [`agent`] (acting) → [`train_loop`] (Algorithm 1) with [`checkpoint`] (exact resume) and [`weights`] (the parameters as safetensors).
 //! [`kernels`] holds the faster CPU forms of burn ops (same maths); [`harness_api`] what the
 //! harness calls (subcommands, the `checkpoint:` agent, benchmarks, the imagination figure).
@@ -17,6 +18,7 @@ pub mod alloc;
 pub mod checkpoint;
 pub mod config;
 pub mod files;
+pub mod flops;
 pub mod harness_api;
 pub mod kernels;
 pub mod model;

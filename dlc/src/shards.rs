@@ -6,7 +6,7 @@ use crate::model::Nets;
 use crate::nets::scalar;
 use crate::replay::Batch;
 use crate::seeds::Rng;
-use crate::train::{Behaviour, Losses, Representation, Trainer};
+use crate::train::{Behaviour, Losses, Representation, StepNoise, Trainer};
 use burn::optim::GradientsParams;
 
 impl Trainer {
@@ -23,18 +23,16 @@ impl Trainer {
     /// stream seeded by the i-th draw of `rng`.
     pub fn gradients(&self, batch: &Batch, rng: &mut Rng) -> StepGrads {
         use rayon::prelude::*;
-        let k = self.cfg.grad_shards.clamp(1, batch.b);
-        let rngs: Vec<Rng> = if k == 1 {
-            vec![rng.clone()]
-        } else {
-            (0..k).map(|_| Rng::new(rng.next_u64())).collect()
-        };
-        let jobs: Vec<(usize, (Batch, Rng))> =
-            batch.shards(k).into_iter().zip(rngs).enumerate().collect();
+        let jobs: Vec<(usize, (Batch, StepNoise))> = self
+            .step_inputs(batch, rng)
+            .into_iter()
+            .enumerate()
+            .collect();
+        let k = jobs.len();
         let total_b = batch.b as f64;
-        let passes: Vec<(ShardPass, Rng)> = jobs
+        let passes: Vec<ShardPass> = jobs
             .into_par_iter()
-            .map(|(i, (shard, mut r))| {
+            .map(|(i, (shard, noise))| {
                 let nets = if i == 0 {
                     self.nets.clone()
                 } else {
@@ -44,33 +42,27 @@ impl Trainer {
                         actor: crate::nets::fresh_leaves(&self.nets.actor),
                     }
                 };
-                let rep = self.representation(&nets.world, &shard, &mut r);
+                let rep = self.representation(&nets.world, &shard, &noise);
                 let beh = self.behaviour(
                     &nets.world,
                     &nets.value,
                     &nets.actor,
                     rep.starts.clone(),
-                    &mut r,
+                    &noise,
                 );
                 let frac = shard.b as f64 / total_b;
-                (
-                    ShardPass {
-                        nets,
-                        rep,
-                        beh,
-                        frac,
-                    },
-                    r,
-                )
+                ShardPass {
+                    nets,
+                    rep,
+                    beh,
+                    frac,
+                }
             })
             .collect();
-        if k == 1 {
-            *rng = passes[0].1.clone();
-        }
         // Free nats on the whole batch (docs/dlc.md#representation-learning): a group's KL is the
         // shard-weighted mean.
         let mut kl_groups = vec![];
-        for (p, _) in &passes {
+        for p in &passes {
             let v = crate::nets::to_vec(p.rep.kl_groups.clone());
             kl_groups.resize(v.len(), 0.0);
             for (acc, x) in kl_groups.iter_mut().zip(v) {
@@ -80,7 +72,7 @@ impl Trainer {
         let active: Vec<bool> = kl_groups.iter().map(|&v| v > self.cfg.free_nats).collect();
         let outs: Vec<([GradientsParams; 3], ShardScalars)> = passes
             .into_par_iter()
-            .map(|(p, _)| {
+            .map(|p| {
                 let mut total = self.masked_model_loss(&p.rep, &active)
                     + p.beh.actor_loss.clone()
                     + p.beh.value_loss.clone();
@@ -113,6 +105,28 @@ impl Trainer {
             kl_groups,
         }
     }
+    /// The shards of `batch` (config `grad_shards`) and the noise each one's pass draws, in shard
+    /// order: what [`Trainer::gradients`] runs on, and what `harness step-case` hands an outside
+    /// implementation of the step. One shard draws its noise from `rng` itself; with k shards, shard
+    /// i draws from a stream seeded by the i-th draw of `rng`.
+    pub fn step_inputs(&self, batch: &Batch, rng: &mut Rng) -> Vec<(Batch, StepNoise)> {
+        let k = self.cfg.grad_shards.clamp(1, batch.b);
+        let mut rngs: Vec<Rng> = match k {
+            1 => vec![],
+            _ => (0..k).map(|_| Rng::new(rng.next_u64())).collect(),
+        };
+        batch
+            .shards(k)
+            .into_iter()
+            .enumerate()
+            .map(|(i, shard)| {
+                let r = if k == 1 { &mut *rng } else { &mut rngs[i] };
+                let noise = StepNoise::draw(&self.cfg, shard.b, r);
+                (shard, noise)
+            })
+            .collect()
+    }
+
     /// The whole batch's model loss from the shards' parts: Σ_c w_c·(image_c + reward_c +
     /// kl_scale·max(KL_c, free_nats)), each part the shard-weighted mean.
     fn model_loss_value(&self, parts: &[ShardScalars], kl_groups: &[f64]) -> f64 {

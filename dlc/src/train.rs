@@ -127,6 +127,40 @@ pub struct Trainer {
     pub value_target: Option<ValueModel>,
 }
 
+/// The standard normals one train step's pass over a batch of `b` sequences consumes, drawn in this
+/// order: the posterior samples of the filter ([L, M, n·stoch]), then imagination's state samples
+/// ([H, cells, n·stoch]) and action samples ([H, 2·cells/n·n, 3]). An explicit value so that an outside
+/// implementation of the step can be fed the same draws (`harness step-case`,
+/// `docs/dlc.md#determinism`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepNoise {
+    pub posterior: Vec<f32>,
+    pub state: Vec<f32>,
+    pub action: Vec<f32>,
+}
+
+impl StepNoise {
+    /// The draws of a pass over `b` sequences under `cfg`, taken from `rng` in the order above.
+    pub fn draw(cfg: &DlcConfig, b: usize, rng: &mut Rng) -> Self {
+        let (l, h) = (cfg.seq_len, cfg.horizon);
+        let n = cfg.method.cell_agents();
+        let ks = n * cfg.stoch;
+        // Filter cells: one per (combination, sequence) for the joint cell, one per (agent,
+        // sequence) for `individual`; imagination starts from combination (z¹, z²) only.
+        let combos = if cfg.method == Method::Dlc { 3 } else { 1 };
+        let m = if n == 2 { combos * b } else { 2 * b };
+        let cells = l * if n == 2 { b } else { 2 * b };
+        let posterior = rng.normals(l * m * ks);
+        let state = rng.normals(h * cells * ks);
+        let action = rng.normals(h * cells * n * ACT);
+        Self {
+            posterior,
+            state,
+            action,
+        }
+    }
+}
+
 /// Everything the behaviour losses produce (exposed for the gradient tests).
 pub struct Behaviour {
     pub actor_loss: Tensor<1>,
@@ -197,7 +231,7 @@ impl Trainer {
         &self,
         world: &WorldModel,
         batch: &Batch,
-        rng: &mut Rng,
+        noise: &StepNoise,
     ) -> Representation {
         let c = &self.cfg;
         let d = &self.device;
@@ -237,7 +271,12 @@ impl Trainer {
         };
         let m = cell_emb.dims()[1];
         let ks = n * c.stoch;
-        let eps = tensor3(rng.normals(l * m * ks), [l, m, ks], d);
+        assert_eq!(
+            noise.posterior.len(),
+            l * m * ks,
+            "posterior noise for this batch"
+        );
+        let eps = tensor3(noise.posterior.clone(), [l, m, ks], d);
         let mut state = rssm.initial(m, d);
         let (mut posts, mut pms, mut pss) = (vec![], vec![], vec![]);
         for t in 0..l {
@@ -433,7 +472,7 @@ impl Trainer {
         value: &ValueModel,
         actor: &ActorModel,
         starts: State,
-        rng: &mut Rng,
+        noise: &StepNoise,
     ) -> Behaviour {
         let c = &self.cfg;
         let d = &self.device;
@@ -446,8 +485,18 @@ impl Trainer {
         let cells = starts.rows();
         let ks = rssm.agents * c.stoch;
         let r_rows = cells * rssm.agents; // agent rows per step
-        let eps_s = tensor3(rng.normals(h * cells * ks), [h, cells, ks], d);
-        let eps_a = tensor3(rng.normals(h * r_rows * ACT), [h, r_rows, ACT], d);
+        assert_eq!(
+            noise.state.len(),
+            h * cells * ks,
+            "state noise for these starts"
+        );
+        assert_eq!(
+            noise.action.len(),
+            h * r_rows * ACT,
+            "action noise for these starts"
+        );
+        let eps_s = tensor3(noise.state.clone(), [h, cells, ks], d);
+        let eps_a = tensor3(noise.action.clone(), [h, r_rows, ACT], d);
         let mut st = starts.detach();
         let mut feats = Vec::with_capacity(h);
         let mut raws = Vec::with_capacity(h);

@@ -14,6 +14,7 @@ use crate::files::write_atomic;
 use crate::model::Nets;
 use anyhow::{Context, Result, anyhow, bail};
 use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
+use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor};
 use safetensors::tensor::{Dtype, TensorView};
 use safetensors::{SafeTensors, serialize};
@@ -69,6 +70,9 @@ impl ModulePath {
 struct Collect<'a> {
     prefix: &'a str,
     path: ModulePath,
+    /// Collect these gradients of the parameters instead of their values (a parameter without one
+    /// is left out).
+    grads: Option<&'a GradientsParams>,
     out: Vec<NamedParam>,
 }
 
@@ -80,7 +84,13 @@ impl ModuleVisitor for Collect<'_> {
         self.path.exit();
     }
     fn visit_float<const D: usize>(&mut self, p: &Param<Tensor<D>>) {
-        let t = p.val();
+        let t = match self.grads {
+            None => p.val(),
+            Some(g) => match g.get::<D>(p.id) {
+                Some(g) => g,
+                None => return,
+            },
+        };
         self.out.push(NamedParam {
             name: self.path.name(self.prefix),
             shape: t.dims().to_vec(),
@@ -94,6 +104,20 @@ pub fn named_params<M: Module>(prefix: &str, m: &M) -> Vec<NamedParam> {
     let mut c = Collect {
         prefix,
         path: ModulePath::default(),
+        grads: None,
+        out: vec![],
+    };
+    m.visit(&mut c);
+    c.out
+}
+
+/// The gradient in `grads` of every float parameter of `m` that has one, named as
+/// [`named_params`] names the parameter.
+pub fn named_grads<M: Module>(prefix: &str, m: &M, grads: &GradientsParams) -> Vec<NamedParam> {
+    let mut c = Collect {
+        prefix,
+        path: ModulePath::default(),
+        grads: Some(grads),
         out: vec![],
     };
     m.visit(&mut c);
@@ -130,7 +154,11 @@ impl safetensors::View for F32View<'_> {
 
 /// The safetensors bytes of `nets` (deterministic: the same weights give the same bytes).
 pub fn encode(meta: &WeightsMeta, nets: &Nets) -> Result<Vec<u8>> {
-    let params = nets_params(nets);
+    encode_tensors(&nets_params(nets), &serde_json::to_string(meta)?)
+}
+
+/// The safetensors bytes of `params` with `meta` under [`META_KEY`].
+pub fn encode_tensors(params: &[NamedParam], meta: &str) -> Result<Vec<u8>> {
     let views: Vec<(String, F32View)> = params
         .iter()
         .map(|p| {
@@ -144,7 +172,7 @@ pub fn encode(meta: &WeightsMeta, nets: &Nets) -> Result<Vec<u8>> {
             )
         })
         .collect();
-    let info = HashMap::from([(META_KEY.to_string(), serde_json::to_string(meta)?)]);
+    let info = HashMap::from([(META_KEY.to_string(), meta.to_string())]);
     serialize(views, Some(info)).map_err(|e| anyhow!("encoding safetensors: {e}"))
 }
 

@@ -12,7 +12,7 @@ use dlc::nets::{frozen, read_params, swap_halves, write_params};
 use dlc::replay::{Batch, Episode, Replay};
 use dlc::rssm::Rssm;
 use dlc::seeds::Rng;
-use dlc::train::{Behaviour, Representation, Trainer};
+use dlc::train::{Behaviour, Representation, StepNoise, Trainer};
 use dlc::train_loop::{Driver, McrEnv, RaceEnv, TrainOptions, run_race, train};
 
 fn tiny(method: Method) -> DlcConfig {
@@ -174,9 +174,9 @@ fn joint_transition_is_order_independent() {
 
 /// Actor loss of `tr` at its current actor parameters, with fixed noise.
 fn actor_loss(tr: &Trainer, actor: &dlc::model::ActorModel, batch: &Batch, seed: u64) -> Tensor<1> {
-    let mut rng = Rng::new(seed);
-    let rep = tr.representation(&tr.nets.world, batch, &mut rng);
-    tr.behaviour(&tr.nets.world, &tr.nets.value, actor, rep.starts, &mut rng)
+    let noise = StepNoise::draw(&tr.cfg, batch.b, &mut Rng::new(seed));
+    let rep = tr.representation(&tr.nets.world, batch, &noise);
+    tr.behaviour(&tr.nets.world, &tr.nets.value, actor, rep.starts, &noise)
         .actor_loss
 }
 
@@ -236,13 +236,14 @@ fn actor_gradient_flows_through_the_dynamics_and_never_reaches_the_model() {
 /// A train step's forward pass on the live parameters: representation, then imagined self-play from
 /// its posterior states (what `Trainer::gradients` runs per shard).
 fn forward(tr: &Trainer, batch: &Batch, rng: &mut Rng) -> (Representation, Behaviour) {
-    let rep = tr.representation(&tr.nets.world, batch, rng);
+    let noise = StepNoise::draw(&tr.cfg, batch.b, rng);
+    let rep = tr.representation(&tr.nets.world, batch, &noise);
     let beh = tr.behaviour(
         &tr.nets.world,
         &tr.nets.value,
         &tr.nets.actor,
         rep.starts.clone(),
-        rng,
+        &noise,
     );
     (rep, beh)
 }
@@ -256,8 +257,8 @@ fn train_step_updates_groups_with_their_own_losses_only() {
     // Gradient of the world model from the full train-step objective equals that of the model loss.
     let (rep, beh) = forward(&tr, &batch, &mut Rng::new(4));
     let mut g_all = (rep.model_loss.clone() + beh.actor_loss + beh.value_loss).backward();
-    let mut rng = Rng::new(4);
-    let rep2 = tr.representation(&tr.nets.world, &batch, &mut rng);
+    let noise = StepNoise::draw(&tr.cfg, batch.b, &mut Rng::new(4));
+    let rep2 = tr.representation(&tr.nets.world, &batch, &noise);
     let mut g_model = rep2.model_loss.backward();
     let a = GradientsParams::from_module(&mut g_all, &tr.nets.world);
     let b = GradientsParams::from_module(&mut g_model, &tr.nets.world);

@@ -44,6 +44,10 @@ enum Command {
     Imagine(commands::imagine::Args),
     /// Seconds per train step and per acting step of a method and preset.
     BenchTrain(commands::bench_train::Args),
+    /// This machine's f32 GEMM peak on 1 and 2 threads (the yardstick of bench-train's FLOPs).
+    BenchGemm(commands::bench_gemm::Args),
+    /// One train step's inputs, gradients and results as files, to check another implementation.
+    StepCase(commands::step_case::Args),
     /// The paper's experiment end to end: training, tournaments, single-agent runs, report.
     Reproduce(commands::reproduce::Args),
 }
@@ -79,6 +83,8 @@ fn main() {
         Command::Train(a) => commands::train::run(a),
         Command::Imagine(a) => commands::imagine::run(a),
         Command::BenchTrain(a) => commands::bench_train::run(a),
+        Command::BenchGemm(a) => commands::bench_gemm::run(a),
+        Command::StepCase(a) => commands::step_case::run(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
     };
     if let Err(e) = result {

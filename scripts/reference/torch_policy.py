@@ -54,63 +54,9 @@ class WeightsError(ValueError):
     """A weights file that cannot be loaded; the message names the file and the tensor."""
 
 
-# ---- networks: the groups of dlc/src/model.rs, named as burn names them ----
+# ---- networks: the groups of dlc/src/model.rs (torch_train_step.py), named as burn names them ----
 
-class Actor(tts.Actor):
-    """`ActorModel` (dlc/src/model.rs) with the evaluation-mode action."""
-
-    def mean(self, f):
-        """Pre-tanh mean: scale·tanh(m/scale) (`ActorModel::dist`)."""
-        x = self.mlp(f)
-        return self.scale * torch.tanh(x[:, :ACT] / self.scale)
-
-    def mode(self, f):
-        """`ActorModel::mode`: tanh of the pre-tanh mean, in [-1, 1]^3."""
-        return torch.tanh(self.mean(f))
-
-
-class WorldModel(nn.Module):
-    """`WorldModel`: encoder, observer (`dlc` only), RSSM, decoder, reward head."""
-
-    def __init__(self, c):
-        super().__init__()
-        enc_g, dec_g = tts.GEOMETRY[c['image_size']]
-        d = c['cnn_depth']
-        self.encoder = tts.Encoder(d, enc_g)
-        self.observer = tts.Encoder(d, enc_g) if c['method'] == 'dlc' else None
-        n = 1 if c['method'] == 'individual' else 2
-        self.rssm = tts.Rssm(n, c['deter'], c['stoch'], c['rssm_hidden'], embed_size(c), c['min_std'],
-                             c['symmetrize'])
-        feat, u = c['deter'] + c['stoch'], c['head_units']
-        self.decoder = tts.Decoder(feat, d, dec_g)
-        self.reward = tts.mlp([feat, u, u, 1])
-
-
-class ValueModel(nn.Module):
-    """`ValueModel { mlp }` (burn names its parameters `value.mlp.layers.K`)."""
-
-    def __init__(self, c):
-        super().__init__()
-        feat, u = c['deter'] + c['stoch'], c['head_units']
-        self.mlp = tts.mlp([feat, u, u, u, 1])
-
-
-class Nets(nn.Module):
-    """The three parameter groups of `Nets`: `world.*`, `value.*`, `actor.*`."""
-
-    def __init__(self, c):
-        super().__init__()
-        self.world = WorldModel(c)
-        self.value = ValueModel(c)
-        self.actor = Actor(c)
-
-
-def embed_size(c):
-    """`DlcConfig::embed_size`: 8d·side² after the encoder's valid convs."""
-    side = c['image_size']
-    for k, s, _ in tts.GEOMETRY[c['image_size']][0]:
-        side = (side - k) // s + 1
-    return 8 * c['cnn_depth'] * side * side
+Actor, WorldModel, ValueModel, Nets, embed_size = tts.Actor, tts.WorldModel, tts.ValueModel, tts.Nets, tts.embed_size
 
 
 def burn_params(m, path=''):

@@ -1,8 +1,10 @@
 //! `harness bench-train`: seconds per train step (model + behaviour update) and per acting step, on
-//! synthetic replay data (the timing does not depend on pixel values), for any method and preset.
+//! synthetic replay data (the timing does not depend on pixel values), for any method and preset, held
+//! against the step's FLOPs and this machine's GEMM peak (`harness bench-gemm`).
 
 use crate::agent::{Policy, Racer, View};
 use crate::config::DlcConfig;
+use crate::flops::StepFlops;
 use crate::replay::{Episode, Replay};
 use crate::seeds::Rng;
 use crate::train::Trainer;
@@ -34,9 +36,104 @@ pub struct BenchResult {
     /// Median seconds per acting step of two cars (one batched forward).
     pub act_step_s: f64,
     pub peak_rss_mb: f64,
+    /// Matrix-product FLOPs of one train step, counted from the networks' shapes
+    /// (`docs/dlc.md#the-train-steps-flops`), and by part.
+    pub flops: f64,
+    pub flops_by_part: StepFlops,
+    /// `flops` over the median step time.
+    pub gflops_per_s: f64,
+    /// This machine's f32 GEMM peak on the benchmark's threads, measured in the same run
+    /// ([`sgemm_peak`]).
+    pub sgemm_peak_gflops: f64,
+    /// The step's limit: its FLOPs at the GEMM peak.
+    pub limit_s: f64,
+    /// The median step time as a multiple of `limit_s`.
+    pub multiple_of_limit: f64,
     /// The last step's model loss, every digit: equal on any thread count (the step's result does not
     /// depend on it), so two runs of the benchmark check that as well.
     pub final_model_loss: f64,
+}
+
+/// A GEMM peak measurement: the best rate of f32 products `n`×`n`×`n` on `threads` threads.
+#[derive(Clone, Debug, Serialize)]
+pub struct GemmPeak {
+    pub threads: usize,
+    /// The side of the square product that ran fastest.
+    pub n: usize,
+    pub gflops: f64,
+    /// (side, GFLOP/s) of every size measured.
+    pub by_size: Vec<(usize, f64)>,
+}
+
+/// This machine's f32 GEMM peak on `threads` threads, with the GEMM the project uses (the `gemm`
+/// crate, burn-flex's matmul and `kernels::conv_gemm`'s): the best GFLOP/s over square products of
+/// side 256 to 2048, each repeated for about 0.2 s.
+pub fn sgemm_peak(threads: usize) -> GemmPeak {
+    let threads = threads.max(1);
+    let run = || {
+        let mut best = GemmPeak {
+            threads,
+            n: 0,
+            gflops: 0.0,
+            by_size: vec![],
+        };
+        for n in [256, 512, 1024, 2048] {
+            let a: Vec<f32> = (0..n * n).map(|i| ((i % 17) as f32 - 8.0) / 8.0).collect();
+            let b: Vec<f32> = (0..n * n).map(|i| ((i % 13) as f32 - 6.0) / 6.0).collect();
+            let mut c = vec![0f32; n * n];
+            let par = if threads == 1 {
+                gemm::Parallelism::None
+            } else {
+                gemm::Parallelism::Rayon(threads)
+            };
+            let once = |c: &mut [f32]| {
+                // SAFETY: a, b and c are n×n row-major buffers that outlive the call.
+                unsafe {
+                    gemm::gemm(
+                        n,
+                        n,
+                        n,
+                        c.as_mut_ptr(),
+                        1,
+                        n as isize,
+                        false,
+                        a.as_ptr(),
+                        1,
+                        n as isize,
+                        b.as_ptr(),
+                        1,
+                        n as isize,
+                        0.0,
+                        1.0,
+                        false,
+                        false,
+                        false,
+                        par,
+                    )
+                }
+            };
+            once(&mut c);
+            let start = Instant::now();
+            let mut reps = 0;
+            let mut fastest = f64::INFINITY;
+            while reps < 3 || start.elapsed().as_secs_f64() < 0.2 {
+                let t0 = Instant::now();
+                once(&mut c);
+                fastest = fastest.min(t0.elapsed().as_secs_f64());
+                reps += 1;
+            }
+            let gflops = 2.0 * (n * n * n) as f64 / fastest / 1e9;
+            best.by_size.push((n, gflops));
+            if gflops > best.gflops {
+                (best.n, best.gflops) = (n, gflops);
+            }
+        }
+        best
+    };
+    match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+        Ok(pool) => pool.install(run),
+        Err(_) => run(),
+    }
 }
 
 fn peak_rss_mb() -> f64 {
@@ -124,11 +221,16 @@ pub fn bench_train(cfg: &DlcConfig, steps: usize, device: burn::tensor::Device) 
         at.push(t0.elapsed().as_secs_f64());
     }
     at.remove(0);
+    let threads = rayon::current_num_threads();
+    let flops = StepFlops::of(cfg);
+    let peak = sgemm_peak(threads);
+    let train_step_s = median(times.clone());
+    let limit_s = flops.total / (peak.gflops * 1e9);
     BenchResult {
         method: cfg.method.name().into(),
         preset: cfg.preset.clone(),
         device: cfg.device.name().into(),
-        threads: rayon::current_num_threads(),
+        threads,
         params: tr.nets.num_params(),
         batch: cfg.batch,
         grad_shards: cfg.grad_shards,
@@ -139,9 +241,15 @@ pub fn bench_train(cfg: &DlcConfig, steps: usize, device: burn::tensor::Device) 
         image_size: cfg.image_size,
         train_steps_timed: times.len(),
         train_step_min_s: times.iter().cloned().fold(f64::INFINITY, f64::min),
-        train_step_s: median(times),
+        train_step_s,
         act_step_s: median(at),
         peak_rss_mb: peak_rss_mb(),
+        flops: flops.total,
+        flops_by_part: flops,
+        gflops_per_s: flops.total / train_step_s / 1e9,
+        sgemm_peak_gflops: peak.gflops,
+        limit_s,
+        multiple_of_limit: train_step_s / limit_s,
         final_model_loss,
     }
 }

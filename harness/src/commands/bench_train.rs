@@ -32,13 +32,17 @@ pub fn run(a: Args) -> Result<()> {
         println!("{}", serde_json::to_string(&r)?);
     } else {
         println!(
-            "{} {} on {}: {:.3} s per train step (median of {}, min {:.3}), {:.5} s per acting step (2 cars), {} params, peak {:.0} MiB, {} threads, {} grad shards, {} GRU gates, {} convs, final model loss {}",
+            "{} {} on {}: {:.3} s per train step (median of {}, min {:.3}; {:.2} GFLOP, {:.1} GFLOP/s, {:.2}x the limit at this machine's {:.0} GFLOP/s GEMM peak), {:.5} s per acting step (2 cars), {} params, peak {:.0} MiB, {} threads, {} grad shards, {} GRU gates, {} convs, final model loss {}",
             r.method,
             r.preset,
             r.device,
             r.train_step_s,
             r.train_steps_timed,
             r.train_step_min_s,
+            r.flops / 1e9,
+            r.gflops_per_s,
+            r.multiple_of_limit,
+            r.sgemm_peak_gflops,
             r.act_step_s,
             r.params,
             r.peak_rss_mb,

@@ -1,11 +1,12 @@
 //! One module per subcommand: its clap `Args` and a `run` that parses and calls the library.
-//! Env tools: track, trace, bench_env, render.
+//! Env tools: track, trace, bench_env, render; bench_gemm, the machine's GEMM peak.
 
 use crate::race::DirectionChoice;
 use crate::run_dir::RunConfig;
 use anyhow::{Context, Result};
 
 pub mod bench_env;
+pub mod bench_gemm;
 pub mod render;
 pub mod trace;
 pub mod track;
@@ -16,11 +17,12 @@ pub mod race;
 pub mod report;
 pub mod stats;
 pub mod tournament;
-// The dlc crate's methods: train, imagine, bench-train, export; and the whole experiment.
+// The dlc crate's methods: train, imagine, bench-train, step-case, export; and the whole experiment.
 pub mod bench_train;
 pub mod export;
 pub mod imagine;
 pub mod reproduce;
+pub mod step_case;
 pub mod train;
 
 /// The race settings `tournament` and `eval` share.
