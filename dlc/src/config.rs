@@ -291,6 +291,16 @@ pub struct DlcConfig {
     /// no bit. Absent from configs written before it existed, which is what they ran: `false`.
     #[serde(default)]
     pub fused_gru: bool,
+    /// The ELU's exponential and the fused GRU gates' sigmoids and tanh by `kernels::vmath`'s
+    /// eight-lane code instead of glibc's scalar `expf`/`tanhf` **[choice]** (computation, not
+    /// algorithm), in training and acting alike. Within a few ulp of glibc's (tested), so curves
+    /// differ from `false` from the float rounding on; the bits are the same on every CPU (the scalar
+    /// fallback runs the same operations). Off in every preset until the committed `quick` reference
+    /// is regenerated with it (`docs/experiments.md#vector-exp-sigmoid-and-tanh`). Written to
+    /// `config.json` only when on, so every config written before it existed reads, and writes, as
+    /// what it ran.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub simd_math: bool,
     /// The encoder's and decoder's conv layers as im2col / col2im + one GEMM per chunk of images
     /// (`conv_gemm`) instead of burn-flex's one-image-at-a-time convs and burn's kernel gradients by
     /// a conv over swapped axes **[choice]** (computation, not algorithm). The same sums to float
@@ -368,6 +378,7 @@ impl DlcConfig {
             batch: 50,
             grad_shards: 2,
             fused_gru: true,
+            simd_math: false,
             gemm_convs: true,
             seq_len: 50,
             train_steps: 200,
@@ -480,6 +491,8 @@ impl DlcConfig {
         }
         let mut v = serde_json::to_value(self).expect("config serialises");
         let obj = v.as_object_mut().expect("config is an object");
+        // A field `config.json` leaves out at its default can be set too.
+        obj.entry("simd_math").or_insert(self.simd_math.into());
         let keys: Vec<String> = obj
             .keys()
             .filter(|k| !matches!(k.as_str(), "method" | "seed"))
@@ -648,12 +661,13 @@ impl DlcConfig {
             .collect()
     }
 
-    /// This config on `device`. On wgpu the flex-only kernels are off (`fused_gru`, `gemm_convs`:
+    /// This config on `device`. On wgpu the flex-only kernels are off (`fused_gru`, `simd_math`, `gemm_convs`:
     /// burn's composition runs there), so that `config.json` records what ran.
     pub fn on_device(mut self, device: Device) -> Self {
         self.device = device;
         if device == Device::Wgpu {
             self.fused_gru = false;
+            self.simd_math = false;
             self.gemm_convs = false;
         }
         self
@@ -749,7 +763,7 @@ mod tests {
         let gpu = cpu.clone().on_device(Device::Wgpu);
         assert!(gpu.to_json().contains("\"device\": \"wgpu\""));
         // What runs there: burn's own ops in place of the flex-only kernels.
-        assert!(!gpu.fused_gru && !gpu.gemm_convs);
+        assert!(!gpu.fused_gru && !gpu.simd_math && !gpu.gemm_convs);
         let back: DlcConfig = serde_json::from_str(&gpu.to_json()).unwrap();
         assert_eq!(back, gpu);
         assert!(!cpu.extended_by(&gpu) && !gpu.extended_by(&cpu));
@@ -775,6 +789,8 @@ mod tests {
             (1, false, false)
         );
         assert_eq!(old.value_target_every, 0, "the live value model bootstraps");
+        assert!(!old.simd_math);
+        assert!(!c.to_json().contains("simd_math"), "written only when on");
     }
 
     #[test]

@@ -41,10 +41,11 @@ impl WorldModel {
                 c.min_std,
                 c.symmetrize,
                 c.fused_gru,
+                c.simd_math,
                 d,
             ),
             decoder: Decoder::new(f, c.cnn_depth, &dec, c.gemm_convs, d),
-            reward: Mlp::new(&[f, c.head_units, c.head_units, 1], false, d),
+            reward: Mlp::new(&[f, c.head_units, c.head_units, 1], false, c.simd_math, d),
         }
     }
 }
@@ -59,7 +60,7 @@ impl ValueModel {
     pub fn new(c: &DlcConfig, d: &Device) -> Self {
         let u = c.head_units;
         Self {
-            mlp: Mlp::new(&[c.feat_size(), u, u, u, 1], false, d),
+            mlp: Mlp::new(&[c.feat_size(), u, u, u, 1], false, c.simd_math, d),
         }
     }
 
@@ -84,7 +85,7 @@ impl ActorModel {
     pub fn new(c: &DlcConfig, d: &Device) -> Self {
         let u = c.head_units;
         Self {
-            mlp: Mlp::new(&[c.feat_size(), u, u, u, u, 2 * ACT], false, d),
+            mlp: Mlp::new(&[c.feat_size(), u, u, u, u, 2 * ACT], false, c.simd_math, d),
             mean_scale: c.action_mean_scale,
             raw_init_std: (c.action_init_std.exp() - 1.0).ln(),
             min_std: c.action_min_std,

@@ -18,9 +18,9 @@ use burn::tensor::{Device, Tensor, TensorData};
 /// branch's zero gradient by it, 0·inf = NaN (seen in training:
 /// `docs/experiments.md#failures-found-by-measurement`); this form has the same values and gradients
 /// and is finite for every finite input. On burn-flex with autodiff it runs as one fused graph node
-/// (`fused::elu`, same bits).
-pub fn elu<const D: usize>(x: Tensor<D>) -> Tensor<D> {
-    crate::kernels::fused::elu(x)
+/// (`fused::elu`, same bits). `simd`: the exponential by `kernels::vmath` (config `simd_math`).
+pub fn elu<const D: usize>(x: Tensor<D>, simd: bool) -> Tensor<D> {
+    crate::kernels::fused::elu(x, simd)
 }
 
 /// Dense layers with ELU between them (Dreamer v1's `act=tf.nn.elu`); the last layer is linear
@@ -29,15 +29,21 @@ pub fn elu<const D: usize>(x: Tensor<D>) -> Tensor<D> {
 pub struct Mlp {
     pub layers: Vec<Linear>,
     pub act_last: bool,
+    /// The ELU's exponential by `kernels::vmath` (config `simd_math`).
+    pub simd: bool,
 }
 
 impl Mlp {
-    pub fn new(dims: &[usize], act_last: bool, d: &Device) -> Self {
+    pub fn new(dims: &[usize], act_last: bool, simd: bool, d: &Device) -> Self {
         let layers = dims
             .windows(2)
             .map(|w| LinearConfig::new(w[0], w[1]).init(d))
             .collect();
-        Self { layers, act_last }
+        Self {
+            layers,
+            act_last,
+            simd,
+        }
     }
 
     pub fn forward(&self, mut x: Tensor<2>) -> Tensor<2> {
@@ -45,7 +51,7 @@ impl Mlp {
         for (i, l) in self.layers.iter().enumerate() {
             x = l.forward(x);
             if i + 1 < n || self.act_last {
-                x = elu(x);
+                x = elu(x, self.simd);
             }
         }
         x
@@ -62,15 +68,18 @@ pub struct GruCell {
     pub size: usize,
     /// The gates as one fused autodiff node (config `fused_gru`).
     pub fused: bool,
+    /// The fused gates' sigmoids and tanh by `kernels::vmath` (config `simd_math`).
+    pub simd: bool,
 }
 
 impl GruCell {
-    pub fn new(d_in: usize, size: usize, fused: bool, d: &Device) -> Self {
+    pub fn new(d_in: usize, size: usize, fused: bool, simd: bool, d: &Device) -> Self {
         Self {
             input: LinearConfig::new(d_in, 3 * size).init(d),
             hidden: LinearConfig::new(size, 3 * size).init(d),
             size,
             fused,
+            simd,
         }
     }
 
@@ -79,7 +88,7 @@ impl GruCell {
         let gx = self.input.forward(x);
         let gh = self.hidden.forward(h.clone());
         if self.fused {
-            crate::kernels::fused::gru_gates(gx, gh, h, n)
+            crate::kernels::fused::gru_gates(gx, gh, h, n, self.simd)
         } else {
             crate::kernels::fused::gru_gates_composed(gx, gh, h, n)
         }
@@ -396,7 +405,7 @@ mod tests {
         let d = crate::default_device();
         let xs = [-100.0f32, -1.0, -0.25, 0.5, 3.0, 100.0, 1000.0];
         let x = Tensor::<1>::from_data(TensorData::new(xs.to_vec(), [xs.len()]), &d).require_grad();
-        let y = elu(x.clone());
+        let y = elu(x.clone(), false);
         let grads = y.clone().sum().backward();
         let g: Vec<f32> = x.grad(&grads).unwrap().into_data().try_to_vec().unwrap();
         let y: Vec<f32> = y.into_data().try_to_vec().unwrap();

@@ -90,16 +90,18 @@ impl Rssm {
         min_std: f64,
         symmetrize: bool,
         fused_gru: bool,
+        simd_math: bool,
         d: &Device,
     ) -> Self {
         let n = agents;
         Self {
             img_in: LinearConfig::new(n * (stoch + ACT), n * hidden).init(d),
-            gru: GruCell::new(n * hidden, n * deter, fused_gru, d),
-            img_out: Mlp::new(&[n * deter, n * hidden, 2 * n * stoch], false, d),
+            gru: GruCell::new(n * hidden, n * deter, fused_gru, simd_math, d),
+            img_out: Mlp::new(&[n * deter, n * hidden, 2 * n * stoch], false, simd_math, d),
             obs_out: Mlp::new(
                 &[n * deter + n * embed, n * hidden, 2 * n * stoch],
                 false,
+                simd_math,
                 d,
             ),
             agents,
@@ -168,7 +170,8 @@ impl Rssm {
         let k = self.agents * self.stoch;
         let mut out = self.symmetric([stoch, act, deter], |[s, a, h]| {
             let x = self.per_agent_concat(s, self.stoch, a, ACT);
-            let x = crate::nets::elu(self.img_in.forward(x));
+            // The ELU after img_in follows the cell's config `simd_math`, as its stacks do.
+            let x = crate::nets::elu(self.img_in.forward(x), self.img_out.simd);
             let h = self.gru.forward(x, h);
             let (m, sd) = mean_std(self.img_out.forward(h.clone()), k, self.min_std);
             vec![h, m, sd]

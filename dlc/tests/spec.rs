@@ -133,7 +133,7 @@ fn layer_shapes_match_the_paper_table() {
 fn joint_transition_is_order_independent() {
     let d = dlc::default_device();
     for symmetrize in [true, false] {
-        let r = Rssm::new(2, 8, 4, 12, 10, 0.1, symmetrize, false, &d);
+        let r = Rssm::new(2, 8, 4, 12, 10, 0.1, symmetrize, false, false, &d);
         let r = r.map(&mut dlc::nets::GlorotInit {
             rng: &mut Rng::new(5),
         });

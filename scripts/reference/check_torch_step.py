@@ -23,6 +23,7 @@ check must then fail; CI's self-test runs one). Exit status 1 on any failure.
 
     python3 scripts/reference/check_torch_step.py                       # quick, all three methods
     python3 scripts/reference/check_torch_step.py --preset smoke --methods dlc --harness target/debug/harness
+    python3 scripts/reference/check_torch_step.py --set simd_math=true     # burn's vector exp, sigmoid, tanh
 
 Needs torch and numpy (and reads safetensors directly, or with the `safetensors` package).
 """
@@ -116,7 +117,7 @@ def torch_step(case_dir, c, shard_sizes, dtype, fault):
 def check(method, args, harness, tmp):
     case_dir = os.path.join(tmp, method)
     cmd = [harness, 'step-case', '--method', method, '--preset', args.preset, '--seed', str(args.seed),
-           '--set', 'actor_warmup=0', '--out', case_dir]
+           '--set', 'actor_warmup=0', '--out', case_dir] + [a for kv in args.set for a in ('--set', kv)]
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, capture_output=True, text=True)
     burn_s = time.perf_counter() - t0
@@ -174,6 +175,8 @@ def main():
     ap.add_argument('--preset', default='quick', choices=list(tts.PRESETS))
     ap.add_argument('--methods', nargs='+', default=['individual', 'joint', 'dlc'])
     ap.add_argument('--seed', type=int, default=0, help='the case\'s master seed: weights, batch and noise (default 0)')
+    ap.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                    help='a config override for the burn step (repeatable), e.g. simd_math=true')
     ap.add_argument('--tol', type=float, default=1e-4,
                     help='max relative error of every loss, gradient and updated parameter (default 1e-4)')
     ap.add_argument('--fault', choices=sorted(FAULTS), help='break the torch step on purpose: ' +

@@ -5,6 +5,7 @@
 use crate::agent::{Policy, Racer, View};
 use crate::config::DlcConfig;
 use crate::flops::StepFlops;
+use crate::harness_api::profile::{Phases, profile_step};
 use crate::replay::{Episode, Replay};
 use crate::seeds::Rng;
 use crate::train::Trainer;
@@ -24,6 +25,8 @@ pub struct BenchResult {
     pub grad_shards: usize,
     /// Config `fused_gru`: the GRU gates as one autodiff node.
     pub fused_gru: bool,
+    /// Config `simd_math`: the ELU's and the gates' exponentials eight lanes at a time.
+    pub simd_math: bool,
     /// Config `gemm_convs`: the conv layers as im2col / col2im + GEMM.
     pub gemm_convs: bool,
     pub seq_len: usize,
@@ -49,6 +52,10 @@ pub struct BenchResult {
     pub limit_s: f64,
     /// The median step time as a multiple of `limit_s`.
     pub multiple_of_limit: f64,
+    /// With `--profile`: milliseconds per step by phase, over `steps` more steps run phase by phase
+    /// (`profile::profile_step`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub phases: Option<Phases>,
     /// The last step's model loss, every digit: equal on any thread count (the step's result does not
     /// depend on it), so two runs of the benchmark check that as well.
     pub final_model_loss: f64,
@@ -177,8 +184,14 @@ pub fn synthetic_replay(cfg: &DlcConfig, rng: &mut Rng) -> Replay {
     r
 }
 
-/// Times `steps` train steps (after one warm-up) and 50 acting steps.
-pub fn bench_train(cfg: &DlcConfig, steps: usize, device: burn::tensor::Device) -> BenchResult {
+/// Times `steps` train steps (after one warm-up) and 50 acting steps; with `profile`, then `steps`
+/// more train steps phase by phase.
+pub fn bench_train(
+    cfg: &DlcConfig,
+    steps: usize,
+    profile: bool,
+    device: burn::tensor::Device,
+) -> BenchResult {
     let mut rng = Rng::new(cfg.seed);
     let replay = synthetic_replay(cfg, &mut rng);
     let mut tr = Trainer::new(cfg.clone(), device.clone());
@@ -198,6 +211,14 @@ pub fn bench_train(cfg: &DlcConfig, steps: usize, device: burn::tensor::Device) 
             times.push(dt);
         }
     }
+    let phases = profile.then(|| {
+        let mut p = Phases::default();
+        for _ in 0..steps {
+            let batch = replay.sample(cfg.batch, cfg.seq_len, &mut rng);
+            profile_step(&mut tr, &batch, &mut rng, &mut p);
+        }
+        p.per_step(steps)
+    });
     let mut racer = Racer::new(
         Policy::new(cfg, &device, &tr.nets.world, &tr.nets.actor),
         2,
@@ -235,6 +256,7 @@ pub fn bench_train(cfg: &DlcConfig, steps: usize, device: burn::tensor::Device) 
         batch: cfg.batch,
         grad_shards: cfg.grad_shards,
         fused_gru: cfg.fused_gru,
+        simd_math: cfg.simd_math,
         gemm_convs: cfg.gemm_convs,
         seq_len: cfg.seq_len,
         horizon: cfg.horizon,
@@ -250,6 +272,7 @@ pub fn bench_train(cfg: &DlcConfig, steps: usize, device: burn::tensor::Device) 
         sgemm_peak_gflops: peak.gflops,
         limit_s,
         multiple_of_limit: train_step_s / limit_s,
+        phases,
         final_model_loss,
     }
 }

@@ -31,13 +31,13 @@ pub fn train_command(cfg: &DlcConfig, opts: &mut TrainOptions) -> Result<TrainSu
     })
 }
 
-/// `harness bench-train --method M --preset P [--steps N] --json`.
-pub fn bench_command(cfg: &DlcConfig, steps: usize) -> Result<BenchResult> {
+/// `harness bench-train --method M --preset P [--steps N] [--profile] --json`.
+pub fn bench_command(cfg: &DlcConfig, steps: usize, profile: bool) -> Result<BenchResult> {
     let device = crate::device(cfg.device)?;
     if let Some(note) = crate::device_note(cfg) {
         eprintln!("{note}");
     }
-    Ok(bench_train(cfg, steps.max(1), device))
+    Ok(bench_train(cfg, steps.max(1), profile, device))
 }
 
 /// `harness imagine --checkpoint SPEC --track-seed S --context C --horizon H`: the figure's pixels.

@@ -107,8 +107,38 @@ impl Backward<Flex, 1> for EluBackward {
     }
 }
 
-/// ELU (α = 1), which never evaluates `exp` of a positive number (see `nets::elu`).
-pub fn elu<const D: usize>(x: Tensor<D>) -> Tensor<D> {
+/// The slopes `exp(min(x, 0))` of `xs`: glibc's `expf`, or with `simd` the vector `exp` of
+/// `kernels::vmath` (which gives exactly 1 at 0, as `expf` does).
+fn elu_slopes(xs: &[f32], simd: bool) -> Vec<f32> {
+    if !simd {
+        return xs.iter().map(|&v| elu_slope(v)).collect();
+    }
+    let mut s: Vec<f32> = xs
+        .iter()
+        .map(|&v| if v.is_nan() || v < 0.0 { v } else { 0.0 })
+        .collect();
+    crate::kernels::vmath::exp_in_place(&mut s);
+    s
+}
+
+/// The ELU's values from the inputs and their slopes.
+fn elu_values(xs: &[f32], slope: &[f32]) -> Vec<f32> {
+    xs.iter()
+        .zip(slope)
+        .map(|(&v, &e)| elu_value(v, e))
+        .collect()
+}
+
+/// ELU (α = 1), which never evaluates `exp` of a positive number (see `nets::elu`). With `simd`
+/// (config `simd_math`) the exponential is `kernels::vmath`'s, on burn-flex with and without
+/// autodiff alike (training and acting compute the same values); elsewhere it is burn's.
+pub fn elu<const D: usize>(x: Tensor<D>, simd: bool) -> Tensor<D> {
+    if simd && is_flex(&x) {
+        let (device, dims) = (x.device(), x.dims());
+        let xs = crate::nets::to_vec(x);
+        let y = elu_values(&xs, &elu_slopes(&xs, true));
+        return Tensor::from_data(TensorData::new(y, dims), &device);
+    }
     if !is_ad_flex(&x) {
         return elu_composed(x);
     }
@@ -116,24 +146,15 @@ pub fn elu<const D: usize>(x: Tensor<D>) -> Tensor<D> {
     let x = contiguous(&x);
     let xs = values(&x);
     let shape = x.layout().shape().clone();
+    let slope = elu_slopes(xs, simd);
+    let y = elu_values(xs, &slope);
     let out = match EluBackward
         .prepare::<NoCheckpointing>([node])
         .compute_bound()
         .stateful()
     {
-        OpsKind::Tracked(prep) => {
-            let slope: Vec<f32> = xs.iter().map(|&v| elu_slope(v)).collect();
-            let y = xs
-                .iter()
-                .zip(&slope)
-                .map(|(&v, &e)| elu_value(v, e))
-                .collect();
-            prep.finish(flex(slope, shape.clone()), flex(y, shape))
-        }
-        OpsKind::UnTracked(prep) => {
-            let y = xs.iter().map(|&v| elu_value(v, elu_slope(v))).collect();
-            prep.finish(flex(y, shape))
-        }
+        OpsKind::Tracked(prep) => prep.finish(flex(slope, shape.clone()), flex(y, shape)),
+        OpsKind::UnTracked(prep) => prep.finish(flex(y, shape)),
     };
     Tensor::from_primitive::<AdFlex>(out)
 }
@@ -239,22 +260,46 @@ impl Backward<Flex, 3> for GruBackward {
     }
 }
 
-/// The GRU gates as one autodiff node (same values and gradients as [`gru_gates_composed`]).
-pub fn gru_gates(gx: Tensor<2>, gh: Tensor<2>, h: Tensor<2>, n: usize) -> Tensor<2> {
-    // Check all three before consuming any: `try_into_primitive` takes its tensor.
-    if !(is_ad_flex(&gx) && is_ad_flex(&gh) && is_ad_flex(&h)) {
-        return gru_gates_composed(gx, gh, h, n);
-    }
-    let (gx, g0) = primitive(gx).into_parts();
-    let (gh, g1) = primitive(gh).into_parts();
-    let (h, g2) = primitive(h).into_parts();
-    let (gx, gh, h) = (contiguous(&gx), contiguous(&gh), contiguous(&h));
-    let (sx, sg, sh) = (values(&gx), values(&gh), values(&h));
+/// The gates' forward pass on row-major values: (h', the gate values r, z, c as `[M, 3n]`). With
+/// `simd` the sigmoids and the tanh are `kernels::vmath`'s, else burn-flex's sigmoid and glibc's
+/// `tanhf`.
+fn gru_values(sx: &[f32], sg: &[f32], sh: &[f32], n: usize, simd: bool) -> (Vec<f32>, Vec<f32>) {
     let m = sh.len() / n;
     assert_eq!(sx.len(), 3 * n * m, "gru_gates: gx must be [M, 3n]");
     assert_eq!(sg.len(), 3 * n * m, "gru_gates: gh must be [M, 3n]");
     let mut out = vec![0f32; m * n];
     let mut rzc = vec![0f32; 3 * n * m];
+    if simd {
+        use crate::kernels::vmath::{sigmoid_in_place, tanh_in_place};
+        // r and z side by side per row, as in gx: one vector pass over both.
+        let mut rz = vec![0f32; 2 * n * m];
+        for b in 0..m {
+            let (o, q) = (3 * n * b, 2 * n * b);
+            for j in 0..2 * n {
+                rz[q + j] = sx[o + j] + sg[o + j];
+            }
+        }
+        sigmoid_in_place(&mut rz);
+        let mut c = vec![0f32; n * m];
+        for b in 0..m {
+            let (o, q) = (3 * n * b, 2 * n * b);
+            for j in 0..n {
+                c[b * n + j] = sx[o + 2 * n + j] + rz[q + j] * sg[o + 2 * n + j];
+            }
+        }
+        tanh_in_place(&mut c);
+        for b in 0..m {
+            let (o, q) = (3 * n * b, 2 * n * b);
+            for j in 0..n {
+                let (r, z, cc) = (rz[q + j], rz[q + n + j], c[b * n + j]);
+                out[b * n + j] = z * sh[b * n + j] + (1.0 - z) * cc;
+                rzc[o + j] = r;
+                rzc[o + n + j] = z;
+                rzc[o + 2 * n + j] = cc;
+            }
+        }
+        return (out, rzc);
+    }
     for b in 0..m {
         let o = 3 * n * b;
         for j in 0..n {
@@ -268,6 +313,28 @@ pub fn gru_gates(gx: Tensor<2>, gh: Tensor<2>, h: Tensor<2>, n: usize) -> Tensor
             rzc[o + 2 * n + j] = c;
         }
     }
+    (out, rzc)
+}
+
+/// The GRU gates as one autodiff node (same values and gradients as [`gru_gates_composed`]). With
+/// `simd` (config `simd_math`) the sigmoids and the tanh are `kernels::vmath`'s, on burn-flex with
+/// and without autodiff alike.
+pub fn gru_gates(gx: Tensor<2>, gh: Tensor<2>, h: Tensor<2>, n: usize, simd: bool) -> Tensor<2> {
+    if simd && is_flex(&gx) && is_flex(&gh) && is_flex(&h) {
+        let (device, dims) = (h.device(), h.dims());
+        let v = crate::nets::to_vec::<2>;
+        let (out, _) = gru_values(&v(gx), &v(gh), &v(h), n, true);
+        return Tensor::from_data(TensorData::new(out, dims), &device);
+    }
+    // Check all three before consuming any: `try_into_primitive` takes its tensor.
+    if !(is_ad_flex(&gx) && is_ad_flex(&gh) && is_ad_flex(&h)) {
+        return gru_gates_composed(gx, gh, h, n);
+    }
+    let (gx, g0) = primitive(gx).into_parts();
+    let (gh, g1) = primitive(gh).into_parts();
+    let (h, g2) = primitive(h).into_parts();
+    let (gx, gh, h) = (contiguous(&gx), contiguous(&gh), contiguous(&h));
+    let (out, rzc) = gru_values(values(&gx), values(&gh), values(&h), n, simd);
     let out = flex(out, h.layout().shape().clone());
     let res = match (GruBackward { n })
         .prepare::<NoCheckpointing>([g0, g1, g2])
@@ -336,7 +403,7 @@ mod tests {
             (y, x.grad(&grads).unwrap())
         };
         let (y0, g0) = run(elu_composed::<2>);
-        let (y1, g1) = run(elu::<2>);
+        let (y1, g1) = run(|x| elu(x, false));
         assert_eq!(bits(&y1), bits(&y0), "forward");
         assert_eq!(vals(&g1), vals(&g0), "gradient");
     }
@@ -346,10 +413,80 @@ mod tests {
         let d = ad();
         let v = inputs(20, 3);
         let x = Tensor::<1>::from_data(TensorData::new(v.clone(), [20]), &d);
-        assert_eq!(bits(&elu(x.clone())), bits(&elu_composed(x)));
+        assert_eq!(bits(&elu(x.clone(), false)), bits(&elu_composed(x)));
         let inner = Device::flex();
         let x = Tensor::<1>::from_data(TensorData::new(v, [20]), &inner);
-        assert_eq!(bits(&elu(x.clone())), bits(&elu_composed(x)));
+        assert_eq!(bits(&elu(x.clone(), false)), bits(&elu_composed(x)));
+    }
+
+    fn gru_plain(gx: Tensor<2>, gh: Tensor<2>, h: Tensor<2>, n: usize) -> Tensor<2> {
+        gru_gates(gx, gh, h, n, false)
+    }
+
+    fn gru_simd(gx: Tensor<2>, gh: Tensor<2>, h: Tensor<2>, n: usize) -> Tensor<2> {
+        gru_gates(gx, gh, h, n, true)
+    }
+
+    fn rel(a: &[f32], b: &[f32]) -> f32 {
+        let d: f32 = a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum();
+        let n: f32 = b.iter().map(|y| y * y).sum();
+        (d / n.max(1e-30)).sqrt()
+    }
+
+    /// With `simd` the ELU and the gates are within f32 rounding of glibc's, their gradients too,
+    /// and acting (plain burn-flex) computes training's values bit for bit.
+    #[test]
+    fn simd_elu_and_gates_are_close_to_glibcs_and_the_same_for_acting() {
+        let d = ad();
+        let inner = Device::flex();
+        let v = inputs(6 * 7, 12);
+        let x = Tensor::<2>::from_data(TensorData::new(v.clone(), [6, 7]), &d);
+        let w = Tensor::<2>::from_data(TensorData::new(inputs(6 * 7, 13), [6, 7]), &d);
+        let run = |simd: bool| {
+            let x = x.clone().require_grad();
+            let y = elu(x.clone(), simd);
+            let grads = (y.clone() * w.clone()).sum().backward();
+            (vals(&y), vals(&x.grad(&grads).unwrap()))
+        };
+        let ((y0, g0), (y1, g1)) = (run(false), run(true));
+        assert!(rel(&y1, &y0) < 1e-6 && rel(&g1, &g0) < 1e-6, "elu");
+        let xi = Tensor::<2>::from_data(TensorData::new(v, [6, 7]), &inner);
+        assert_eq!(
+            vals(&elu(xi, true))
+                .iter()
+                .map(|v| v.to_bits())
+                .collect::<Vec<_>>(),
+            y1.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            "acting's ELU is training's"
+        );
+
+        let (m, n) = (5, 12);
+        let t = |v: Vec<f32>, s: [usize; 2], dev: &Device| {
+            Tensor::<2>::from_data(TensorData::new(v, s), dev)
+        };
+        let raw = [
+            (inputs(m * 3 * n, 14), [m, 3 * n]),
+            (inputs(m * 3 * n, 15), [m, 3 * n]),
+            (inputs(m * n, 16), [m, n]),
+        ];
+        let ins = raw.clone().map(|(v, s)| t(v, s, &d));
+        let wg = t(inputs(m * n, 17), [m, n], &d);
+        let (y0, g0) = gru_run(gru_plain, &ins, [true; 3], &wg, n);
+        let (y1, g1) = gru_run(gru_simd, &ins, [true; 3], &wg, n);
+        assert!(rel(&vals(&y1), &vals(&y0)) < 1e-6, "gates");
+        for (a, b) in g1.iter().zip(&g0) {
+            let (a, b) = (vals(a.as_ref().unwrap()), vals(b.as_ref().unwrap()));
+            assert!(rel(&a, &b) < 1e-5, "gate gradients");
+        }
+        let [a, b, c] = raw.map(|(v, s)| t(v, s, &inner));
+        assert_eq!(
+            vals(&gru_gates(a, b, c, n, true))
+                .iter()
+                .map(|v| v.to_bits())
+                .collect::<Vec<_>>(),
+            vals(&y1).iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            "acting's gates are training's"
+        );
     }
 
     /// Runs the gates on the given inputs; `track` says which of gx, gh, h require gradients.
@@ -404,7 +541,7 @@ mod tests {
             [false, false, false],
         ] {
             let (y0, g0) = gru_run(gru_gates_composed, &ins, track, &w, n);
-            let (y1, g1) = gru_run(gru_gates, &ins, track, &w, n);
+            let (y1, g1) = gru_run(gru_plain, &ins, track, &w, n);
             assert_eq!(bits(&y1), bits(&y0), "forward, tracked {track:?}");
             for (i, (a, b)) in g1.iter().zip(&g0).enumerate() {
                 assert_eq!(
@@ -428,7 +565,7 @@ mod tests {
         let w = t(inputs(m * n, 11), [m, n]);
         let ins = [gx, gh, h];
         let (y0, g0) = gru_run(gru_gates_composed, &ins, [true; 3], &w, n);
-        let (y1, g1) = gru_run(gru_gates, &ins, [true; 3], &w, n);
+        let (y1, g1) = gru_run(gru_plain, &ins, [true; 3], &w, n);
         assert_eq!(bits(&y1), bits(&y0));
         for (a, b) in g1.iter().zip(&g0) {
             assert_eq!(a.as_ref().map(vals), b.as_ref().map(vals));

@@ -17,6 +17,10 @@ pub struct Args {
     /// Print the result as one line of JSON (otherwise as a sentence).
     #[arg(long)]
     pub json: bool,
+    /// Then time as many steps again phase by phase (world model forward and backward,
+    /// imagination, actor and value backward, optimizer): the JSON's `phases`.
+    #[arg(long)]
+    pub profile: bool,
     /// Override one config field, e.g. `--set batch=8` (repeatable; the keys are `config.json`'s).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
@@ -27,12 +31,12 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let cfg = dlc::harness_api::cli::config(&a.method, &a.preset, 0, &a.sets, &a.device)?;
-    let r = dlc::harness_api::cli::bench_command(&cfg, a.steps)?;
+    let r = dlc::harness_api::cli::bench_command(&cfg, a.steps, a.profile)?;
     if a.json {
         println!("{}", serde_json::to_string(&r)?);
     } else {
         println!(
-            "{} {} on {}: {:.3} s per train step (median of {}, min {:.3}; {:.2} GFLOP, {:.1} GFLOP/s, {:.2}x the limit at this machine's {:.0} GFLOP/s GEMM peak), {:.5} s per acting step (2 cars), {} params, peak {:.0} MiB, {} threads, {} grad shards, {} GRU gates, {} convs, final model loss {}",
+            "{} {} on {}: {:.3} s per train step (median of {}, min {:.3}; {:.2} GFLOP, {:.1} GFLOP/s, {:.2}x the limit at this machine's {:.0} GFLOP/s GEMM peak), {:.5} s per acting step (2 cars), {} params, peak {:.0} MiB, {} threads, {} grad shards, {} GRU gates, {} exp, {} convs, final model loss {}",
             r.method,
             r.preset,
             r.device,
@@ -49,9 +53,23 @@ pub fn run(a: Args) -> Result<()> {
             r.threads,
             r.grad_shards,
             if r.fused_gru { "fused" } else { "composed" },
+            if r.simd_math { "vector" } else { "glibc" },
             if r.gemm_convs { "GEMM" } else { "burn's" },
             r.final_model_loss
         );
+        if let Some(p) = r.phases {
+            println!(
+                "phases, ms per step: world forward {:.1}, world backward {:.1}, imagination forward {:.1}, actor backward {:.1}, value backward {:.1}, optimizer {:.1}, other {:.1}; total {:.1}",
+                p.world_forward_ms,
+                p.world_backward_ms,
+                p.imagination_forward_ms,
+                p.actor_backward_ms,
+                p.value_backward_ms,
+                p.optimizer_ms,
+                p.other_ms,
+                p.total_ms
+            );
+        }
     }
     Ok(())
 }
