@@ -311,6 +311,13 @@ pub struct DlcConfig {
     /// Absent from configs written before it existed, which is what they ran: `false`.
     #[serde(default)]
     pub gemm_convs: bool,
+    /// With `gemm_convs`, the encoder's first and the decoder's last layer by `conv_gemm` with their
+    /// strides instead of the space-to-depth / sub-pixel rearrangement of `kernels::conv` **[choice]**
+    /// (computation, not algorithm): the same sums in another order. Off in every preset until the
+    /// committed `quick` reference is regenerated with it (`docs/experiments.md#direct-image-layers`).
+    /// Written to `config.json` only when on.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub direct_convs: bool,
     /// Sequence length (paper 50).
     pub seq_len: usize,
     /// Train steps after every race (paper S = 200).
@@ -380,6 +387,7 @@ impl DlcConfig {
             fused_gru: true,
             simd_math: false,
             gemm_convs: true,
+            direct_convs: false,
             seq_len: 50,
             train_steps: 200,
             races: 500,
@@ -493,6 +501,8 @@ impl DlcConfig {
         let obj = v.as_object_mut().expect("config is an object");
         // A field `config.json` leaves out at its default can be set too.
         obj.entry("simd_math").or_insert(self.simd_math.into());
+        obj.entry("direct_convs")
+            .or_insert(self.direct_convs.into());
         let keys: Vec<String> = obj
             .keys()
             .filter(|k| !matches!(k.as_str(), "method" | "seed"))
@@ -789,8 +799,12 @@ mod tests {
             (1, false, false)
         );
         assert_eq!(old.value_target_every, 0, "the live value model bootstraps");
-        assert!(!old.simd_math);
+        assert!(!old.simd_math && !old.direct_convs);
         assert!(!c.to_json().contains("simd_math"), "written only when on");
+        assert!(
+            !c.to_json().contains("direct_convs"),
+            "written only when on"
+        );
     }
 
     #[test]

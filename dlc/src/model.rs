@@ -29,9 +29,9 @@ impl WorldModel {
         let (enc, dec) = conv_geometry(c.image_size).expect("validated image size");
         let f = c.feat_size();
         Self {
-            encoder: Encoder::new(c.cnn_depth, &enc, c.gemm_convs, d),
+            encoder: Encoder::new(c.cnn_depth, &enc, c.gemm_convs, c.direct_convs, d),
             observer: (c.method == Method::Dlc)
-                .then(|| Encoder::new(c.cnn_depth, &enc, c.gemm_convs, d)),
+                .then(|| Encoder::new(c.cnn_depth, &enc, c.gemm_convs, c.direct_convs, d)),
             rssm: Rssm::new(
                 c.method.cell_agents(),
                 c.deter,
@@ -44,7 +44,7 @@ impl WorldModel {
                 c.simd_math,
                 d,
             ),
-            decoder: Decoder::new(f, c.cnn_depth, &dec, c.gemm_convs, d),
+            decoder: Decoder::new(f, c.cnn_depth, &dec, c.gemm_convs, c.direct_convs, d),
             reward: Mlp::new(&[f, c.head_units, c.head_units, 1], false, c.simd_math, d),
         }
     }

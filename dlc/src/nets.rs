@@ -117,10 +117,19 @@ pub struct Encoder {
     pub convs: Vec<Conv2d>,
     /// The convs by `conv_gemm`'s kernels (config `gemm_convs`).
     pub gemm: bool,
+    /// The first layer by `conv_gemm` with its stride, not as a space-to-depth conv (config
+    /// `direct_convs`; only with `gemm`).
+    pub direct: bool,
 }
 
 impl Encoder {
-    pub fn new(depth: usize, layers: &[ConvLayer; 4], gemm: bool, d: &Device) -> Self {
+    pub fn new(
+        depth: usize,
+        layers: &[ConvLayer; 4],
+        gemm: bool,
+        direct: bool,
+        d: &Device,
+    ) -> Self {
         let ch = [3, depth, 2 * depth, 4 * depth, 8 * depth];
         let convs = (0..4)
             .map(|i| {
@@ -129,14 +138,18 @@ impl Encoder {
                     .init(d)
             })
             .collect();
-        Self { convs, gemm }
+        Self {
+            convs,
+            gemm,
+            direct: direct && gemm,
+        }
     }
 
     /// [N, 3, S, S] (pixels/255 − 0.5) → [N, embed]. The first layer runs as a space-to-depth conv
-    /// (same maths, faster on burn-flex: `crate::kernels::conv`).
+    /// (same maths, faster on burn-flex: `crate::kernels::conv`) unless `direct`.
     pub fn forward(&self, mut x: Tensor<4>) -> Tensor<2> {
         for (i, c) in self.convs.iter().enumerate() {
-            x = relu(if i == 0 {
+            x = relu(if i == 0 && !self.direct {
                 crate::kernels::conv::space_to_depth_conv(c, x, self.gemm)
             } else {
                 crate::kernels::conv_gemm::conv_layer(c, x, self.gemm)
@@ -155,10 +168,20 @@ pub struct Decoder {
     pub width: usize,
     /// The convs by `conv_gemm`'s kernels (config `gemm_convs`).
     pub gemm: bool,
+    /// The last layer by `conv_gemm` with its stride, not as a sub-pixel conv (config
+    /// `direct_convs`; only with `gemm`).
+    pub direct: bool,
 }
 
 impl Decoder {
-    pub fn new(feat: usize, depth: usize, layers: &[ConvLayer; 4], gemm: bool, d: &Device) -> Self {
+    pub fn new(
+        feat: usize,
+        depth: usize,
+        layers: &[ConvLayer; 4],
+        gemm: bool,
+        direct: bool,
+        d: &Device,
+    ) -> Self {
         let width = 32 * depth;
         let ch = [width, 4 * depth, 2 * depth, depth, 3];
         let deconvs = (0..4)
@@ -174,18 +197,20 @@ impl Decoder {
             deconvs,
             width,
             gemm,
+            direct: direct && gemm,
         }
     }
 
     /// [N, feat] → [N, 3, S, S]. The last layer runs as a sub-pixel conv (same maths, faster on
-    /// burn-flex: `crate::kernels::conv`).
+    /// burn-flex: `crate::kernels::conv`) unless `direct`.
     pub fn forward(&self, feat: Tensor<2>) -> Tensor<4> {
         let n = feat.dims()[0];
         let mut y: Tensor<4> = self.fc.forward(feat).reshape([n, self.width, 1, 1]);
         let last = self.deconvs.len() - 1;
         for (i, dc) in self.deconvs.iter().enumerate() {
-            if i < last {
-                y = relu(crate::kernels::conv_gemm::deconv_layer(dc, y, self.gemm));
+            if i < last || self.direct {
+                let z = crate::kernels::conv_gemm::deconv_layer(dc, y, self.gemm);
+                y = if i < last { relu(z) } else { z };
             } else {
                 y = crate::kernels::conv::subpixel_deconv(dc, y, self.gemm);
             }
@@ -398,6 +423,58 @@ pub fn write_params<M: Module>(m: M, tensors: Vec<(Vec<usize>, Vec<f32>)>) -> Re
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `direct_convs`: the encoder's first and the decoder's last layer by `conv_gemm` with their
+    /// strides give the rearranged layers' outputs and gradients to float rounding.
+    #[test]
+    fn direct_image_layers_equal_the_rearranged_ones() {
+        use burn::tensor::Distribution;
+        let d = crate::default_device();
+        let rel = |a: Vec<f32>, b: Vec<f32>| -> f32 {
+            let num: f32 = a.iter().zip(&b).map(|(x, y)| (x - y).powi(2)).sum();
+            (num / b.iter().map(|y| y * y).sum::<f32>()).sqrt()
+        };
+        for size in [32, 96] {
+            let (enc, dec) = crate::config::conv_geometry(size).unwrap();
+            let mut rng = Rng::new(1);
+            let e0 = Encoder::new(4, &enc, true, false, &d).map(&mut GlorotInit { rng: &mut rng });
+            let e1 = Encoder {
+                direct: true,
+                ..e0.clone()
+            };
+            let x: Tensor<4> =
+                Tensor::random([3, 3, size, size], Distribution::Uniform(-0.5, 0.5), &d);
+            let run = |e: &Encoder| {
+                let y = e.forward(x.clone());
+                let g = (y.clone() * y.clone()).sum().backward();
+                let gw = to_vec(e.convs[0].weight.val().grad(&g).expect("a gradient"));
+                (to_vec(y), gw)
+            };
+            let ((y0, g0), (y1, g1)) = (run(&e0), run(&e1));
+            assert!(
+                rel(y1, y0) < 1e-5 && rel(g1, g0) < 1e-5,
+                "encoder at {size}"
+            );
+            let d0 =
+                Decoder::new(20, 4, &dec, true, false, &d).map(&mut GlorotInit { rng: &mut rng });
+            let d1 = Decoder {
+                direct: true,
+                ..d0.clone()
+            };
+            let f: Tensor<2> = Tensor::random([3, 20], Distribution::Normal(0.0, 1.0), &d);
+            let run = |m: &Decoder| {
+                let y = m.forward(f.clone());
+                let g = (y.clone() * y.clone()).sum().backward();
+                let gw = to_vec(m.deconvs[3].weight.val().grad(&g).expect("a gradient"));
+                (to_vec(y.flatten::<2>(1, 3)), gw)
+            };
+            let ((y0, g0), (y1, g1)) = (run(&d0), run(&d1));
+            assert!(
+                rel(y1, y0) < 1e-5 && rel(g1, g0) < 1e-5,
+                "decoder at {size}"
+            );
+        }
+    }
 
     /// Same values and gradients as ELU, and finite where burn's `elu` backward gives NaN.
     #[test]

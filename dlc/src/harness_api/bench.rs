@@ -29,6 +29,8 @@ pub struct BenchResult {
     pub simd_math: bool,
     /// Config `gemm_convs`: the conv layers as im2col / col2im + GEMM.
     pub gemm_convs: bool,
+    /// Config `direct_convs`: the image layers without the space-to-depth / sub-pixel rearrangement.
+    pub direct_convs: bool,
     pub seq_len: usize,
     pub horizon: usize,
     pub image_size: usize,
@@ -258,6 +260,7 @@ pub fn bench_train(
         fused_gru: cfg.fused_gru,
         simd_math: cfg.simd_math,
         gemm_convs: cfg.gemm_convs,
+        direct_convs: cfg.direct_convs,
         seq_len: cfg.seq_len,
         horizon: cfg.horizon,
         image_size: cfg.image_size,
