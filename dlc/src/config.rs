@@ -671,7 +671,8 @@ impl DlcConfig {
             .collect()
     }
 
-    /// This config on `device`. On wgpu the flex-only kernels are off (`fused_gru`, `simd_math`, `gemm_convs`:
+    /// This config on `device`. On wgpu the flex-only kernels are off (`fused_gru`, `simd_math`,
+    /// `gemm_convs`, `direct_convs`:
     /// burn's composition runs there), so that `config.json` records what ran.
     pub fn on_device(mut self, device: Device) -> Self {
         self.device = device;
@@ -679,6 +680,7 @@ impl DlcConfig {
             self.fused_gru = false;
             self.simd_math = false;
             self.gemm_convs = false;
+            self.direct_convs = false;
         }
         self
     }
@@ -773,7 +775,7 @@ mod tests {
         let gpu = cpu.clone().on_device(Device::Wgpu);
         assert!(gpu.to_json().contains("\"device\": \"wgpu\""));
         // What runs there: burn's own ops in place of the flex-only kernels.
-        assert!(!gpu.fused_gru && !gpu.simd_math && !gpu.gemm_convs);
+        assert!(!gpu.fused_gru && !gpu.simd_math && !gpu.gemm_convs && !gpu.direct_convs);
         let back: DlcConfig = serde_json::from_str(&gpu.to_json()).unwrap();
         assert_eq!(back, gpu);
         assert!(!cpu.extended_by(&gpu) && !gpu.extended_by(&cpu));
