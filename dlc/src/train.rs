@@ -129,9 +129,9 @@ pub struct Trainer {
 
 /// The standard normals one train step's pass over a batch of `b` sequences consumes, drawn in this
 /// order: the posterior samples of the filter ([L, M, n·stoch]), then imagination's state samples
-/// ([H, cells, n·stoch]) and action samples ([H, 2·cells/n·n, 3]). An explicit value so that an outside
-/// implementation of the step can be fed the same draws (`harness step-case`,
-/// `docs/dlc.md#determinism`).
+/// ([H, cells, n·stoch]) and action samples ([H, n·cells, 3]: one row per agent). An explicit value
+/// so that an outside implementation of the step can be fed the same draws (`harness step-case`,
+/// `docs/dlc.md#checking-the-train-step`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct StepNoise {
     pub posterior: Vec<f32>,
