@@ -33,15 +33,7 @@ impl Trainer {
         let passes: Vec<ShardPass> = jobs
             .into_par_iter()
             .map(|(i, (shard, noise))| {
-                let nets = if i == 0 {
-                    self.nets.clone()
-                } else {
-                    Nets {
-                        world: crate::nets::fresh_leaves(&self.nets.world),
-                        value: crate::nets::fresh_leaves(&self.nets.value),
-                        actor: crate::nets::fresh_leaves(&self.nets.actor),
-                    }
-                };
+                let nets = self.shard_nets(i);
                 let rep = self.representation(&nets.world, &shard, &noise);
                 let beh = self.behaviour(
                     &nets.world,
@@ -105,6 +97,19 @@ impl Trainer {
             kl_groups,
         }
     }
+    /// The parameters shard `i` runs on: the live leaves for shard 0, fresh leaves with the same
+    /// values for the others (see [`Trainer::gradients`]).
+    pub fn shard_nets(&self, i: usize) -> Nets {
+        if i == 0 {
+            return self.nets.clone();
+        }
+        Nets {
+            world: crate::nets::fresh_leaves(&self.nets.world),
+            value: crate::nets::fresh_leaves(&self.nets.value),
+            actor: crate::nets::fresh_leaves(&self.nets.actor),
+        }
+    }
+
     /// The shards of `batch` (config `grad_shards`) and the noise each one's pass draws, in shard
     /// order: what [`Trainer::gradients`] runs on, and what `harness step-case` hands an outside
     /// implementation of the step. One shard draws its noise from `rng` itself; with k shards, shard

@@ -6,7 +6,6 @@
 //! backward passes, and the three optimizer steps. The three backward passes are separate here (the
 //! step runs one over the sum), which costs the same work: their graphs share no tracked node.
 
-use crate::nets::fresh_leaves;
 use crate::optim::add_grads;
 use crate::replay::Batch;
 use crate::seeds::Rng;
@@ -40,15 +39,7 @@ pub fn profile_step(tr: &mut Trainer, batch: &Batch, rng: &mut Rng, p: &mut Phas
     let inputs = tr.step_inputs(batch, rng);
     let k = inputs.len() as f64;
     for (i, (shard, noise)) in inputs.into_iter().enumerate() {
-        let nets = if i == 0 {
-            tr.nets.clone()
-        } else {
-            crate::model::Nets {
-                world: fresh_leaves(&tr.nets.world),
-                value: fresh_leaves(&tr.nets.value),
-                actor: fresh_leaves(&tr.nets.actor),
-            }
-        };
+        let nets = tr.shard_nets(i);
         let t = Instant::now();
         let rep = tr.representation(&nets.world, &shard, &noise);
         p.world_forward_ms += ms(t);
