@@ -225,19 +225,19 @@ public!(
     tanh1
 );
 
-/// The scalar forms, which the tests hold the vector code to.
-pub fn scalar(f: &str, x: f32) -> f32 {
-    match f {
-        "exp" => exp1(x),
-        "sigmoid" => sigmoid1(x),
-        "tanh" => tanh1(x),
-        _ => panic!("unknown function {f}"),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The scalar forms, which the vector code is held to.
+    fn scalar(f: &str, x: f32) -> f32 {
+        match f {
+            "exp" => exp1(x),
+            "sigmoid" => sigmoid1(x),
+            "tanh" => tanh1(x),
+            _ => panic!("unknown function {f}"),
+        }
+    }
 
     fn inputs() -> Vec<f32> {
         let mut v: Vec<f32> = (-4000..=4000).map(|i| i as f32 * 0.0237).collect();
