@@ -420,9 +420,14 @@ fn weights_meta(meta: &CheckpointMeta) -> crate::weights::WeightsMeta {
 /// safetensors file at `out`. Returns the checkpoint's path and its metadata.
 pub fn export_weights(spec: &str, out: &Path) -> Result<(PathBuf, crate::weights::WeightsMeta)> {
     let path = resolve(spec)?;
-    let (tr, meta) = load_trainer(&path, None, &crate::default_device())?;
-    let wm = weights_meta(&meta);
-    crate::weights::save(out, &wm, &tr.nets)?;
+    let device = crate::default_device();
+    let (wm, nets) = if path.extension().is_some_and(|e| e == "safetensors") {
+        crate::weights::load(&path, &device)?
+    } else {
+        let (tr, meta) = load_trainer(&path, None, &device)?;
+        (weights_meta(&meta), tr.nets)
+    };
+    crate::weights::save(out, &wm, &nets)?;
     Ok((path, wm))
 }
 
@@ -430,6 +435,7 @@ pub fn export_weights(spec: &str, out: &Path) -> Result<(PathBuf, crate::weights
 pub const RESUME: &str = "resume.ckpt";
 
 /// Resolves `DIR` (newest stage checkpoint) or `DIR@N` (the one after N races) or a checkpoint file.
+/// In a pruned training (`train_loop::prune`) a stage is its weights file.
 pub fn resolve(spec: &str) -> Result<PathBuf> {
     let (dir, n) =
         match spec.rsplit_once('@') {
@@ -448,23 +454,36 @@ pub fn resolve(spec: &str) -> Result<PathBuf> {
     let ck = p.join("checkpoints");
     if let Some(n) = n {
         let f = ck.join(stage_name(n));
-        if !f.is_file() {
-            bail!(
-                "{}: no checkpoint after {n} races (expected {})",
-                dir,
-                f.display()
-            );
+        let w = ck.join(stage_weights_name(n));
+        if f.is_file() {
+            return Ok(f);
         }
-        return Ok(f);
+        if w.is_file() {
+            return Ok(w);
+        }
+        bail!(
+            "{}: no checkpoint after {n} races (expected {})",
+            dir,
+            f.display()
+        );
     }
-    let mut names: Vec<String> = std::fs::read_dir(&ck)
+    // The newest stage; its checkpoint where both files exist.
+    let mut stages: Vec<(String, bool)> = std::fs::read_dir(&ck)
         .with_context(|| format!("{}: not a training output directory (no checkpoints/)", dir))?
         .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter(|n| n.starts_with("ckpt-") && n.ends_with(".ckpt"))
+        .filter(|n| n.starts_with("ckpt-"))
+        .filter_map(|n| {
+            let ckpt = n.ends_with(".ckpt");
+            let stem = n.strip_suffix(".ckpt").or(n.strip_suffix(".safetensors"))?;
+            Some((stem.to_string(), ckpt))
+        })
         .collect();
-    names.sort();
-    let last = names
+    stages.sort();
+    let (stem, ckpt) = stages
         .pop()
         .ok_or_else(|| anyhow!("{}: no stage checkpoints in {}", dir, ck.display()))?;
-    Ok(ck.join(last))
+    Ok(ck.join(format!(
+        "{stem}.{}",
+        if ckpt { "ckpt" } else { "safetensors" }
+    )))
 }

@@ -450,6 +450,21 @@ impl DlcConfig {
         }
     }
 
+    /// The protocol's length at `quick`'s size (`docs/dlc.md#presets`): `quick`'s networks, images,
+    /// train steps per race, race length and learning rates, over the paper's 500 races with its
+    /// stages every 50, on the kernels `simd_math` and `direct_convs` (`quick` keeps them off, so its
+    /// committed reference reruns bit for bit).
+    pub fn long(method: Method, seed: u64) -> Self {
+        Self {
+            preset: "long".into(),
+            races: 500,
+            checkpoint_every: 50,
+            simd_math: true,
+            direct_convs: true,
+            ..Self::quick(method, seed)
+        }
+    }
+
     /// Under a minute, for CI: tiny networks, a handful of steps. Not expected to learn.
     pub fn smoke(method: Method, seed: u64) -> Self {
         Self {
@@ -480,14 +495,15 @@ impl DlcConfig {
         match name {
             "paper" => Ok(Self::paper(method, seed)),
             "quick" => Ok(Self::quick(method, seed)),
+            "long" => Ok(Self::long(method, seed)),
             "smoke" => Ok(Self::smoke(method, seed)),
             _ => Err(format!(
-                "unknown preset {name:?}: expected paper, quick or smoke"
+                "unknown preset {name:?}: expected paper, long, quick or smoke"
             )),
         }
     }
 
-    pub const PRESETS: [&'static str; 3] = ["paper", "quick", "smoke"];
+    pub const PRESETS: [&'static str; 4] = ["paper", "long", "quick", "smoke"];
 
     /// Applies `KEY=VALUE` overrides (`harness train --set actor_lr=4e-4 --set races=40`): VALUE is read
     /// as JSON (numbers, booleans, `[2,1,1]`), else as a string. An unknown key or a value of the wrong

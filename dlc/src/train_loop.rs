@@ -203,7 +203,6 @@ pub struct TrainSummary {
     pub races_run: usize,
     pub env_steps: u64,
     pub train_steps: u64,
-    pub rows: Vec<RaceRow>,
 }
 
 fn write_csv(path: &Path, rows: &[RaceRow]) -> Result<()> {
@@ -218,8 +217,8 @@ fn write_csv(path: &Path, rows: &[RaceRow]) -> Result<()> {
 
 /// Prepares a training directory for `cfg`: its `checkpoints/` and `episodes/` folders, and
 /// `config.json`, which must hold `cfg` or a config that `cfg` extends (more races). Returns the
-/// checkpoint folder.
-fn open_run_dir(out: &Path, cfg: &DlcConfig) -> Result<PathBuf> {
+/// checkpoint folder. A [pruned](prune) run gets no `episodes/` back.
+fn open_run_dir(out: &Path, cfg: &DlcConfig, pruned: bool) -> Result<PathBuf> {
     let ck_dir = out.join("checkpoints");
     let ep_dir = out.join("episodes");
     let cfg_path = out.join("config.json");
@@ -253,7 +252,8 @@ fn open_run_dir(out: &Path, cfg: &DlcConfig) -> Result<PathBuf> {
         // right after writing it): this command's config becomes the directory's.
         files::write_atomic(&cfg_path, cfg.to_json().as_bytes())?;
     }
-    for d in [out, ck_dir.as_path(), ep_dir.as_path()] {
+    let dirs = [out, ck_dir.as_path(), ep_dir.as_path()];
+    for d in &dirs[..if pruned { 2 } else { 3 }] {
         std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
         files::remove_temp_files(d)?;
     }
@@ -280,6 +280,109 @@ fn has_training(out: &Path) -> Result<bool> {
     Ok(false)
 }
 
+/// After a finished training: removes what only training on needs, the replay (`episodes/`) and
+/// the checkpoints with optimiser state (`checkpoints/*.ckpt`), and keeps `config.json`,
+/// `train.csv` and every stage's weights file, which the evaluations act from
+/// (`docs/dlc.md#training-loop`). `resume.ckpt` goes first: a prune cut off halfway leaves a run that
+/// reads as pruned, and the next prune removes the rest. A run that is not finished is refused.
+pub fn prune(out: &Path, cfg: &DlcConfig) -> Result<()> {
+    let ck_dir = out.join("checkpoints");
+    let resume = ck_dir.join(RESUME);
+    if resume.exists() {
+        let meta = checkpoint::read_checkpoint(&resume)?.meta;
+        if meta.races_done < cfg.races {
+            bail!(
+                "{}: the training has run {} of {} races; only a finished training is pruned",
+                out.display(),
+                meta.races_done,
+                cfg.races
+            );
+        }
+        let last = ck_dir.join(checkpoint::stage_weights_name(meta.races_done));
+        if !last.is_file() {
+            bail!(
+                "{}: no weights file of the last stage; not pruned",
+                last.display()
+            );
+        }
+        std::fs::remove_file(&resume).with_context(|| format!("removing {}", resume.display()))?;
+    } else if pruned_training(out)?.is_none() {
+        bail!(
+            "{}: neither a finished nor a pruned training",
+            out.display()
+        );
+    }
+    for e in std::fs::read_dir(&ck_dir).with_context(|| format!("reading {}", ck_dir.display()))? {
+        let p = e?.path();
+        if p.extension().is_some_and(|x| x == "ckpt") {
+            std::fs::remove_file(&p).with_context(|| format!("removing {}", p.display()))?;
+        }
+    }
+    let ep = out.join("episodes");
+    if ep.exists() {
+        std::fs::remove_dir_all(&ep).with_context(|| format!("removing {}", ep.display()))?;
+    }
+    Ok(())
+}
+
+/// The race count of a [pruned](prune) training in `out`: no `resume.ckpt`, a `train.csv` with rows,
+/// and the weights file of its last race. `None` for anything else.
+fn pruned_training(out: &Path) -> Result<Option<usize>> {
+    let csv = out.join("train.csv");
+    if out.join("checkpoints").join(RESUME).exists() || !csv.is_file() {
+        return Ok(None);
+    }
+    let text =
+        std::fs::read_to_string(&csv).with_context(|| format!("reading {}", csv.display()))?;
+    let races = text.lines().skip(1).filter(|l| !l.is_empty()).count();
+    let last = out
+        .join("checkpoints")
+        .join(checkpoint::stage_weights_name(races));
+    Ok((races > 0 && last.is_file()).then_some(races))
+}
+
+/// What a rerun of a pruned training reports: done, if it ran `cfg.races`; an error if more are
+/// asked of it, since its replay and optimiser state are gone.
+fn finished_summary(
+    out: &Path,
+    cfg: &DlcConfig,
+    done: usize,
+    progress: bool,
+) -> Result<TrainSummary> {
+    if done < cfg.races {
+        bail!(
+            "{}: this training finished after {done} races and was pruned (its replay and optimiser state were removed), so it cannot train to {}; train into a new --out",
+            out.display(),
+            cfg.races
+        );
+    }
+    let weights = out
+        .join("checkpoints")
+        .join(checkpoint::stage_weights_name(done));
+    let meta = crate::weights::read(&weights)?.meta;
+    if progress {
+        eprintln!("{}: already done ({done} races)", out.display());
+    }
+    Ok(TrainSummary {
+        races_done: done,
+        races_run: 0,
+        env_steps: last_env_steps(out)?,
+        train_steps: meta.train_steps,
+    })
+}
+
+/// The `env_steps` cell of `train.csv`'s last row.
+fn last_env_steps(out: &Path) -> Result<u64> {
+    let csv = out.join("train.csv");
+    let text =
+        std::fs::read_to_string(&csv).with_context(|| format!("reading {}", csv.display()))?;
+    text.lines()
+        .rev()
+        .find(|l| !l.is_empty())
+        .and_then(|l| l.split(',').nth(1)?.parse().ok())
+        .ok_or_else(|| anyhow::anyhow!("{}: no env_steps in its last row", csv.display()))
+}
+
 /// Runs (or resumes) Algorithm 1 in `opts.out` with `env_factory` building the race env.
 pub fn train(
     cfg: &DlcConfig,
@@ -299,8 +402,12 @@ pub fn train(
     files::ensure_ours(out, "config.json", "training run", &[])?;
     let _lock = files::DirLock::acquire(out)?;
     let mut envr = env_factory()?;
-    let ck_dir = open_run_dir(out, cfg)?;
+    let finished = pruned_training(out)?;
+    let ck_dir = open_run_dir(out, cfg, finished.is_some())?;
     let resume_path = ck_dir.join(RESUME);
+    if let Some(done) = finished {
+        return finished_summary(out, cfg, done, opts.progress);
+    }
     let t_start = Instant::now();
     let (mut tr, mut meta, mut replay) = if resume_path.exists() {
         let (tr, meta) = checkpoint::load_trainer(&resume_path, Some(cfg), &device)?;
@@ -455,6 +562,5 @@ pub fn train(
         races_run: this_call,
         env_steps: meta.env_steps,
         train_steps: meta.train_steps,
-        rows: meta.rows,
     })
 }

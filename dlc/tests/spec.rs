@@ -708,6 +708,83 @@ fn interrupted_training_resumes_to_the_same_result() {
 }
 
 #[test]
+fn a_pruned_training_keeps_its_rows_and_stage_weights_and_reads_as_done() {
+    let mut c = tiny(Method::Individual);
+    c.races = 2;
+    c.race_steps = 16;
+    c.checkpoint_every = 1;
+    let mut mk = || -> anyhow::Result<Box<dyn RaceEnv>> {
+        Ok(Box::new(LineEnv {
+            x: [0.0; 2],
+            t: 0,
+            len: 16,
+        }))
+    };
+    let a = tmpdir("prune");
+    // An unfinished training is refused.
+    train(
+        &c,
+        &mut TrainOptions {
+            stop_after: Some(1),
+            ..TrainOptions::new(a.clone())
+        },
+        &mut mk,
+    )
+    .unwrap();
+    let e = dlc::train_loop::prune(&a, &c).unwrap_err();
+    assert!(format!("{e:#}").contains("1 of 2 races"), "{e:#}");
+    let full = train(&c, &mut TrainOptions::new(a.clone()), &mut mk).unwrap();
+    let rows = csv_without_wall(&a.join("train.csv"));
+    let ck = a.join("checkpoints");
+    let stage2 = std::fs::read(ck.join(checkpoint::stage_weights_name(2))).unwrap();
+    dlc::train_loop::prune(&a, &c).unwrap();
+    let mut left: Vec<String> = std::fs::read_dir(&ck)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    left.sort();
+    assert_eq!(
+        left,
+        (0..=2)
+            .map(checkpoint::stage_weights_name)
+            .collect::<Vec<_>>()
+    );
+    assert!(!a.join("episodes").exists());
+    // A rerun is done, touches nothing, and recreates no replay folder.
+    let again = train(&c, &mut TrainOptions::new(a.clone()), &mut mk).unwrap();
+    assert_eq!(again.races_run, 0);
+    assert_eq!(
+        (again.races_done, again.env_steps, again.train_steps),
+        (full.races_done, full.env_steps, full.train_steps)
+    );
+    assert_eq!(csv_without_wall(&a.join("train.csv")), rows);
+    assert_eq!(
+        std::fs::read(ck.join(checkpoint::stage_weights_name(2))).unwrap(),
+        stage2
+    );
+    assert!(!a.join("episodes").exists());
+    // Stages resolve to their weights files, and a second prune is a no-op.
+    assert_eq!(
+        checkpoint::resolve(a.to_str().unwrap()).unwrap(),
+        ck.join(checkpoint::stage_weights_name(2))
+    );
+    assert_eq!(
+        checkpoint::resolve(&format!("{}@1", a.display())).unwrap(),
+        ck.join(checkpoint::stage_weights_name(1))
+    );
+    dlc::train_loop::prune(&a, &c).unwrap();
+    // Training it longer is an error that says why.
+    let longer = DlcConfig {
+        races: 3,
+        ..c.clone()
+    };
+    let e = train(&longer, &mut TrainOptions::new(a.clone()), &mut mk).unwrap_err();
+    assert!(format!("{e:#}").contains("was pruned"), "{e:#}");
+    assert_eq!(csv_without_wall(&a.join("train.csv")), rows);
+    let _ = std::fs::remove_dir_all(a);
+}
+
+#[test]
 fn drop_start_credit_removes_the_spawn_tiles_from_the_first_learned_reward_only() {
     let mut c = tiny(Method::Individual);
     c.race_steps = 8;

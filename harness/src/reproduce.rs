@@ -53,8 +53,10 @@ impl ReproduceConfig {
             // (docs/experiments.md#quick-evaluation-races). 20 races per pairing (10 tracks, both
             // start orders) and 10 single-agent races keep the evaluations to minutes.
             "quick" => (3, 20, 10, 1000),
+            // `paper`'s protocol (500 races, 5 seeds, 100-race round robins) at `quick`'s size.
+            "long" => (5, 100, 10, 1000),
             "smoke" => (2, 2, 2, 120),
-            other => bail!("unknown preset `{other}`; presets are: paper, quick, smoke"),
+            other => bail!("unknown preset `{other}`; presets are: paper, long, quick, smoke"),
         };
         let train = DlcConfig::preset(name, Method::Dlc, 0).map_err(anyhow::Error::msg)?;
         Ok(ReproduceConfig {
@@ -401,6 +403,10 @@ pub fn run_unit(
             opts.progress = progress;
             let s = dlc::harness_api::cli::train_command(&tc, &mut opts)
                 .with_context(|| format!("unit {}", unit.id()))?;
+            // The evaluations act from the stage weights; the replay and optimiser state go.
+            if s.races_done == tc.races {
+                dlc::train_loop::prune(&out, &tc).with_context(|| format!("unit {}", unit.id()))?;
+            }
             if s.races_run == 0 {
                 eprintln!("{}: already done ({} races)", unit.id(), s.races_done);
             } else {
@@ -659,7 +665,45 @@ mod tests {
             ReproduceConfig::preset("huge", 0)
                 .unwrap_err()
                 .to_string()
-                .contains("paper, quick, smoke")
+                .contains("paper, long, quick, smoke")
+        );
+    }
+
+    #[test]
+    fn long_is_the_protocol_at_quicks_size() {
+        let long = ReproduceConfig::preset("long", 0).unwrap();
+        let paper = ReproduceConfig::preset("paper", 0).unwrap();
+        let quick = ReproduceConfig::preset("quick", 0).unwrap();
+        assert_eq!(long.stages(), paper.stages());
+        assert_eq!(plan(&long).len(), plan(&paper).len());
+        assert_eq!(
+            (
+                long.seeds,
+                long.races_per_pairing,
+                long.single_races,
+                long.max_steps
+            ),
+            (
+                paper.seeds,
+                paper.races_per_pairing,
+                paper.single_races,
+                paper.max_steps
+            )
+        );
+        // Only the length and the two computation fields differ from `quick`'s training.
+        let mut t = long.train.clone();
+        assert!(t.simd_math && t.direct_convs);
+        t.preset = "quick".into();
+        t.races = 60;
+        t.checkpoint_every = 12;
+        t.simd_math = false;
+        t.direct_convs = false;
+        assert_eq!(t, quick.train);
+        // The same training seeds as `quick`'s replicates: seed k's first races differ only by
+        // the kernels.
+        assert_eq!(
+            long.train_config(Method::Dlc, 2).seed,
+            quick.train_config(Method::Dlc, 2).seed
         );
     }
 

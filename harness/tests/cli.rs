@@ -41,6 +41,22 @@ fn smoke_reproduce(name: &str) -> (std::path::PathBuf, String) {
     let s = d.to_string_lossy().into_owned();
     let (rc, err) = harness(&["reproduce", "--preset", "smoke", "--out", &s]);
     assert_eq!(rc, 0, "{err}");
+    // Finished trainings keep their rows and stage weights, not their replay or Adam state.
+    let ck = d.join("train/dlc-s1/checkpoints");
+    let mut kept: Vec<String> = std::fs::read_dir(&ck)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    kept.sort();
+    assert_eq!(
+        kept,
+        [
+            "ckpt-00000.safetensors",
+            "ckpt-00001.safetensors",
+            "ckpt-00002.safetensors"
+        ]
+    );
+    assert!(!d.join("train/dlc-s1/episodes").exists());
     (d, s)
 }
 

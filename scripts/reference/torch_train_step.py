@@ -41,7 +41,8 @@ QUICK = dict(PAPER, image_size=32, cnn_depth=8, deter=64, stoch=16, rssm_hidden=
              batch=12, seq_len=16, model_lr=1e-3, value_lr=1e-3, actor_lr=4e-4, action_init_std=1.0, actor_warmup=240)
 SMOKE = dict(PAPER, image_size=32, cnn_depth=4, deter=16, stoch=4, rssm_hidden=16, head_units=16, horizon=4,
              batch=3, seq_len=6)
-PRESETS = dict(paper=PAPER, quick=QUICK, smoke=SMOKE)
+# `long` trains `quick`'s networks for longer; its step is `quick`'s.
+PRESETS = dict(paper=PAPER, long=QUICK, quick=QUICK, smoke=SMOKE)
 
 # (kernel, stride, output_padding) per layer, as conv_geometry() in dlc/src/config.rs.
 GEOMETRY = {

@@ -8,7 +8,7 @@ pub struct Args {
     /// individual, joint or dlc.
     #[arg(long, default_value = "dlc")]
     pub method: String,
-    /// paper, quick or smoke: the network sizes, batch and sequence length timed.
+    /// paper, long, quick or smoke: the network sizes, batch and sequence length timed.
     #[arg(long, default_value = "quick")]
     pub preset: String,
     /// Train steps timed (after one warm-up step).

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// A checkpoint: DIR (newest stage), DIR@N (after N races) or a .ckpt file.
+    /// A checkpoint: DIR (newest stage), DIR@N (after N races), a .ckpt or a .safetensors file.
     #[arg(long)]
     pub checkpoint: String,
     /// Track seed of the race; the checkpoint's policy drives both cars.

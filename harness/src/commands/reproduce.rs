@@ -1,4 +1,4 @@
-//! `harness reproduce --preset smoke|quick|paper --out DIR [--seed S] [--plan | --unit ID | --phase K]`:
+//! `harness reproduce --preset smoke|quick|long|paper --out DIR [--seed S] [--plan | --unit ID | --phase K]`:
 //! the paper's experiment end to end (docs/protocol.md). Without `--unit` every unit runs here in
 //! order; `--plan` lists the units (one id per line, with its phase) for a scheduler; `--unit ID`
 //! runs one (what each Slurm array task does, see scripts/slurm/reproduce.sh). Every unit resumes
@@ -12,7 +12,9 @@ use std::path::PathBuf;
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// smoke (seconds), quick (3 methods × 3 seeds that learn; 80–120 min of training and 11 of
-    /// 1000-step evaluations on 2 cores, measured) or paper (the protocol's numbers).
+    /// 1000-step evaluations on 2 cores, measured), long (the protocol's 500 races × 5 seeds and
+    /// 100-race round robins at quick's size; about a day on 2 cores, measured per unit in
+    /// docs/protocol.md#presets) or paper (the protocol's numbers).
     #[arg(long, default_value = "smoke")]
     pub preset: String,
     /// Master seed: every unit's seeds derive from it.

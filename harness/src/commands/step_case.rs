@@ -10,7 +10,7 @@ pub struct Args {
     /// individual, joint or dlc.
     #[arg(long, default_value = "dlc")]
     pub method: String,
-    /// paper, quick or smoke.
+    /// paper, long, quick or smoke.
     #[arg(long, default_value = "quick")]
     pub preset: String,
     /// Master seed: the initial weights, the synthetic batch and the step's noise.

@@ -12,7 +12,7 @@ pub struct Args {
     /// individual, joint or dlc.
     #[arg(long)]
     pub method: String,
-    /// paper, quick or smoke (the full config is written to DIR/config.json).
+    /// paper, long, quick or smoke (the full config is written to DIR/config.json).
     #[arg(long, default_value = "quick")]
     pub preset: String,
     /// Training seed: every random draw of the run (weights, tracks, noise, minibatches) derives
