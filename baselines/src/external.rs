@@ -17,9 +17,11 @@
 //! [`STEP_TIMEOUT`]; `external:timeout=S:CMD` sets the step timeout to S seconds and
 //! `external:handshake=S:CMD` the handshake's (both may be given, in either order).
 //!
-//! The child runs in its own process group, which is killed when the agent is dropped, when a
-//! protocol error ends the race, and when the harness is stopped by SIGINT or SIGTERM; on Linux the
-//! kernel also kills the child if the harness dies (`PR_SET_PDEATHSIG`).
+//! Processes: on Linux the command runs under a guardian ([`crate::guardian`]) that ends its whole
+//! process tree when the agent is dropped, when a protocol error ends the race, and when the
+//! process holding the agent dies by any means, SIGKILL included. No signal handler is installed:
+//! the host's (the harness's, Python's) stay its own. Elsewhere the command runs in its own
+//! process group, killed when the agent is dropped.
 
 use crate::{Agent, AgentError, AgentKind, Observation, RaceInfo};
 use base64::Engine;
@@ -44,6 +46,7 @@ const QUOTE: usize = 200;
 pub struct ExternalAgent {
     command: String,
     child: Child,
+    lifeline: Option<group::Lifeline>,
     stdin: ChildStdin,
     lines: Receiver<Result<String, String>>,
     uses_pixels: bool,
@@ -129,9 +132,8 @@ impl ExternalAgent {
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit());
-        group::configure(&mut cmd);
-        let mut child = cmd.spawn().map_err(|e| err(format!("cannot start: {e}")))?;
-        group::register(child.id());
+        let (mut child, lifeline) =
+            group::spawn(&mut cmd).map_err(|e| err(format!("cannot start: {e}")))?;
         let stdin = child.stdin.take().expect("piped stdin");
         let stdout = child.stdout.take().expect("piped stdout");
         let (tx, lines) = sync_channel(4);
@@ -139,6 +141,7 @@ impl ExternalAgent {
         let mut agent = ExternalAgent {
             command: command.into(),
             child,
+            lifeline: Some(lifeline),
             stdin,
             lines,
             uses_pixels: false,
@@ -183,10 +186,9 @@ impl ExternalAgent {
     }
 
     fn stop(&mut self) {
-        group::kill(self.child.id());
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-        group::unregister(self.child.id());
+        if let Some(lifeline) = self.lifeline.take() {
+            group::end(&mut self.child, lifeline);
+        }
     }
 
     /// The action in a reply, or why it is not one.
@@ -278,83 +280,68 @@ pub fn kind() -> AgentKind {
     }
 }
 
-/// The children's process groups: started in their own, ended with it on every exit path.
-#[cfg(unix)]
+/// How the command's processes are started and ended on this platform.
+#[cfg(target_os = "linux")]
 mod group {
-    use std::os::unix::process::CommandExt;
-    use std::process::Command;
-    use std::sync::Once;
-    use std::sync::atomic::{AtomicI32, Ordering};
+    pub use crate::guardian::Lifeline;
+    use std::process::{Child, Command};
+    use std::time::{Duration, Instant};
 
-    /// Live children's process-group ids, read by the signal handler (atomics only: it may run at
-    /// any point of any thread).
-    static LIVE: [AtomicI32; 256] = [const { AtomicI32::new(0) }; 256];
-    static HANDLERS: Once = Once::new();
-
-    pub fn configure(cmd: &mut Command) {
-        cmd.process_group(0);
-        #[cfg(target_os = "linux")]
-        // SAFETY: prctl is async-signal-safe and touches no memory of the parent.
-        unsafe {
-            cmd.pre_exec(|| {
-                libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
-                Ok(())
-            });
-        }
-        HANDLERS.call_once(|| {
-            // SAFETY: the handler only reads atomics and calls async-signal-safe functions.
-            unsafe {
-                libc::signal(libc::SIGINT, on_signal as *const () as libc::sighandler_t);
-                libc::signal(libc::SIGTERM, on_signal as *const () as libc::sighandler_t);
-            }
-        });
+    pub fn spawn(cmd: &mut Command) -> std::io::Result<(Child, Lifeline)> {
+        crate::guardian::spawn(cmd)
     }
 
-    extern "C" fn on_signal(sig: libc::c_int) {
-        for slot in &LIVE {
-            let pgid = slot.load(Ordering::SeqCst);
-            if pgid > 0 {
-                // SAFETY: kill is async-signal-safe.
-                unsafe { libc::kill(-pgid, libc::SIGKILL) };
-            }
-        }
-        // SAFETY: restore the default action and re-raise, so the harness ends as it would have.
-        unsafe {
-            libc::signal(sig, libc::SIG_DFL);
-            libc::raise(sig);
-        }
-    }
-
-    pub fn register(pid: u32) {
-        for slot in &LIVE {
-            if slot
-                .compare_exchange(0, pid as i32, Ordering::SeqCst, Ordering::SeqCst)
-                .is_ok()
-            {
+    /// Breaks the lifeline and waits for the guardian to end the tree (it takes milliseconds);
+    /// after 2 s the guardian itself is killed.
+    pub fn end(child: &mut Child, lifeline: Lifeline) {
+        drop(lifeline);
+        let t = Instant::now();
+        while t.elapsed() < Duration::from_secs(2) {
+            if !matches!(child.try_wait(), Ok(None)) {
                 return;
             }
+            std::thread::sleep(Duration::from_millis(2));
         }
+        let _ = child.kill();
+        let _ = child.wait();
+    }
+}
+
+/// Other Unixes: the command's own process group, killed when the agent ends.
+#[cfg(all(unix, not(target_os = "linux")))]
+mod group {
+    use std::os::unix::process::CommandExt;
+    use std::process::{Child, Command};
+
+    pub struct Lifeline;
+
+    pub fn spawn(cmd: &mut Command) -> std::io::Result<(Child, Lifeline)> {
+        cmd.process_group(0);
+        Ok((cmd.spawn()?, Lifeline))
     }
 
-    pub fn unregister(pid: u32) {
-        for slot in &LIVE {
-            let _ = slot.compare_exchange(pid as i32, 0, Ordering::SeqCst, Ordering::SeqCst);
-        }
-    }
-
-    /// Kills the process group the child leads (the child is its leader: `process_group(0)`).
-    pub fn kill(pid: u32) {
-        // SAFETY: plain syscall on a pid we started.
-        unsafe { libc::kill(-(pid as i32), libc::SIGKILL) };
+    pub fn end(child: &mut Child, _: Lifeline) {
+        // SAFETY: plain syscall on the group of a child we started.
+        unsafe { libc::kill(-(child.id() as i32), libc::SIGKILL) };
+        let _ = child.kill();
+        let _ = child.wait();
     }
 }
 
 #[cfg(not(unix))]
 mod group {
-    pub fn configure(_: &mut std::process::Command) {}
-    pub fn register(_: u32) {}
-    pub fn unregister(_: u32) {}
-    pub fn kill(_: u32) {}
+    use std::process::{Child, Command};
+
+    pub struct Lifeline;
+
+    pub fn spawn(cmd: &mut Command) -> std::io::Result<(Child, Lifeline)> {
+        Ok((cmd.spawn()?, Lifeline))
+    }
+
+    pub fn end(child: &mut Child, _: Lifeline) {
+        let _ = child.kill();
+        let _ = child.wait();
+    }
 }
 
 #[cfg(test)]

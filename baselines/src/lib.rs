@@ -7,6 +7,8 @@
 pub mod agent;
 pub mod external;
 pub mod geometry;
+#[cfg(target_os = "linux")]
+pub mod guardian;
 pub mod pure_pursuit;
 pub mod racer;
 pub mod random;
