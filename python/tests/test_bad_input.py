@@ -224,3 +224,29 @@ def test_rust_panic_becomes_an_exception():
     with pytest.raises(RustPanicError, match="deliberate panic") as e:
         _core._panic_for_tests()
     assert isinstance(e.value, RuntimeError)
+
+
+def test_an_external_agent_leaves_the_interpreters_signals_alone():
+    """Ctrl-C stays KeyboardInterrupt, and a user's SIGTERM handler keeps running, with an external agent alive."""
+    import os
+    import pathlib
+    import signal
+    import sys
+
+    script = pathlib.Path(__file__).resolve().parents[2] / "scripts" / "external_agent.py"
+    seen = []
+    old_term = signal.signal(signal.SIGTERM, lambda sig, frame: seen.append(sig))
+    try:
+        agent = mcr_bench.Agent(f"external:{sys.executable} {script}")
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(100):  # the handler runs at the next bytecode boundary
+                pass
+        os.kill(os.getpid(), signal.SIGTERM)
+        for _ in range(100):
+            pass
+        assert seen == [signal.SIGTERM]
+        del agent
+    finally:
+        signal.signal(signal.SIGTERM, old_term)
