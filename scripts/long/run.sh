@@ -5,15 +5,33 @@
 # a cut-off training restarts from its last resume checkpoint, or from race 0 in a fresh clone
 # (it is deterministic, so it gives the same rows). Finished units are skipped.
 #
-#   scripts/long/run.sh [--harness BIN] [UNIT...]     # default: every unit of the plan
-#   nohup nice -n 10 scripts/long/run.sh > results/runs/long.log 2>&1 &
+# With `--until HH:MM` (UTC) a unit starts only if its measured length (below, minutes on a 2-core
+# AMD EPYC, docs/experiments.md#the-long-run) ends before then, so a session's end cuts off none.
+#
+#   scripts/long/run.sh [--harness BIN] [--until HH:MM] [UNIT...]   # default: every unit of the plan
+#   nohup nice -n 10 scripts/long/run.sh --until 06:30 > results/runs/long.log 2>&1 &
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 harness=target/debug/harness
-if [[ "${1:-}" == "--harness" ]]; then
-    harness=$2
-    shift 2
-fi
+until_s=""
+while [[ $# -gt 0 ]]; do
+    case "$1" in
+        --harness) harness=$2; shift 2 ;;
+        --until) until_s=$(date -u -d "$2" +%s); shift 2 ;;
+        *) break ;;
+    esac
+done
+# Minutes a unit takes, rounded up from the measured ones.
+minutes() {
+    case "$1" in
+        train:dlc:*) echo 95 ;;
+        train:joint:*) echo 70 ;;
+        train:individual:*) echo 50 ;;
+        tournament:*) echo 4 ;;
+        references:*:*) echo 6 ;;
+        *) echo 1 ;;
+    esac
+}
 out=results/reference/long
 units=("$@")
 if [[ ${#units[@]} -eq 0 ]]; then
@@ -27,6 +45,10 @@ if [[ ${#units[@]} -eq 0 ]]; then
 fi
 for u in "${units[@]}"; do
     start=$(date +%s)
+    if [[ -n $until_s ]] && (( start + $(minutes "$u") * 60 > until_s )); then
+        echo "== $u skipped: $(minutes "$u") min would end after --until"
+        continue
+    fi
     echo "== $u start $(date -u +%FT%TZ)"
     "$harness" reproduce --preset long --out "$out" --unit "$u" --log
     echo "== $u done in $(($(date +%s) - start)) s"
