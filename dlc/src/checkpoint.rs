@@ -299,7 +299,8 @@ pub fn read_checkpoint(path: &Path) -> Result<Loaded> {
     let mut params: [Vec<(Vec<usize>, Vec<f32>)>; 3] = [vec![], vec![], vec![]];
     for gi in 0..3 {
         for s in &meta.shapes[gi] {
-            params[gi].push((s.clone(), r.f32s(s.iter().product()).ok_or_else(bad)?));
+            let n = s.iter().try_fold(1usize, |a, &d| a.checked_mul(d));
+            params[gi].push((s.clone(), r.f32s(n.ok_or_else(bad)?).ok_or_else(bad)?));
         }
     }
     let mut adam: [AdamState; 3] = std::array::from_fn(|_| AdamState {
@@ -322,6 +323,13 @@ pub fn read_checkpoint(path: &Path) -> Result<Loaded> {
     }
     if r.pos != payload.len() {
         return Err(bad());
+    }
+    const GROUPS: [&str; 3] = ["world", "value", "actor"];
+    for (gi, group) in GROUPS.iter().enumerate() {
+        for (i, (_, vals)) in params[gi].iter().enumerate() {
+            crate::weights::finite(&format!("{group} parameter {i}"), vals)
+                .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        }
     }
     Ok(Loaded { meta, params, adam })
 }

@@ -598,6 +598,25 @@ impl DlcConfig {
                 return Err(format!("{name} must be at least 1"));
             }
         }
+        // Sizes far beyond `paper`'s are refused before anything is allocated: a typo, or a hostile
+        // weights file, would otherwise abort the process on an allocation of hundreds of GB.
+        let max = [
+            ("cnn_depth", self.cnn_depth, 256),
+            ("deter", self.deter, 2048),
+            ("stoch", self.stoch, 2048),
+            ("rssm_hidden", self.rssm_hidden, 2048),
+            ("head_units", self.head_units, 2048),
+            ("horizon", self.horizon, 1000),
+            ("batch", self.batch, 4096),
+            ("seq_len", self.seq_len, 10_000),
+            ("action_repeat", self.action_repeat, 1000),
+            ("race_steps", self.race_steps as usize, 1_000_000),
+        ];
+        for (name, v, most) in max {
+            if v > most {
+                return Err(format!("{name} must be at most {most} (got {v})"));
+            }
+        }
         if !(1..=self.batch).contains(&self.grad_shards) {
             return Err(format!(
                 "grad_shards must be between 1 and batch ({}) (got {})",

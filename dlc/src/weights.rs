@@ -12,6 +12,7 @@
 use crate::config::DlcConfig;
 use crate::files::write_atomic;
 use crate::model::Nets;
+use crate::rssm::ACT;
 use anyhow::{Context, Result, anyhow, bail};
 use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
 use burn::optim::GradientsParams;
@@ -229,12 +230,85 @@ fn f32_tensor(name: &str, v: &TensorView) -> Result<(Vec<usize>, Vec<f32>), Stri
     if v.dtype() != Dtype::F32 {
         return Err(format!("tensor {name} is {:?}, expected F32", v.dtype()));
     }
-    let vals = v
+    let vals: Vec<f32> = v
         .data()
         .chunks_exact(4)
         .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
         .collect();
+    finite(name, &vals)?;
     Ok((v.shape().to_vec(), vals))
+}
+
+/// A parameter holding NaN or an infinity would act `[nan nan nan]`: refused, naming where.
+pub fn finite(name: &str, vals: &[f32]) -> Result<(), String> {
+    match vals.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(format!(
+            "tensor {name} holds {} at element {i}: not a usable parameter",
+            vals[i]
+        )),
+        None => Ok(()),
+    }
+}
+
+/// The config's network sizes against the tensors that carry them, checked before the model of the
+/// config is built (and allocated): metadata that does not describe its own tensors is an error
+/// naming the field, never an allocation the size of the metadata's claim.
+fn sizes_match(
+    c: &DlcConfig,
+    tensors: &BTreeMap<String, (Vec<usize>, Vec<f32>)>,
+) -> Result<(), String> {
+    let n = c.method.cell_agents();
+    let checks = [
+        (
+            "cnn_depth",
+            c.cnn_depth,
+            "world.encoder.convs.0.weight",
+            0,
+            c.cnn_depth,
+        ),
+        (
+            "head_units",
+            c.head_units,
+            "actor.mlp.layers.0.bias",
+            0,
+            c.head_units,
+        ),
+        (
+            "deter",
+            c.deter,
+            "world.rssm.gru.hidden.weight",
+            0,
+            n * c.deter,
+        ),
+        (
+            "stoch",
+            c.stoch,
+            "world.rssm.img_in.weight",
+            0,
+            n * (c.stoch + ACT),
+        ),
+        (
+            "rssm_hidden",
+            c.rssm_hidden,
+            "world.rssm.img_in.weight",
+            1,
+            n * c.rssm_hidden,
+        ),
+    ];
+    for (field, value, name, axis, want) in checks {
+        let Some((shape, _)) = tensors.get(name) else {
+            return Err(format!(
+                "tensor {name} is missing (it carries config.{field} = {value})"
+            ));
+        };
+        if shape.get(axis) != Some(&want) {
+            return Err(format!(
+                "config.{field} = {value} does not match tensor {name} of shape {shape:?} (axis {axis} should be {want} for a {} model)",
+                c.method
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Replaces each parameter by the file's tensor of the same name; remembers the first problem.
@@ -290,6 +364,7 @@ fn fill<M: Module>(
 /// The networks of a weights file, built on `device` from the file's own config.
 pub fn load(path: &Path, device: &Device) -> Result<(WeightsMeta, Nets)> {
     let WeightsFile { meta, mut tensors } = read(path)?;
+    sizes_match(&meta.config, &tensors).map_err(|e| anyhow!("{}: {e}", path.display()))?;
     let nets = Nets::new(&meta.config, device);
     let ctx = |e: String| {
         anyhow!(
@@ -413,7 +488,7 @@ mod tests {
         let good = dir.join("good.safetensors");
         save(&good, &meta(&cfg), &Nets::new(&cfg, &d)).unwrap();
         let src = read(&good).unwrap();
-        let name = "world.rssm.img_in.weight";
+        let name = "world.reward.layers.0.weight";
         let shape = src.tensors[name].0.clone();
         let cases: Vec<(Vec<u8>, String)> = vec![
             (
@@ -441,6 +516,28 @@ mod tests {
             (
                 rewrite(&src, |_, m| m.config.method = Method::Individual),
                 "individual".into(),
+            ),
+            // Metadata that does not describe its tensors is caught before the model is built: a
+            // size past the bounds by the config's validation, a plausible one by the tensors.
+            (
+                rewrite(&src, |_, m| m.config.deter = 100_000_000),
+                "deter must be at most 2048 (got 100000000)".into(),
+            ),
+            (
+                rewrite(&src, |_, m| m.config.deter = 1000),
+                "config.deter = 1000 does not match tensor world.rssm.gru.hidden.weight".into(),
+            ),
+            (
+                rewrite(&src, |_, m| m.config.head_units = 2000),
+                "config.head_units = 2000 does not match tensor actor.mlp.layers.0.bias".into(),
+            ),
+            (
+                rewrite(&src, |t, _| t.get_mut(name).unwrap().1[3] = f32::NAN),
+                format!("tensor {name} holds NaN at element 3"),
+            ),
+            (
+                rewrite(&src, |t, _| t.get_mut(name).unwrap().1[0] = f32::INFINITY),
+                format!("tensor {name} holds inf at element 0"),
             ),
             (
                 b"not safetensors".to_vec(),

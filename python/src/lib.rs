@@ -117,6 +117,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(env_seed, m)?)?;
     m.add_function(wrap_pyfunction!(agent_seed, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
+    m.add_function(wrap_pyfunction!(vector::_fits_in_memory, m)?)?;
     m.add_function(wrap_pyfunction!(_bench_rust_steps, m)?)?;
     m.add_function(wrap_pyfunction!(_bench_rust_vec_steps, m)?)?;
     m.add(

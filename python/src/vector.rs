@@ -10,7 +10,7 @@
 use crate::convert::{actions_from_bytes, bytearray_filled, env_config};
 use crate::errors::{RustPanicError, env_err, guard};
 use env::{Action, OBS_LEN, VecEnv};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyDict};
@@ -161,6 +161,42 @@ fn summarize(env: &env::MultiCarRacing, reset: bool) -> Out {
     }
 }
 
+/// Bytes one env takes once reset, a bound on what was measured (docs/experiments.md#vector-env-memory):
+/// its physics world and buffers, and each car's body and 96×96×3 observation.
+fn env_bytes(num_agents: usize) -> u64 {
+    400_000 + 150_000 * num_agents as u64
+}
+
+/// `MemAvailable` of `/proc/meminfo` in bytes, where the system says.
+fn available_memory() -> Option<u64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// A `MemoryError` with the figures when `num_envs` envs would not fit in `available` bytes, before
+/// anything is allocated (an OOM kill takes the interpreter with it).
+#[pyfunction]
+#[pyo3(signature = (num_envs, num_agents, available))]
+pub fn _fits_in_memory(num_envs: usize, num_agents: usize, available: Option<u64>) -> PyResult<()> {
+    fits_in_memory(num_envs, num_agents, available)
+}
+
+fn fits_in_memory(num_envs: usize, num_agents: usize, available: Option<u64>) -> PyResult<()> {
+    let need = (num_envs as u64).saturating_mul(env_bytes(num_agents));
+    match available {
+        Some(avail) if need > avail => Err(PyMemoryError::new_err(format!(
+            "VectorEnv(num_envs={num_envs}, num_agents={num_agents}) needs about {:.1} GB ({:.2} MB per env), and this machine has {:.1} GB available: use at most {} envs",
+            need as f64 / 1e9,
+            env_bytes(num_agents) as f64 / 1e6,
+            avail as f64 / 1e9,
+            avail / env_bytes(num_agents)
+        ))),
+        _ => Ok(()),
+    }
+}
+
 #[pymethods]
 impl CoreVectorEnv {
     #[new]
@@ -178,6 +214,7 @@ impl CoreVectorEnv {
                 return Err(PyValueError::new_err("num_envs must be at least 1"));
             }
             let config = env_config(num_agents, max_steps, direction, start_order)?;
+            fits_in_memory(num_envs, num_agents, available_memory())?;
             let threads = match threads {
                 None => Threads::Global,
                 Some(0) => {

@@ -110,6 +110,20 @@ def test_bad_gym_and_vector_arguments():
         mcr_bench.VectorEnv(2, threads=0)
 
 
+def test_a_vector_env_too_big_for_memory_is_a_memory_error_before_allocating():
+    from mcr_bench import _core
+
+    with pytest.raises(MemoryError, match=r"needs about 45\.9 GB \(0\.70 MB per env\), and this machine has 8\.0 GB available: use at most 11428 envs"):
+        _core._fits_in_memory(65536, 2, 8 * 10**9)
+    _core._fits_in_memory(1000, 2, 8 * 10**9)
+    _core._fits_in_memory(65536, 2, None)  # no /proc/meminfo: no estimate to refuse by
+    # End to end where this machine is smaller than the largest VectorEnv (most machines).
+    avail = next(int(l.split()[1]) * 1024 for l in open("/proc/meminfo") if l.startswith("MemAvailable:"))
+    if 65536 * (400_000 + 150_000 * 8) > avail:
+        with pytest.raises(MemoryError, match="use at most"):
+            mcr_bench.VectorEnv(65536, num_agents=8)
+
+
 @pytest.mark.parametrize("seed", [-1, 2**64, 1.5, "7", [1]])
 def test_bad_seeds(seed):
     env = mcr_bench.parallel_env()

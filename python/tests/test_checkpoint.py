@@ -54,3 +54,50 @@ def test_bad_baseline_specs_say_what_exists():
         mcr_bench.Agent("baseline:dreamer")
     with pytest.raises(mcr_bench.AgentSpecError, match="no seed"):
         mcr_bench.Agent("baseline:dlc:s9")
+
+
+def _rewritten_weights(tmp_path, edit_meta=None, edit_values=None):
+    """A copy of a committed weights file with its metadata or one tensor's values edited."""
+    import pathlib
+    import struct
+
+    src = pathlib.Path(__file__).resolve().parents[2] / "results/reference/quick/agents/individual-s0.safetensors"
+    b = bytearray(src.read_bytes())
+    n = struct.unpack("<Q", b[:8])[0]
+    header = json.loads(b[8 : 8 + n])
+    data = b[8 + n :]
+    if edit_meta:
+        meta = json.loads(header["__metadata__"]["mcr_dlc"])
+        edit_meta(meta)
+        header["__metadata__"]["mcr_dlc"] = json.dumps(meta)
+    if edit_values:
+        edit_values(header, data)
+    h = json.dumps(header).encode()
+    h += b" " * (-len(h) % 8)
+    out = tmp_path / "edited.safetensors"
+    out.write_bytes(struct.pack("<Q", len(h)) + h + bytes(data))
+    return f"checkpoint:{out}"
+
+
+def test_hostile_weights_files_are_errors_not_crashes(tmp_path):
+    """Sizes in the metadata are checked before anything is allocated, and NaN parameters are refused."""
+    import struct
+
+    def huge(meta):
+        meta["config"]["deter"] = 100_000_000
+
+    with pytest.raises(mcr_bench.AgentSpecError, match="deter must be at most 2048"):
+        mcr_bench.Agent(_rewritten_weights(tmp_path, edit_meta=huge))
+
+    def plausible(meta):
+        meta["config"]["deter"] = 1000
+
+    with pytest.raises(mcr_bench.AgentSpecError, match="config.deter = 1000 does not match tensor"):
+        mcr_bench.Agent(_rewritten_weights(tmp_path, edit_meta=plausible))
+
+    def nan(header, data):
+        start = header["actor.mlp.layers.0.weight"]["data_offsets"][0]
+        data[start + 8 : start + 12] = struct.pack("<f", float("nan"))
+
+    with pytest.raises(mcr_bench.AgentSpecError, match="tensor actor.mlp.layers.0.weight holds NaN at element 2"):
+        mcr_bench.Agent(_rewritten_weights(tmp_path, edit_values=nan))
