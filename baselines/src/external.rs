@@ -148,9 +148,11 @@ impl ExternalAgent {
             uses_state: false,
             step_timeout,
         };
-        let hello = agent
-            .read(handshake)
-            .map_err(|e| err(format!("no handshake line: {e}")))?;
+        let hello = agent.read(handshake, "handshake").map_err(|e| {
+            let e = agent.with_exit_status(e);
+            agent.stop();
+            err(format!("no handshake line: {e}"))
+        })?;
         agent.uses_pixels = hello["uses_pixels"].as_bool().unwrap_or(false);
         agent.uses_state = hello["uses_state"].as_bool().unwrap_or(false);
         Ok(agent)
@@ -162,12 +164,13 @@ impl ExternalAgent {
             .map_err(|e| format!("write failed (did it crash?): {e}"))
     }
 
-    fn read(&mut self, timeout: Duration) -> Result<Value, String> {
+    /// The next line as JSON; `option` names the spec option that sets this wait's limit.
+    fn read(&mut self, timeout: Duration, option: &str) -> Result<Value, String> {
         let line = match self.lines.recv_timeout(timeout) {
             Ok(line) => line?,
             Err(RecvTimeoutError::Timeout) => {
                 return Err(format!(
-                    "no reply within {} s (set another limit with external:timeout=S:CMD)",
+                    "no reply within {} s (set another limit with external:{option}=S:CMD)",
                     timeout.as_secs_f64()
                 ));
             }
@@ -179,8 +182,24 @@ impl ExternalAgent {
             .map_err(|e| format!("malformed JSON line {}: {e}", quote(&line)))
     }
 
-    /// Ends the child's whole process group and names the agent in the error.
+    /// Where the process closed its stdout, how it exited (waiting up to 1 s for it).
+    fn with_exit_status(&mut self, m: String) -> String {
+        if !m.contains("closed its stdout") && !m.contains("write failed") {
+            return m;
+        }
+        let t = std::time::Instant::now();
+        while t.elapsed() < Duration::from_secs(1) {
+            if let Ok(Some(status)) = self.child.try_wait() {
+                return format!("{m}; it ended with {status}");
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        m
+    }
+
+    /// Ends the child's whole process tree and names the agent in the error.
     fn fail(&mut self, m: String) -> AgentError {
+        let m = self.with_exit_status(m);
         self.stop();
         AgentError(format!("external agent `{}`: {m}", self.command))
     }
@@ -253,7 +272,7 @@ impl Agent for ExternalAgent {
         let timeout = self.step_timeout;
         let reply = self
             .send(&msg)
-            .and_then(|_| self.read(timeout))
+            .and_then(|_| self.read(timeout, "timeout"))
             .map_err(|e| self.fail(e))?;
         Self::action(&reply, &reply.to_string()).map_err(|e| self.fail(e))
     }
@@ -373,6 +392,26 @@ mod tests {
                 .0
                 .contains("needs a command")
         );
+    }
+
+    /// A process that dies says how; a silent one names the option that sets its limit.
+    #[test]
+    fn failures_say_how_the_process_ended_and_which_limit_to_raise() {
+        let e = ExternalAgent::spawn("echo oops >&2; exit 3")
+            .err()
+            .unwrap()
+            .0;
+        assert!(
+            e.contains("no handshake line") && e.contains("exit status: 3"),
+            "{e}"
+        );
+        let e = ExternalAgent::spawn_with("sleep 5", Duration::from_millis(200), STEP_TIMEOUT)
+            .err()
+            .unwrap()
+            .0;
+        assert!(e.contains("external:handshake=S:CMD"), "{e}");
+        let e = ExternalAgent::spawn("kill -9 $$").err().unwrap().0;
+        assert!(e.contains("signal: 9"), "{e}");
     }
 
     #[test]

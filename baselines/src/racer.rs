@@ -310,14 +310,14 @@ pub fn kind() -> AgentKind {
                 .collect();
             let p = spec.params(&allowed)?;
             let params = RacerParams {
-                vmax: p.f64("vmax", d.vmax)?,
-                lat: p.f64("lat", d.lat)?,
-                decel: p.f64("decel", d.decel)?,
-                gain: p.f64("gain", d.gain)?,
-                look: p.f64("look", d.look)?,
-                look_per_speed: p.f64("look_per_speed", d.look_per_speed)?,
+                vmax: p.positive("vmax", d.vmax)?,
+                lat: p.positive("lat", d.lat)?,
+                decel: p.positive("decel", d.decel)?,
+                gain: p.non_negative("gain", d.gain)?,
+                look: p.non_negative("look", d.look)?,
+                look_per_speed: p.non_negative("look_per_speed", d.look_per_speed)?,
                 line: p.f64_in("line", d.line, 0.0, 6.0)?,
-                damp: p.f64("damp", d.damp)?,
+                damp: p.non_negative("damp", d.damp)?,
             };
             Ok(Box::new(Racer::new(params)))
         }),
@@ -328,6 +328,22 @@ pub fn kind() -> AgentKind {
 mod tests {
     use super::*;
     use env::{EnvConfig, MultiCarRacing};
+
+    /// Physical parameters that cannot drive a car are refused with what is valid.
+    #[test]
+    fn impossible_parameters_are_refused() {
+        let reg = crate::Registry::builtin();
+        for (spec, want) in [
+            ("racer:vmax=-5", "`vmax` must be greater than 0, got -5"),
+            ("racer:decel=0", "`decel` must be greater than 0, got 0"),
+            ("racer:lat=0", "`lat` must be greater than 0, got 0"),
+            ("racer:gain=-1", "`gain` must be 0 or more, got -1"),
+        ] {
+            let e = reg.check(spec).err().unwrap();
+            assert!(e.0.contains(want), "{spec}: {}", e.0);
+        }
+        assert!(reg.check("racer:vmax=50,look=0").is_ok());
+    }
 
     /// The racer's reason to exist: alone it finishes laps well above the solve threshold (900),
     /// in both directions, without leaving the playfield.

@@ -225,6 +225,28 @@ impl Params {
     pub fn usize(&self, key: &str, default: usize) -> Result<usize, AgentError> {
         self.get(key, default, "a non-negative integer")
     }
+    /// A number that must be greater than 0 (a speed, a grip, a deceleration).
+    pub fn positive(&self, key: &str, default: f64) -> Result<f64, AgentError> {
+        let v = self.f64(key, default)?;
+        if v <= 0.0 {
+            return Err(AgentError(format!(
+                "agent `{}`: parameter `{key}` must be greater than 0, got {v}",
+                self.agent
+            )));
+        }
+        Ok(v)
+    }
+    /// A number that must be 0 or more (a gain, a distance).
+    pub fn non_negative(&self, key: &str, default: f64) -> Result<f64, AgentError> {
+        let v = self.f64(key, default)?;
+        if v < 0.0 {
+            return Err(AgentError(format!(
+                "agent `{}`: parameter `{key}` must be 0 or more, got {v}",
+                self.agent
+            )));
+        }
+        Ok(v)
+    }
     /// A number that must lie in `[lo, hi]`.
     pub fn f64_in(&self, key: &str, default: f64, lo: f64, hi: f64) -> Result<f64, AgentError> {
         let v = self.f64(key, default)?;

@@ -36,6 +36,38 @@ pub fn remove_temp_files(dir: &Path) -> Result<usize> {
     Ok(n)
 }
 
+/// Removes the temp files directly inside `dir` whose writer is gone: `.NAME.PID.tmp` where no
+/// process PID runs (on Linux, by `/proc`; elsewhere every one), and `NAME.tmp`. For a command that
+/// cleans up without holding the directory's lock (`harness report`), so that a write in flight in
+/// another process is left alone. Returns how many it removed.
+pub fn remove_dead_temp_files(dir: &Path) -> Result<usize> {
+    let mut n = 0;
+    let Ok(entries) = fs::read_dir(dir) else {
+        return Ok(0);
+    };
+    for e in entries {
+        let e = e.with_context(|| format!("reading {}", dir.display()))?;
+        let name = e.file_name().to_string_lossy().into_owned();
+        if !is_temp_name(&name) || !e.file_type()?.is_file() {
+            continue;
+        }
+        let pid = name
+            .strip_suffix(".tmp")
+            .and_then(|s| s.rsplit_once('.'))
+            .and_then(|(_, pid)| pid.parse::<u32>().ok());
+        let alive = pid.is_some_and(|p| {
+            p == std::process::id()
+                || (cfg!(target_os = "linux") && Path::new("/proc").join(p.to_string()).exists())
+        });
+        if !alive {
+            fs::remove_file(e.path())
+                .with_context(|| format!("removing the stale temp file {}", e.path().display()))?;
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
 /// The entries of `dir` that are not this harness's temp files or lock, nor named in `own` (sorted):
 /// what makes a directory without a manifest someone else's. Empty when `dir` does not exist.
 pub fn foreign_entries(dir: &Path, own: &[&str]) -> Result<Vec<String>> {

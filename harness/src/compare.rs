@@ -231,6 +231,18 @@ pub fn run(
     progress: bool,
 ) -> Result<Leaderboard> {
     ensure!(!cfg.seeds.is_empty(), "--seeds names no seed");
+    if let Some(k) = (1..cfg.seeds.len()).find_map(|i| {
+        cfg.seeds[..i]
+            .contains(&cfg.seeds[i])
+            .then_some(cfg.seeds[i])
+    }) {
+        bail!("--seeds: seed {k} is given twice (each seed is one round robin, counted once)");
+    }
+    ensure!(
+        !out.exists() || out.is_dir(),
+        "--out {}: is a file, not a directory (compare writes DIR/sK/ and DIR/leaderboard.csv)",
+        out.display()
+    );
     ensure!(
         !cfg.agents.is_empty() || cfg.run.is_some(),
         "name at least one agent to compare: --agent SPEC (e.g. --agent racer, --agent \"mine@external:python3 scripts/external_agent.py\")"
@@ -271,6 +283,8 @@ pub fn run(
     }
     dlc::files::ensure_ours(out, MANIFEST, "comparison", &[])?;
     let _lock = dlc::files::DirLock::acquire(out)?;
+    // A compare killed mid-write left its temp files here.
+    dlc::files::remove_temp_files(out)?;
     dlc::files::write_atomic(
         &out.join(MANIFEST),
         serde_json::to_string_pretty(cfg)?.as_bytes(),

@@ -460,6 +460,8 @@ fn write_eval(dir: &Path, s: &EvalSummary) -> Result<Vec<PathBuf>> {
 /// Rebuilds one run directory's summaries and figures.
 pub fn rebuild_run(dir: &Path) -> Result<Vec<PathBuf>> {
     let cfg = run_dir::read_config(dir)?;
+    // What a report killed mid-write left here (a write of a live process is left alone).
+    dlc::files::remove_dead_temp_files(dir)?;
     match cfg.kind {
         RunKind::Tournament => write_tournament(dir, &summarize_tournament(dir)?),
         RunKind::Eval => write_eval(dir, &summarize_eval(dir)?.1),
@@ -504,6 +506,7 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
             missing: vec![],
         });
     }
+    dlc::files::remove_dead_temp_files(dir)?;
     let mut runs = Vec::new();
     find_runs(dir, &mut runs)?;
     ensure!(
@@ -600,6 +603,7 @@ fn stage_grid(dir: &Path, runs: &[PathBuf], out: &mut ReportOutcome) -> Result<S
             stage.unwrap_or(0),
             who,
         );
+        dlc::files::remove_dead_temp_files(run)?;
         let result = match cfg.kind {
             RunKind::Tournament => summarize_tournament(run).and_then(|s| {
                 out.files.extend(write_tournament(run, &s)?);

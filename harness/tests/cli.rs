@@ -515,3 +515,69 @@ fn compare_on_a_reproduce_stage_is_the_protocol_tournament() {
         std::fs::remove_dir_all(p).unwrap();
     }
 }
+
+/// Arguments that were accepted silently, or answered with the wrong words, say what is valid.
+#[test]
+fn compare_refuses_repeated_seeds_zero_threads_and_a_file_for_out() {
+    let d = tmp("compare-args");
+    std::fs::create_dir_all(&d).unwrap();
+    let file = d.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let out = d.join("out");
+    let (o, f) = (out.to_str().unwrap(), file.to_str().unwrap());
+    let base = [
+        "compare",
+        "--agent",
+        "racer",
+        "--races-per-pairing",
+        "2",
+        "--max-steps",
+        "20",
+    ];
+    for (extra, want) in [
+        (vec!["--seeds", "0,0", "--out", o], "seed 0 is given twice"),
+        (
+            vec!["--threads", "0", "--out", o],
+            "--threads must be at least 1",
+        ),
+        (vec!["--out", f], "is a file, not a directory"),
+    ] {
+        let args: Vec<&str> = base.iter().copied().chain(extra).collect();
+        let (rc, err) = harness(&args);
+        assert_ne!(rc, 0, "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+    assert!(!out.exists(), "nothing was written for a refused command");
+    let (rc, err) = harness(&[
+        "race",
+        "--track-seed",
+        "0",
+        "--agents",
+        "racer:vmax=-5,racer",
+    ]);
+    assert_ne!(rc, 0);
+    assert!(err.contains("`vmax` must be greater than 0"), "{err}");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// A report killed mid-write left `.NAME.PID.tmp` files: the next report removes those of dead
+/// processes, at the root and in the runs, and leaves a live writer's alone.
+#[test]
+fn a_report_removes_the_temp_files_a_killed_report_left() {
+    let (d, s) = smoke_reproduce("report-temps");
+    let dead = [
+        d.join(".panel_A.png.999999.tmp"),
+        d.join("tournament/s0/stage-00001/.win_matrix.png.999999.tmp"),
+    ];
+    let live = d.join(format!(".stage_summary.csv.{}.tmp", std::process::id()));
+    for p in dead.iter().chain([&live]) {
+        std::fs::write(p, "half").unwrap();
+    }
+    let (rc, err) = harness(&["report", "--run", &s]);
+    assert_eq!(rc, 0, "{err}");
+    for p in &dead {
+        assert!(!p.exists(), "{} left", p.display());
+    }
+    assert!(live.exists(), "a live process's write is not removed");
+    std::fs::remove_dir_all(&d).unwrap();
+}

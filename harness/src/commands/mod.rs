@@ -64,8 +64,9 @@ pub fn parse_meta(s: &str) -> Result<(String, String), String> {
 pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T> {
     match threads {
         None => Ok(f()),
+        Some(0) => anyhow::bail!("--threads must be at least 1 (or left out: one per core)"),
         Some(n) => Ok(rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
+            .num_threads(n)
             .build()
             .context("thread pool")?
             .install(f)),
