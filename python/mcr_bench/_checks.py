@@ -19,6 +19,22 @@ _VALID_ACTION = (
 )
 
 
+def exclusive(method, *args, **kwargs):
+    """Calls a core env method, saying so plainly when another thread is inside the same env.
+
+    The core releases the GIL while it steps; a second thread's call meanwhile finds the env
+    borrowed, which pyo3 reports as "Already borrowed"."""
+    try:
+        return method(*args, **kwargs)
+    except RuntimeError as e:
+        if "lready borrowed" in str(e) or "lready mutably borrowed" in str(e):
+            raise RuntimeError(
+                "this env is in use by another thread: an env is not thread-safe; "
+                "give each thread its own env (or use VectorEnv, which steps many envs on Rust threads)"
+            ) from None
+        raise
+
+
 def check_action(action, who: str) -> list:
     """`action` as a list of 3 finite numbers, or InvalidActionError.
 

@@ -36,12 +36,12 @@ class MultiCarRacingEnv(gymnasium.Env):
         """``seed`` seeds the track and the env's own draws; ``None`` continues its streams."""
         seed = _checks.check_seed(seed)
         super().reset(seed=seed)
-        obs_bytes, state = self._core.reset(seed)
+        obs_bytes, state = _checks.exclusive(self._core.reset, seed)
         return np.ndarray(_checks.OBS_SHAPE, np.uint8, obs_bytes), {"state": state}
 
     def step(self, action):
         a = _checks.check_action(action, "the car")
-        obs_bytes, rewards, terminated, truncated, state = self._core.step(a)
+        obs_bytes, rewards, terminated, truncated, state = _checks.exclusive(self._core.step, a)
         obs = np.ndarray(_checks.OBS_SHAPE, np.uint8, obs_bytes)
         return obs, float(rewards[0]), terminated, truncated, {"state": state}
 
@@ -50,7 +50,7 @@ class MultiCarRacingEnv(gymnasium.Env):
         if self.render_mode is None:
             gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
             return None
-        buf = self._core.render_topdown(RENDER_SIZE)
+        buf = _checks.exclusive(self._core.render_topdown, RENDER_SIZE)
         return np.frombuffer(buf, np.uint8).reshape(RENDER_SIZE, RENDER_SIZE, 3)
 
     @property

@@ -78,7 +78,7 @@ class MultiCarRacingParallelEnv(ParallelEnv):
         draws; ``None`` continues the env's streams (a new track; a never-seeded env behaves as
         seeded with 0). ``options`` is accepted and ignored."""
         seed = _checks.check_seed(seed)
-        obs_bytes, state = self._core.reset(seed)
+        obs_bytes, state = _checks.exclusive(self._core.reset, seed)
         obs = self._wrap(obs_bytes)
         self.agents = self.possible_agents[:]
         self._live = frozenset(self.agents)
@@ -94,7 +94,7 @@ class MultiCarRacingParallelEnv(ParallelEnv):
             )
         if type(actions) is dict:
             # The common input (an ndarray per live agent) is checked and stepped in Rust.
-            out = self._core.step_agents(actions, agents)
+            out = _checks.exclusive(self._core.step_agents, actions, agents)
             if out is not None:
                 if out[2][agents[0]] or out[3][agents[0]]:
                     self.agents = []
@@ -115,7 +115,7 @@ class MultiCarRacingParallelEnv(ParallelEnv):
         flat = []
         for a in agents:
             flat += _checks.check_action(actions[a], a)
-        obs_bytes, rewards, terminated, truncated, state = self._core.step(flat)
+        obs_bytes, rewards, terminated, truncated, state = _checks.exclusive(self._core.step, flat)
         observations = dict(zip(agents, np.ndarray(self._obs_shape, np.uint8, obs_bytes)))
         rew = dict(zip(agents, rewards))
         terms = dict.fromkeys(agents, terminated)
@@ -132,7 +132,7 @@ class MultiCarRacingParallelEnv(ParallelEnv):
         if self.render_mode is None:
             gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
             return None
-        buf = self._core.render_topdown(RENDER_SIZE)
+        buf = _checks.exclusive(self._core.render_topdown, RENDER_SIZE)
         return np.frombuffer(buf, np.uint8).reshape(RENDER_SIZE, RENDER_SIZE, 3)
 
     def close(self):

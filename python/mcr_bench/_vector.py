@@ -74,21 +74,21 @@ class VectorEnv(_GymVectorEnv):
 
     def reset(self, *, seed=None, options=None):
         if seed is None:
-            obs, infos = self._core.reset()
+            obs, infos = _checks.exclusive(self._core.reset)
         elif isinstance(seed, (list, tuple, np.ndarray)):
             seeds = [_checks.check_seed(s, f"seed[{i}]") for i, s in enumerate(seed)]
             if len(seeds) != self.num_envs or any(s is None for s in seeds):
                 raise ValueError(f"seed as a list needs one int per env ({self.num_envs}), got {list(seed)!r}")
-            obs, infos = self._core.reset(seeds=seeds)
+            obs, infos = _checks.exclusive(self._core.reset, seeds=seeds)
         else:
             s = _checks.check_seed(seed)
             super().reset(seed=s)
-            obs, infos = self._core.reset(seed=s)
+            obs, infos = _checks.exclusive(self._core.reset, seed=s)
         return self._obs(obs), self._infos(infos)
 
     def step(self, actions):
         arr = _checks.check_batch_actions(actions, (*self._shape, 3))
-        obs, rew, term, trunc, infos = self._core.step(arr.tobytes())
+        obs, rew, term, trunc, infos = _checks.exclusive(self._core.step, arr.tobytes())
         return (
             self._obs(obs),
             np.ndarray(self._shape, "<f4", rew),

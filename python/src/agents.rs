@@ -50,7 +50,8 @@ impl CoreAgent {
     #[new]
     fn new(spec: &str) -> PyResult<Self> {
         guard(|| {
-            let spec = AgentSpec::parse(spec).map_err(spec_err)?;
+            // `LABEL@SPEC` as the CLI and `race()` take it; the label names nothing here.
+            let spec = LabeledSpec::parse(spec).map_err(spec_err)?.spec;
             let agent = registry().build(&spec).map_err(spec_err)?;
             Ok(CoreAgent {
                 spec,
@@ -384,7 +385,15 @@ pub fn race_json(
         if let Some(e) = error.lock().unwrap().take() {
             return Err(e);
         }
-        let result = result.map_err(|e| PyRuntimeError::new_err(format!("{e:#}")))?;
+        let result = result.map_err(|e| {
+            // An action the env refused is the InvalidActionError the env raises, with the agent named.
+            match e.chain().find_map(|c| c.downcast_ref::<env::EnvError>()) {
+                Some(
+                    env::EnvError::ActionOutOfRange { .. } | env::EnvError::NonFiniteAction { .. },
+                ) => crate::errors::InvalidActionError::new_err(format!("{e:#}")),
+                _ => PyRuntimeError::new_err(format!("{e:#}")),
+            }
+        })?;
         serde_json::to_string(&result).map_err(|e| PyRuntimeError::new_err(e.to_string()))
     })
 }

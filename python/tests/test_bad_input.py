@@ -264,3 +264,34 @@ def test_an_external_agent_leaves_the_interpreters_signals_alone():
         del agent
     finally:
         signal.signal(signal.SIGTERM, old_term)
+
+
+def test_labels_out_of_range_callables_and_threads_say_what_happened():
+    import threading
+
+    assert mcr_bench.Agent("lbl@racer").spec == "racer"  # LABEL@SPEC, as the CLI and race() take it
+
+    def mine(obs, state):
+        return [3.0, 0.0, 0.0]
+
+    with pytest.raises(InvalidActionError, match=r"agent `python:mine` \(car 0\).*steer = 3"):
+        mcr_bench.race([mine, "racer"], 0, max_steps=5)
+
+    v = mcr_bench.VectorEnv(64, num_agents=2)
+    v.reset(seed=0)
+    act = np.tile(GOOD, (64, 2, 1))
+    stop = threading.Event()
+
+    def busy():
+        while not stop.is_set():
+            v.step(act)
+
+    t = threading.Thread(target=busy)
+    t.start()
+    try:
+        with pytest.raises(RuntimeError, match="in use by another thread: an env is not thread-safe"):
+            for _ in range(2000):
+                v.step(act)
+    finally:
+        stop.set()
+        t.join()
