@@ -205,7 +205,18 @@ pub fn run_race(
                 .with_context(|| at(i, steps + 1))
             })
             .collect::<Result<_>>()?;
-        let r = env.step(&actions).context("stepping the env")?;
+        // An action the env refuses is the agent's: the error names it, its car and the step.
+        let r = env.step(&actions).map_err(|e| {
+            let car = match &e {
+                env::EnvError::ActionOutOfRange { car, .. }
+                | env::EnvError::NonFiniteAction { car, .. } => Some(*car),
+                _ => None,
+            };
+            match car {
+                Some(c) => anyhow::Error::from(e).context(at(c, steps + 1)),
+                None => anyhow::Error::from(e).context("stepping the env"),
+            }
+        })?;
         prev_actions = actions;
         for i in 0..n {
             left[i] |= r.info.left_playfield[i];
