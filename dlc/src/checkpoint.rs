@@ -470,9 +470,10 @@ pub fn resolve(spec: &str) -> Result<PathBuf> {
             return Ok(w);
         }
         bail!(
-            "{}: no checkpoint after {n} races (expected {})",
+            "{}: no checkpoint after {n} races (expected {} or {}; if the training ran that far and the file was deleted, delete {dir} and rerun the training: it is deterministic and recreates it)",
             dir,
-            f.display()
+            f.display(),
+            w.display()
         );
     }
     // The newest stage; its checkpoint where both files exist.

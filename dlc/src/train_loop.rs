@@ -356,6 +356,7 @@ fn finished_summary(
             cfg.races
         );
     }
+    stages_present(out, cfg, done)?;
     let weights = out
         .join("checkpoints")
         .join(checkpoint::stage_weights_name(done));
@@ -369,6 +370,31 @@ fn finished_summary(
         env_steps: last_env_steps(out)?,
         train_steps: meta.train_steps,
     })
+}
+
+/// A finished training's stages must all be there, since the evaluations act from them: a missing
+/// one is an error that says how to recover (a training is deterministic, so rerunning recreates
+/// it exactly).
+fn stages_present(out: &Path, cfg: &DlcConfig, done: usize) -> Result<()> {
+    let ck = out.join("checkpoints");
+    let every = cfg.checkpoint_every.max(1);
+    let missing: Vec<String> = (0..=done)
+        .filter(|r| r % every == 0 || *r == done)
+        .filter(|&r| {
+            !ck.join(checkpoint::stage_weights_name(r)).is_file()
+                && !ck.join(checkpoint::stage_name(r)).is_file()
+        })
+        .map(checkpoint::stage_weights_name)
+        .collect();
+    if !missing.is_empty() {
+        bail!(
+            "{}: the training is done, but its stage file(s) {} are missing (deleted?), and the evaluations act from them; delete {} and rerun: training is deterministic and recreates every file",
+            ck.display(),
+            missing.join(", "),
+            out.display()
+        );
+    }
+    Ok(())
 }
 
 /// The `env_steps` cell of `train.csv`'s last row.
@@ -414,6 +440,9 @@ pub fn train(
         let mut replay = Replay::new(cfg.replay_races);
         for name in &meta.episodes {
             replay.add(checkpoint::load_episode(&out.join(name))?);
+        }
+        if meta.races_done >= cfg.races {
+            stages_present(out, cfg, meta.races_done)?;
         }
         if opts.progress && meta.races_done >= cfg.races {
             eprintln!(

@@ -773,6 +773,19 @@ fn a_pruned_training_keeps_its_rows_and_stage_weights_and_reads_as_done() {
         ck.join(checkpoint::stage_weights_name(1))
     );
     dlc::train_loop::prune(&a, &c).unwrap();
+    // A deleted stage is an error that says how to recover, in the training and the evaluation.
+    let w1 = ck.join(checkpoint::stage_weights_name(1));
+    let saved = std::fs::read(&w1).unwrap();
+    std::fs::remove_file(&w1).unwrap();
+    let e = train(&c, &mut TrainOptions::new(a.clone()), &mut mk).unwrap_err();
+    assert!(
+        format!("{e:#}").contains("ckpt-00001.safetensors are missing")
+            && format!("{e:#}").contains("delete"),
+        "{e:#}"
+    );
+    let e = checkpoint::resolve(&format!("{}@1", a.display())).unwrap_err();
+    assert!(format!("{e:#}").contains("rerun the training"), "{e:#}");
+    std::fs::write(&w1, saved).unwrap();
     // Training it longer is an error that says why.
     let longer = DlcConfig {
         races: 3,
