@@ -8,6 +8,7 @@ pub mod eval;
 pub mod figures;
 pub mod progress;
 pub mod race;
+pub mod replay;
 pub mod report;
 pub mod reproduce;
 pub mod run_dir;

@@ -24,8 +24,10 @@ enum Command {
     BenchEnv(commands::bench_env::Args),
     /// Redraw one car's 96x96 observation of a recorded scene (e.g. a golden frame's state).
     Render(commands::render::Args),
-    /// One race between agents; JSON result, optional GIF replay.
+    /// One race between agents; JSON result, optional GIF and replay file.
     Race(commands::race::Args),
+    /// The replay file of one race of a run directory, rerun from its seeds and checked.
+    Replay(commands::replay::Args),
     /// Round-robin tournament into a run directory (races.csv, summary.csv, ratings, figures).
     Tournament(commands::tournament::Args),
     /// Single-agent evaluation into a run directory (scores.csv, eval_summary.csv).
@@ -74,6 +76,7 @@ fn main() {
         Command::BenchEnv(a) => commands::bench_env::run(a),
         Command::Render(a) => commands::render::run(a),
         Command::Race(a) => commands::race::run(a),
+        Command::Replay(a) => commands::replay::run(a),
         Command::Tournament(a) => commands::tournament::run(a),
         Command::Eval(a) => commands::eval::run(a),
         Command::Stats(a) => commands::stats::run(a),

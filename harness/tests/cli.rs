@@ -581,3 +581,54 @@ fn a_report_removes_the_temp_files_a_killed_report_left() {
     assert!(live.exists(), "a live process's write is not removed");
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// `race --replay` writes a race's replay; `replay --run DIR --race N` reruns a tournament's race
+/// from its own seeds to the same rows and writes the same kind of file; a race that does not exist
+/// says which do.
+#[test]
+fn replays_of_a_race_and_of_a_tournaments_race() {
+    let d = tmp("replays");
+    std::fs::create_dir_all(&d).unwrap();
+    let one = d.join("one.json");
+    let (rc, err) = harness(&[
+        "race",
+        "--track-seed",
+        "2",
+        "--agents",
+        "racer,random",
+        "--max-steps",
+        "200",
+        "--replay",
+        one.to_str().unwrap(),
+    ]);
+    assert_eq!(rc, 0, "{err}");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&one).unwrap()).unwrap();
+    assert_eq!(r["format"], "mcr-replay-1");
+    assert_eq!(r["frames"], 201);
+    assert_eq!(r["cars"][0]["agent"], "racer");
+    let run = d.join("t");
+    let (rc, err) = harness(&[
+        "tournament",
+        "--agents",
+        "racer,random",
+        "--races-per-pairing",
+        "2",
+        "--max-steps",
+        "100",
+        "--seed",
+        "1",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert_eq!(rc, 0, "{err}");
+    let (rc, err) = harness(&["replay", "--run", run.to_str().unwrap(), "--race", "1"]);
+    assert_eq!(rc, 0, "{err}");
+    let p = run.join("replays/race-00001.json");
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+    assert_eq!(r["frames"], 101);
+    let (rc, err) = harness(&["replay", "--run", run.to_str().unwrap(), "--race", "7"]);
+    assert_ne!(rc, 0);
+    assert!(err.contains("no race 7; its races are 0..2"), "{err}");
+    std::fs::remove_dir_all(&d).unwrap();
+}

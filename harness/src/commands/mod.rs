@@ -10,10 +10,11 @@ pub mod bench_gemm;
 pub mod render;
 pub mod trace;
 pub mod track;
-// Races and their evaluation: race, tournament, eval, stats, report, compare.
+// Races and their evaluation: race, replay, tournament, eval, stats, report, compare.
 pub mod compare;
 pub mod eval;
 pub mod race;
+pub mod replay;
 pub mod report;
 pub mod stats;
 pub mod tournament;

@@ -1,6 +1,7 @@
 //! `harness race`: one race, printed as JSON, optionally replayed as a GIF.
 
 use crate::race::{self, DirectionChoice, GifRecorder, RaceSetup, StartChoice};
+use crate::replay::{Both, ReplayRecorder};
 use anyhow::{Result, ensure};
 use clap::Args as ClapArgs;
 use std::path::PathBuf;
@@ -36,6 +37,10 @@ pub struct Args {
     /// Keep every n-th step in the GIF (5: 10 frames per second of race, under 2 MB for 1000 steps).
     #[arg(long, default_value_t = 5)]
     pub gif_every: usize,
+    /// Write the race's replay file (JSON: the track, then each car's pose and score per step;
+    /// docs/protocol.md#replays).
+    #[arg(long)]
+    pub replay: Option<PathBuf>,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -59,19 +64,29 @@ pub fn run(a: Args) -> Result<()> {
             .collect(),
         max_steps: a.max_steps,
     };
-    let labels = agents.iter().map(|(l, _)| l.clone()).collect();
-    let mut rec = a
+    let labels: Vec<String> = agents.iter().map(|(l, _)| l.clone()).collect();
+    let mut gif = a
         .gif
         .as_ref()
-        .map(|_| GifRecorder::new(a.gif_every, labels));
-    let result = race::run_race(
-        &registry,
-        &agents,
-        &setup,
-        rec.as_mut().map(|r| r as &mut dyn race::FrameSink),
-    )?;
-    if let (Some(r), Some(p)) = (&rec, &a.gif) {
+        .map(|_| GifRecorder::new(a.gif_every, labels.clone()));
+    let mut replay = a.replay.as_ref().map(|_| ReplayRecorder::new(labels));
+    let mut both;
+    let sink: Option<&mut dyn race::FrameSink> = match (gif.as_mut(), replay.as_mut()) {
+        (Some(g), Some(r)) => {
+            both = Both(g, r);
+            Some(&mut both)
+        }
+        (Some(g), None) => Some(g),
+        (None, Some(r)) => Some(r),
+        (None, None) => None,
+    };
+    let result = race::run_race(&registry, &agents, &setup, sink)?;
+    if let (Some(r), Some(p)) = (&gif, &a.gif) {
         r.write(p)?;
+        eprintln!("wrote {}", p.display());
+    }
+    if let (Some(r), Some(p)) = (replay, &a.replay) {
+        r.finish(&result)?.write(p)?;
         eprintln!("wrote {}", p.display());
     }
     println!("{}", serde_json::to_string_pretty(&result)?);

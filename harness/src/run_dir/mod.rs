@@ -17,4 +17,4 @@ mod raw_csv;
 pub use config::{Job, RunConfig, RunKind};
 pub use execute::{RunOutcome, execute};
 pub use manifest::{MANIFEST, RUN_FORMAT, open_run_dir, read_config};
-pub use raw_csv::{RACES_CSV, SCORES_CSV, header, rows};
+pub use raw_csv::{RACES_CSV, SCORES_CSV, file_name, header, read_complete, rows};

@@ -1,0 +1,35 @@
+//! `harness replay --run DIR --race N [--out FILE]`: the replay file of one race of a tournament or
+//! single-agent run, rerun from the run's own seeds and agents and checked against its recorded
+//! rows (docs/protocol.md#replays).
+
+use anyhow::Result;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// A tournament or single-agent run directory (its run.json).
+    #[arg(long)]
+    pub run: PathBuf,
+    /// The race index (the `race` column of races.csv or scores.csv).
+    #[arg(long)]
+    pub race: usize,
+    /// Where to write the replay (default DIR/replays/race-NNNNN.json).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let registry = crate::race::default_registry();
+    let replay = crate::replay::of_run(&a.run, a.race, &registry)?;
+    let out = a.out.unwrap_or_else(|| {
+        a.run
+            .join("replays")
+            .join(format!("race-{:05}.json", a.race))
+    });
+    if let Some(parent) = out.parent() {
+        std::fs::create_dir_all(parent)?;
+    }
+    replay.write(&out)?;
+    println!("{}", out.display());
+    Ok(())
+}
