@@ -9,10 +9,11 @@
 //! its first value, then the change at every step. The page sums them back.
 
 use crate::race::{FrameSink, RaceResult};
+use crate::run_dir::{self, Job, RunConfig};
 use anyhow::{Context, Result, ensure};
 use env::MultiCarRacing;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The format tag of a replay file; a reader refuses any other.
 pub const FORMAT: &str = "mcr-replay-1";
@@ -266,16 +267,17 @@ impl Replay {
     }
 }
 
-/// Reruns race `race` of the run directory `dir` (a tournament or a single-agent run) from its own
-/// config, seeds and agents, and returns its replay once the rerun's rows equal the recorded ones
-/// to the last digit (races are deterministic; a difference is an error that shows both).
-pub fn of_run(dir: &Path, race: usize, registry: &baselines::Registry) -> Result<Replay> {
-    use crate::run_dir::{self, RunKind};
-    let cfg = run_dir::read_config(dir)?;
-    let jobs = match cfg.kind {
-        RunKind::Tournament => crate::tournament::jobs(&cfg),
-        RunKind::Eval => crate::eval::jobs(&cfg),
-    };
+/// Reruns race `race` of the run directory `dir` (config `cfg`, races laid out as `jobs`: a
+/// tournament's or a single-agent run's) from its own seeds and agents, and returns its replay once
+/// the rerun's rows equal the recorded ones to the last digit (races are deterministic; a
+/// difference is an error that shows both).
+pub fn of_run(
+    dir: &Path,
+    cfg: &RunConfig,
+    jobs: &[Job],
+    race: usize,
+    registry: &baselines::Registry,
+) -> Result<Replay> {
     let job = jobs.get(race).with_context(|| {
         format!(
             "{}: no race {race}; its races are 0..{}",
@@ -298,13 +300,41 @@ pub fn of_run(dir: &Path, race: usize, registry: &baselines::Registry) -> Result
         .collect();
     let mut rec = ReplayRecorder::new(agents.iter().map(|(l, _)| l.clone()).collect());
     let result = crate::race::run_race(registry, &agents, &job.setup, Some(&mut rec))?;
-    let got = run_dir::rows(&cfg, job, &result);
+    let got = run_dir::rows(cfg, job, &result);
     ensure!(
         &got == want,
         "{}: race {race} rerun differs from the recorded one (recorded {want:?}, rerun {got:?}); the run was made by another version or machine",
         csv.display()
     );
     rec.finish(&result)
+}
+
+/// Where a run keeps the replay of race `race`.
+pub fn path_in(dir: &Path, race: usize) -> PathBuf {
+    dir.join("replays").join(format!("race-{race:05}.json"))
+}
+
+/// Writes the replay of the first race of every pairing of a finished tournament in `dir`
+/// (rerun, so the races themselves ran without recording), skipping those already written.
+pub fn first_of_pairings(
+    dir: &Path,
+    cfg: &RunConfig,
+    jobs: &[Job],
+    registry: &baselines::Registry,
+) -> Result<Vec<PathBuf>> {
+    let mut written = Vec::new();
+    for job in jobs.iter().filter(|j| j.race_in_pairing == 0) {
+        let p = path_in(dir, job.race);
+        if p.is_file() {
+            continue;
+        }
+        let replay = of_run(dir, cfg, jobs, job.race, registry)?;
+        std::fs::create_dir_all(p.parent().expect("replays/ has a parent"))
+            .with_context(|| format!("creating {}", dir.join("replays").display()))?;
+        replay.write(&p)?;
+        written.push(p);
+    }
+    Ok(written)
 }
 
 /// Two frame sinks fed the same frames (a GIF and a replay of one race).

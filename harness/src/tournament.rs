@@ -45,7 +45,10 @@ pub fn run(cfg: &RunConfig, dir: &Path, registry: &Registry, progress: bool) -> 
         cfg.kind == RunKind::Tournament,
         "tournament::run needs a tournament config"
     );
-    crate::run_dir::execute(cfg, jobs, dir, registry, progress)
+    let outcome = crate::run_dir::execute(cfg, jobs, dir, registry, progress)?;
+    // The first race of every pairing can be watched (docs/protocol.md#replays).
+    crate::replay::first_of_pairings(dir, cfg, &jobs(cfg), registry)?;
+    Ok(outcome)
 }
 
 #[cfg(test)]

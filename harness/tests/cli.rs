@@ -622,6 +622,8 @@ fn replays_of_a_race_and_of_a_tournaments_race() {
         run.to_str().unwrap(),
     ]);
     assert_eq!(rc, 0, "{err}");
+    // The tournament wrote its pairing's first race; replay writes any other.
+    assert!(run.join("replays/race-00000.json").is_file());
     let (rc, err) = harness(&["replay", "--run", run.to_str().unwrap(), "--race", "1"]);
     assert_eq!(rc, 0, "{err}");
     let p = run.join("replays/race-00001.json");

@@ -20,12 +20,15 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let registry = crate::race::default_registry();
-    let replay = crate::replay::of_run(&a.run, a.race, &registry)?;
-    let out = a.out.unwrap_or_else(|| {
-        a.run
-            .join("replays")
-            .join(format!("race-{:05}.json", a.race))
-    });
+    let cfg = crate::run_dir::read_config(&a.run)?;
+    let jobs = match cfg.kind {
+        crate::run_dir::RunKind::Tournament => crate::tournament::jobs(&cfg),
+        crate::run_dir::RunKind::Eval => crate::eval::jobs(&cfg),
+    };
+    let replay = crate::replay::of_run(&a.run, &cfg, &jobs, a.race, &registry)?;
+    let out = a
+        .out
+        .unwrap_or_else(|| crate::replay::path_in(&a.run, a.race));
     if let Some(parent) = out.parent() {
         std::fs::create_dir_all(parent)?;
     }
