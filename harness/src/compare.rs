@@ -306,7 +306,147 @@ pub fn run(
     }
     let lb = leaderboard(&runs)?;
     write(out, &lb, cfg)?;
+    page(out, &lb, cfg)?;
     Ok(lb)
+}
+
+/// `index.html`: the leaderboard with its CIs, the figure, the pooled win matrix, and every race of
+/// every seed, the first of each pairing with its replay (docs/protocol.md#results-pages).
+pub fn page(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<PathBuf> {
+    use crate::page::{Page, figure, table, watch_button};
+    let seeds: Vec<String> = cfg.seeds.iter().map(|k| format!("s{k}")).collect();
+    let mut p = Page::new(
+        "harness compare",
+        format!(
+            "{}; seeds {}; {} races per pairing of {} steps",
+            cfg.source(),
+            seeds.join(", "),
+            cfg.races_per_pairing,
+            cfg.max_steps
+        ),
+    );
+    let ci = |e: &Estimate, d: usize| format!("{:.d$} [{:.d$}, {:.d$}]", e.point, e.ci[0], e.ci[1]);
+    let rows: Vec<Vec<String>> = lb
+        .standings
+        .iter()
+        .enumerate()
+        .map(|(r, s)| {
+            vec![
+                (r + 1).to_string(),
+                s.agent.clone(),
+                s.seeds.to_string(),
+                s.races.to_string(),
+                ci(&s.win_ratio, 3),
+                ci(&s.mean_score, 1),
+                ci(&s.rating, 0),
+            ]
+        })
+        .collect();
+    p.section(
+        "Leaderboard",
+        table(
+            "leaderboard",
+            &[
+                "rank",
+                "agent",
+                "seeds",
+                "races",
+                "win ratio [95% CI]",
+                "mean score [95% CI]",
+                "rating [95% CI]",
+            ],
+            &rows,
+            &["agent"],
+        ) + "<p class=\"note\">Win ratio: wins (draws ½) over races, pooled over the seeds; CIs by \
+            bootstrap over seeds. Rating: Bradley–Terry on the Elo scale (400 per factor of 10 in \
+            the odds, mean 1000), fitted to every race, bootstrap CI. The numbers of \
+            leaderboard.csv, rounded.</p>"
+            + &figure(out, "leaderboard.png", "win ratios and win matrix"),
+    );
+    let mut header = vec!["row beats column".to_string()];
+    header.extend(lb.labels.iter().cloned());
+    let matrix: Vec<Vec<String>> = (0..lb.labels.len())
+        .map(|i| {
+            std::iter::once(lb.labels[i].clone())
+                .chain((0..lb.labels.len()).map(|j| match lb.games[i][j] {
+                    0 => "–".into(),
+                    n => format!("{:.2}", lb.points[i][j] / n as f64),
+                }))
+                .collect()
+        })
+        .collect();
+    let h: Vec<&str> = header.iter().map(String::as_str).collect();
+    p.section(
+        "Win matrix",
+        table("win-matrix", &h, &matrix, &["row beats column"]),
+    );
+    let mut races = Vec::new();
+    for &k in &cfg.seeds {
+        let dir = seed_dir(out, k);
+        let csv = dir.join(crate::run_dir::RACES_CSV);
+        let head = crate::run_dir::header(crate::run_dir::RunKind::Tournament);
+        let col = |name: &str| {
+            head.iter()
+                .position(|h| *h == name)
+                .expect("a races.csv column")
+        };
+        for (race, cars) in crate::run_dir::read_complete(&csv, head, 2)? {
+            let replay = crate::replay::path_in(&dir, race);
+            let name = format!(
+                "s{k} race {race}: {} vs {}",
+                cars[0][col("agent")],
+                cars[1][col("agent")]
+            );
+            let watch = if replay.is_file() {
+                p.replay(name.clone(), crate::replay::Replay::read(&replay)?);
+                watch_button(&name)
+            } else {
+                String::new()
+            };
+            races.push((
+                vec![
+                    format!("s{k}"),
+                    race.to_string(),
+                    cars[0][col("track_seed")].clone(),
+                    cars[0][col("agent")].clone(),
+                    cars[1][col("agent")].clone(),
+                    format!(
+                        "{:.1}",
+                        cars[0][col("score")].parse::<f64>().unwrap_or(f64::NAN)
+                    ),
+                    format!(
+                        "{:.1}",
+                        cars[1][col("score")].parse::<f64>().unwrap_or(f64::NAN)
+                    ),
+                    cars[0][col("winner")].clone(),
+                ],
+                watch,
+            ));
+        }
+    }
+    // The watch buttons are HTML, not text: the table is built here rather than by `table`.
+    let mut t = String::from(
+        "<div class=\"scroll\"><table id=\"races\"><thead><tr><th>seed</th><th>race</th><th>track seed</th>\
+         <th class=\"agent\">car 0</th><th class=\"agent\">car 1</th><th>score 0</th><th>score 1</th>\
+         <th class=\"agent\">winner</th><th></th></tr></thead><tbody>",
+    );
+    for (cells, watch) in &races {
+        t += "<tr>";
+        for (i, c) in cells.iter().enumerate() {
+            let class = if matches!(i, 3 | 4 | 7) {
+                " class=\"agent\""
+            } else {
+                ""
+            };
+            t += &format!("<td{class}>{}</td>", crate::page::esc(c));
+        }
+        t += &format!("<td>{watch}</td></tr>");
+    }
+    t += "</tbody></table></div><p class=\"note\">The first race of every pairing has a replay; \
+          <code>harness replay --run DIR/sK --race N</code> writes any other.</p>";
+    p.player();
+    p.section("Races", t);
+    p.write(out)
 }
 
 /// `--run DIR --stage N`: the stage of a reproduce experiment, checked against its

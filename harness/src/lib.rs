@@ -6,6 +6,7 @@ pub mod commands;
 pub mod compare;
 pub mod eval;
 pub mod figures;
+pub mod page;
 pub mod progress;
 pub mod race;
 pub mod replay;

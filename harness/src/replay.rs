@@ -116,14 +116,7 @@ impl ReplayRecorder {
     fn first(&mut self, env: &MultiCarRacing) {
         let track = env.track();
         let st = env.state();
-        let hull = env::car::HULL_POLYS
-            .iter()
-            .map(|p| {
-                p.iter()
-                    .map(|v| [v[0] * env::car::SIZE, v[1] * env::car::SIZE])
-                    .collect()
-            })
-            .collect();
+        let hull = env::car::HULL_POLYS.iter().map(|p| p.to_vec()).collect();
         let wheels = env::car::WHEEL_POS.to_vec();
         self.replay = Some(Replay {
             format: FORMAT.into(),

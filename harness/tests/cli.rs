@@ -469,6 +469,18 @@ fn compare_on_a_reproduce_stage_is_the_protocol_tournament() {
         &o,
     ]);
     assert_eq!(rc, 0, "{err}");
+    // The results page: the leaderboard's agents, the races, and the pairings' first replays.
+    let page = std::fs::read_to_string(out.join("index.html")).unwrap();
+    for want in [
+        "<table id=\"leaderboard\">",
+        "<table id=\"races\">",
+        "<td class=\"agent\">dlc</td>",
+        "\"format\":\"mcr-replay-1\"",
+        "data-replay=\"s1 race 0: ",
+    ] {
+        assert!(page.contains(want), "{want}");
+    }
+    assert_eq!(page.matches("data-replay=").count(), 2 * 3, "3 pairings × 2 seeds");
     let old = tmp("protocol-tournament");
     for k in 0..2 {
         let t = format!("{s}/train");
