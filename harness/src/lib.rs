@@ -11,6 +11,7 @@ pub mod progress;
 pub mod race;
 pub mod replay;
 pub mod report;
+pub mod report_page;
 pub mod reproduce;
 pub mod run_dir;
 pub mod score_stats;

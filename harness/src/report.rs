@@ -522,6 +522,7 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
         out.files
             .push(write_checkpoint_ratings(dir, &grid.checkpoint_ratings)?);
     }
+    let grid_preset = grid.preset.clone();
     if !grid.cells.is_empty() {
         let preset = grid.preset.unwrap_or_else(|| "custom".into());
         out.files.extend(write_panels(
@@ -532,6 +533,9 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
             &preset,
         )?);
     }
+    let preset = grid_preset.unwrap_or_else(|| "runs".into());
+    out.files
+        .push(crate::report_page::write(dir, &runs, &preset)?);
     if out.missing.is_empty() {
         // A stale list from an earlier report would now be wrong.
         let _ = std::fs::remove_file(dir.join("missing.txt"));

@@ -57,6 +57,10 @@ fn smoke_reproduce(name: &str) -> (std::path::PathBuf, String) {
         ]
     );
     assert!(!d.join("train/dlc-s1/episodes").exists());
+    // The results page, with the stage table and the round robins' first races.
+    let page = std::fs::read_to_string(d.join("index.html")).unwrap();
+    assert!(page.contains("<table id=\"stage-summary\">"));
+    assert!(page.contains("data-replay=\"tournament/s0/stage-00000 race 0: "));
     (d, s)
 }
 
@@ -480,7 +484,11 @@ fn compare_on_a_reproduce_stage_is_the_protocol_tournament() {
     ] {
         assert!(page.contains(want), "{want}");
     }
-    assert_eq!(page.matches("data-replay=").count(), 2 * 3, "3 pairings × 2 seeds");
+    assert_eq!(
+        page.matches("data-replay=").count(),
+        2 * 3,
+        "3 pairings × 2 seeds"
+    );
     let old = tmp("protocol-tournament");
     for k in 0..2 {
         let t = format!("{s}/train");
