@@ -21,19 +21,7 @@ pub fn is_temp_name(name: &str) -> bool {
 /// Removes this harness's temp files directly inside `dir` (none is ever read back: a temp file
 /// is either renamed or abandoned). Returns how many it removed.
 pub fn remove_temp_files(dir: &Path) -> Result<usize> {
-    let mut n = 0;
-    let Ok(entries) = fs::read_dir(dir) else {
-        return Ok(0);
-    };
-    for e in entries {
-        let e = e.with_context(|| format!("reading {}", dir.display()))?;
-        if is_temp_name(&e.file_name().to_string_lossy()) && e.file_type()?.is_file() {
-            fs::remove_file(e.path())
-                .with_context(|| format!("removing the stale temp file {}", e.path().display()))?;
-            n += 1;
-        }
-    }
-    Ok(n)
+    remove_temps(dir, |_| false)
 }
 
 /// Removes the temp files directly inside `dir` whose writer is gone: `.NAME.PID.tmp` where no
@@ -41,6 +29,20 @@ pub fn remove_temp_files(dir: &Path) -> Result<usize> {
 /// cleans up without holding the directory's lock (`harness report`), so that a write in flight in
 /// another process is left alone. Returns how many it removed.
 pub fn remove_dead_temp_files(dir: &Path) -> Result<usize> {
+    remove_temps(dir, |name| {
+        let pid = name
+            .strip_suffix(".tmp")
+            .and_then(|s| s.rsplit_once('.'))
+            .and_then(|(_, pid)| pid.parse::<u32>().ok());
+        pid.is_some_and(|p| {
+            p == std::process::id()
+                || (cfg!(target_os = "linux") && Path::new("/proc").join(p.to_string()).exists())
+        })
+    })
+}
+
+/// Removes the temp files directly inside `dir` except those `keep` names.
+fn remove_temps(dir: &Path, keep: impl Fn(&str) -> bool) -> Result<usize> {
     let mut n = 0;
     let Ok(entries) = fs::read_dir(dir) else {
         return Ok(0);
@@ -48,18 +50,7 @@ pub fn remove_dead_temp_files(dir: &Path) -> Result<usize> {
     for e in entries {
         let e = e.with_context(|| format!("reading {}", dir.display()))?;
         let name = e.file_name().to_string_lossy().into_owned();
-        if !is_temp_name(&name) || !e.file_type()?.is_file() {
-            continue;
-        }
-        let pid = name
-            .strip_suffix(".tmp")
-            .and_then(|s| s.rsplit_once('.'))
-            .and_then(|(_, pid)| pid.parse::<u32>().ok());
-        let alive = pid.is_some_and(|p| {
-            p == std::process::id()
-                || (cfg!(target_os = "linux") && Path::new("/proc").join(p.to_string()).exists())
-        });
-        if !alive {
+        if is_temp_name(&name) && e.file_type()?.is_file() && !keep(&name) {
             fs::remove_file(e.path())
                 .with_context(|| format!("removing the stale temp file {}", e.path().display()))?;
             n += 1;
