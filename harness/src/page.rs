@@ -40,6 +40,8 @@ pub struct Page {
     sections: Vec<(Option<String>, String)>,
     /// Replays by name (the name the race list's buttons load).
     replays: BTreeMap<String, Replay>,
+    /// The replay the player opens with: the first one added.
+    first: Option<String>,
 }
 
 /// HTML-escaped text.
@@ -114,6 +116,7 @@ impl Page {
 
     /// Embeds a replay under `name`.
     pub fn replay(&mut self, name: String, r: Replay) {
+        self.first.get_or_insert_with(|| name.clone());
         self.replays.insert(name, r);
     }
 
@@ -121,10 +124,12 @@ impl Page {
     pub fn html(&self) -> Result<String> {
         #[derive(Serialize)]
         struct Data<'a> {
+            first: &'a Option<String>,
             replays: &'a BTreeMap<String, Replay>,
         }
         // `</` cannot close the data block early: JSON allows `<\/`.
         let data = serde_json::to_string(&Data {
+            first: &self.first,
             replays: &self.replays,
         })?
         .replace("</", "<\\/");

@@ -1,3 +1,6 @@
+// Errors anywhere on the page are kept for the self-test (scripts/page_check.py).
+window.mcrErrors = [];
+window.addEventListener("error", (e) => window.mcrErrors.push(String(e.message)));
 // The race replay player of a results page (docs/protocol.md#results-pages): draws a replay file
 // (harness/src/replay.rs) top-down on a canvas with the env's colours and car shapes.
 "use strict";
@@ -162,12 +165,42 @@
       return toCanvas(c.x[frame], c.y[frame]);
     },
   };
+  // `#selftest&step=K&probes=X,Y;…`: for each car i of the first replay at step K, follow it and
+  // read the canvas pixels at its hull origin and at probe i (scripts/page_check.py computes the
+  // probes from the replay file on its own: a point of the car's nose); the result goes into the
+  // DOM as JSON (chromium --dump-dom).
+  function selftest(k, probes) {
+    const name = data.first;
+    const out = { errors: window.mcrErrors, replay: name, step: k, cars: [] };
+    const px = (x, y) => Array.from(ctx.getImageData(Math.floor(x), Math.floor(y), 1, 1).data.slice(0, 3));
+    if (name) {
+      load(name);
+      cur.r.cars.forEach((car, i) => {
+        ui.view.value = String(i);
+        seek(k);
+        const [ox, oy] = window.mcrPlayer.pixelOf(i);
+        const probe = probes[i] || [ox, oy];
+        out.cars.push({ agent: car.agent, origin: px(ox, oy), probe, at_probe: px(probe[0], probe[1]),
+          color: car.color.map((c) => Math.round(c * 255)) });
+      });
+      out.step = frame;
+    }
+    const pre = document.createElement("pre");
+    pre.id = "mcr-selftest";
+    pre.textContent = JSON.stringify(out);
+    document.body.appendChild(pre);
+  }
+
   // A link can open a race at a step and a view: index.html#replay=NAME&step=K&view=C.
   const names = Object.keys(replays);
   const want = new URLSearchParams(location.hash.slice(1));
   if (names.length) {
-    load(replays[want.get("replay")] ? want.get("replay") : names[0]);
+    load(replays[want.get("replay")] ? want.get("replay") : data.first);
     if (want.has("view")) ui.view.value = want.get("view");
     seek(Number(want.get("step") || 0));
+  }
+  if (want.has("selftest")) {
+    const probes = (want.get("probes") || "").split(";").filter((p) => p).map((p) => p.split(",").map(Number));
+    selftest(Number(want.get("step") || 50), probes);
   }
 })();
