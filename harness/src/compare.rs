@@ -223,6 +223,55 @@ pub fn leaderboard(runs: &[TournamentSummary]) -> Result<Leaderboard> {
     })
 }
 
+impl Leaderboard {
+    /// Whether row agent `i` beats column agent `j` in the pooled win matrix (more than half).
+    fn beats(&self, i: usize, j: usize) -> bool {
+        self.games[i][j] > 0 && self.points[i][j] > 0.5 * self.games[i][j] as f64
+    }
+
+    /// [`Self::cycle_through`] the agent labelled `agent`, as `A > B > C > A`; empty if none.
+    pub fn cycle_text(&self, agent: &str) -> String {
+        self.labels
+            .iter()
+            .position(|l| l == agent)
+            .and_then(|i| self.cycle_through(i))
+            .map(|c| format!("{} > {}", c.join(" > "), c[0]))
+            .unwrap_or_default()
+    }
+
+    /// A shortest cycle of "beats" through agent `i` (A beats B beats C beats A, labels in order,
+    /// starting at `i`), if there is one: where a single rating hides one
+    /// (docs/statistics.md#cycles). Breadth-first, so the cycle is as short as any.
+    pub fn cycle_through(&self, i: usize) -> Option<Vec<String>> {
+        let k = self.labels.len();
+        let mut prev: Vec<Option<usize>> = vec![None; k];
+        let mut seen = vec![false; k];
+        let mut queue = std::collections::VecDeque::from([i]);
+        seen[i] = true;
+        while let Some(a) = queue.pop_front() {
+            for b in 0..k {
+                if !self.beats(a, b) {
+                    continue;
+                }
+                if b == i {
+                    let mut path = vec![a];
+                    while let Some(p) = prev[*path.last().expect("non-empty")] {
+                        path.push(p);
+                    }
+                    path.reverse();
+                    return Some(path.iter().map(|&x| self.labels[x].clone()).collect());
+                }
+                if !seen[b] {
+                    seen[b] = true;
+                    prev[b] = Some(a);
+                    queue.push_back(b);
+                }
+            }
+        }
+        None
+    }
+}
+
 /// Races (or resumes) the comparison into `out` and writes its leaderboard; returns it.
 pub fn run(
     cfg: &CompareConfig,
@@ -376,9 +425,27 @@ pub fn page(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<PathBuf
         })
         .collect();
     let h: Vec<&str> = header.iter().map(String::as_str).collect();
+    let cycles: std::collections::BTreeSet<String> = lb
+        .labels
+        .iter()
+        .map(|l| lb.cycle_text(l))
+        .filter(|c| !c.is_empty())
+        .collect();
+    let transitivity = if cycles.is_empty() {
+        "<p class=\"note\">The win matrix is transitive: no agent beats one that beats one that beats it.</p>".to_string()
+    } else {
+        format!(
+            "<p><b>Not transitive</b>, so a single rating hides a cycle: {}.</p>",
+            cycles
+                .iter()
+                .map(|c| crate::page::esc(c))
+                .collect::<Vec<_>>()
+                .join("; ")
+        )
+    };
     p.section(
         "Win matrix",
-        table("win-matrix", &h, &matrix, &["row beats column"]),
+        table("win-matrix", &h, &matrix, &["row beats column"]) + &transitivity,
     );
     let mut races = Vec::new();
     for &k in &cfg.seeds {
@@ -508,6 +575,7 @@ pub fn write(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<Vec<Pa
         header.push(format!("wins_vs_{m}"));
         header.push(format!("races_vs_{m}"));
     }
+    header.push("cycle".into());
     let rows: Vec<Vec<String>> = lb
         .standings
         .iter()
@@ -532,6 +600,7 @@ pub fn write(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<Vec<Pa
                 row.push(format!("{w}"));
                 row.push(n.to_string());
             }
+            row.push(lb.cycle_text(&s.agent));
             row
         })
         .collect();
@@ -652,5 +721,48 @@ impl LeaderboardFigure<'_> {
             decimals: 2,
             note: None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn board(labels: &[&str], wins: &[&[f64]]) -> Leaderboard {
+        let k = labels.len();
+        Leaderboard {
+            standings: vec![],
+            labels: labels.iter().map(|l| l.to_string()).collect(),
+            points: wins.iter().map(|r| r.to_vec()).collect(),
+            games: (0..k)
+                .map(|i| (0..k).map(|j| if i == j { 0 } else { 10 }).collect())
+                .collect(),
+        }
+    }
+
+    /// A beats B beats C beats A is found from each of the three, shortest first; D, beaten by
+    /// all, is in no cycle; a tie (5 of 10) beats no one.
+    #[test]
+    fn cycles_of_the_win_matrix_are_found() {
+        let lb = board(
+            &["A", "B", "C", "D"],
+            &[
+                &[0.0, 7.0, 4.0, 9.0],
+                &[3.0, 0.0, 6.0, 8.0],
+                &[6.0, 4.0, 0.0, 10.0],
+                &[1.0, 2.0, 0.0, 0.0],
+            ],
+        );
+        assert_eq!(lb.cycle_text("A"), "A > B > C > A");
+        assert_eq!(lb.cycle_text("B"), "B > C > A > B");
+        assert_eq!(lb.cycle_text("C"), "C > A > B > C");
+        assert_eq!(lb.cycle_text("D"), "");
+        let tie = board(&["A", "B"], &[&[0.0, 5.0], &[5.0, 0.0]]);
+        assert_eq!(tie.cycle_text("A"), "");
+        let order = board(
+            &["A", "B", "C"],
+            &[&[0.0, 6.0, 7.0], &[4.0, 0.0, 6.0], &[3.0, 4.0, 0.0]],
+        );
+        assert!(order.labels.iter().all(|l| order.cycle_text(l).is_empty()));
     }
 }

@@ -102,6 +102,15 @@ pub fn run(a: Args) -> Result<()> {
             ),
         );
     }
+    let cycles: std::collections::BTreeSet<String> = lb
+        .labels
+        .iter()
+        .map(|l| lb.cycle_text(l))
+        .filter(|c| !c.is_empty())
+        .collect();
+    for c in &cycles {
+        println!("not transitive (a single rating hides this cycle): {c}");
+    }
     println!(
         "{:.1} s; {} and leaderboard.png in {}",
         t0.elapsed().as_secs_f64(),
