@@ -6,7 +6,7 @@
 #![cfg(target_os = "linux")]
 
 use baselines::external::ExternalAgent;
-use std::io::{BufRead, BufReader};
+use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -38,6 +38,9 @@ fn host() {
     };
     let agent = ExternalAgent::spawn(&cmd).expect("the agent starts");
     println!("ready");
+    // The test checks the tree is alive, then says go.
+    let mut go = String::new();
+    std::io::stdin().read_line(&mut go).unwrap();
     match mode.as_str() {
         "wait" => std::thread::sleep(Duration::from_secs(60)),
         "drop" => {
@@ -99,6 +102,7 @@ fn check(shape: &str, how: &str) {
         .env("MCR_CONTAIN_HOST", mode)
         .env("MCR_CONTAIN_CMD", &cmd)
         .env("PIDS", &pid_file)
+        .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()
@@ -116,6 +120,7 @@ fn check(shape: &str, how: &str) {
     let tree = pids(&pid_file);
     assert_eq!(tree.len(), 3, "{shape}/{how}: {tree:?}");
     assert!(tree.iter().all(|&p| alive(p)), "{shape}/{how}: {tree:?}");
+    writeln!(host.stdin.as_mut().unwrap(), "go").unwrap();
     let sig = match how {
         "sigkill" => Some(libc::SIGKILL),
         "sigterm" => Some(libc::SIGTERM),
