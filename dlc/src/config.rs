@@ -295,8 +295,8 @@ pub struct DlcConfig {
     /// eight-lane code instead of glibc's scalar `expf`/`tanhf` **[choice]** (computation, not
     /// algorithm), in training and acting alike. Within a few ulp of glibc's (tested), so curves
     /// differ from `false` from the float rounding on; the bits are the same on every CPU (the scalar
-    /// fallback runs the same operations). Off in every preset until the committed `quick` reference
-    /// is regenerated with it (`docs/experiments.md#vector-exp-sigmoid-and-tanh`). Written to
+    /// fallback runs the same operations). On in `long`, off in the other presets (`quick` keeps its
+    /// committed reference's kernels; `docs/experiments.md#vector-exp-sigmoid-and-tanh`). Written to
     /// `config.json` only when on, so every config written before it existed reads, and writes, as
     /// what it ran.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
@@ -313,8 +313,8 @@ pub struct DlcConfig {
     pub gemm_convs: bool,
     /// With `gemm_convs`, the encoder's first and the decoder's last layer by `conv_gemm` with their
     /// strides instead of the space-to-depth / sub-pixel rearrangement of `kernels::conv` **[choice]**
-    /// (computation, not algorithm): the same sums in another order. Off in every preset until the
-    /// committed `quick` reference is regenerated with it (`docs/experiments.md#direct-image-layers`).
+    /// (computation, not algorithm): the same sums in another order. On in `long`, off in the other
+    /// presets (`docs/experiments.md#direct-image-layers`).
     /// Written to `config.json` only when on.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub direct_convs: bool,
