@@ -21,12 +21,21 @@ while [[ $# -gt 0 ]]; do
         *) break ;;
     esac
 done
-# Minutes a unit takes, rounded up from the measured ones.
+# Whether a training unit is finished (pruned: rows, no resume checkpoint); its rerun is instant.
+finished() {
+    local dir
+    case "$1" in
+        train:*:*) IFS=: read -r _ m k <<< "$1"; dir="$out/train/$m-$k" ;;
+        *) return 1 ;;
+    esac
+    [[ -s $dir/train.csv && ! -e $dir/checkpoints/resume.ckpt ]]
+}
+# Minutes a unit takes, rounded up from the measured ones (dlc: 500 races at 13.6–14.2 s each).
 minutes() {
     case "$1" in
-        train:dlc:*) echo 95 ;;
-        train:joint:*) echo 70 ;;
-        train:individual:*) echo 50 ;;
+        train:dlc:*) echo 120 ;;
+        train:joint:*) echo 85 ;;
+        train:individual:*) echo 60 ;;
         tournament:*) echo 4 ;;
         references:*:*) echo 6 ;;
         *) echo 1 ;;
@@ -45,7 +54,7 @@ if [[ ${#units[@]} -eq 0 ]]; then
 fi
 for u in "${units[@]}"; do
     start=$(date +%s)
-    if [[ -n $until_s ]] && (( start + $(minutes "$u") * 60 > until_s )); then
+    if [[ -n $until_s ]] && ! finished "$u" && (( start + $(minutes "$u") * 60 > until_s )); then
         echo "== $u skipped: $(minutes "$u") min would end after --until"
         continue
     fi
