@@ -13,7 +13,7 @@ use std::path::PathBuf;
 pub struct Args {
     /// smoke (seconds), quick (3 methods × 3 seeds that learn; 80–120 min of training and 11 of
     /// 1000-step evaluations on 2 cores, measured), long (the protocol's 500 races × 5 seeds and
-    /// 100-race round robins at quick's size; about a day on 2 cores, measured per unit in
+    /// 100-race round robins at quick's size; about a day on 2 cores (a dlc training 2 h), measured in
     /// docs/experiments.md#the-long-run) or paper (the protocol's numbers).
     #[arg(long, default_value = "smoke")]
     pub preset: String,
