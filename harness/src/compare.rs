@@ -229,6 +229,15 @@ impl Leaderboard {
         self.games[i][j] > 0 && self.points[i][j] > 0.5 * self.games[i][j] as f64
     }
 
+    /// Every distinct cycle of [`Self::cycle_text`], one per agent in one, in text order.
+    pub fn cycles(&self) -> std::collections::BTreeSet<String> {
+        self.labels
+            .iter()
+            .map(|l| self.cycle_text(l))
+            .filter(|c| !c.is_empty())
+            .collect()
+    }
+
     /// [`Self::cycle_through`] the agent labelled `agent`, as `A > B > C > A`; empty if none.
     pub fn cycle_text(&self, agent: &str) -> String {
         self.labels
@@ -425,12 +434,7 @@ pub fn page(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<PathBuf
         })
         .collect();
     let h: Vec<&str> = header.iter().map(String::as_str).collect();
-    let cycles: std::collections::BTreeSet<String> = lb
-        .labels
-        .iter()
-        .map(|l| lb.cycle_text(l))
-        .filter(|c| !c.is_empty())
-        .collect();
+    let cycles = lb.cycles();
     let transitivity = if cycles.is_empty() {
         "<p class=\"note\">The win matrix is transitive: no agent beats one that beats one that beats it.</p>".to_string()
     } else {

@@ -102,13 +102,7 @@ pub fn run(a: Args) -> Result<()> {
             ),
         );
     }
-    let cycles: std::collections::BTreeSet<String> = lb
-        .labels
-        .iter()
-        .map(|l| lb.cycle_text(l))
-        .filter(|c| !c.is_empty())
-        .collect();
-    for c in &cycles {
+    for c in &lb.cycles() {
         println!("not transitive (a single rating hides this cycle): {c}");
     }
     println!(
