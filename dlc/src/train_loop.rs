@@ -357,18 +357,15 @@ fn finished_summary(
         );
     }
     stages_present(out, cfg, done)?;
-    let weights = out
-        .join("checkpoints")
-        .join(checkpoint::stage_weights_name(done));
-    let meta = crate::weights::read(&weights)?.meta;
     if progress {
         eprintln!("{}: already done ({done} races)", out.display());
     }
+    let (env_steps, train_steps) = last_counts(out)?;
     Ok(TrainSummary {
         races_done: done,
         races_run: 0,
-        env_steps: last_env_steps(out)?,
-        train_steps: meta.train_steps,
+        env_steps,
+        train_steps,
     })
 }
 
@@ -397,16 +394,19 @@ fn stages_present(out: &Path, cfg: &DlcConfig, done: usize) -> Result<()> {
     Ok(())
 }
 
-/// The `env_steps` cell of `train.csv`'s last row.
-fn last_env_steps(out: &Path) -> Result<u64> {
+/// The `env_steps` and `train_steps` cells of `train.csv`'s last row.
+fn last_counts(out: &Path) -> Result<(u64, u64)> {
     let csv = out.join("train.csv");
     let text =
         std::fs::read_to_string(&csv).with_context(|| format!("reading {}", csv.display()))?;
     text.lines()
         .rev()
         .find(|l| !l.is_empty())
-        .and_then(|l| l.split(',').nth(1)?.parse().ok())
-        .ok_or_else(|| anyhow::anyhow!("{}: no env_steps in its last row", csv.display()))
+        .and_then(|l| {
+            let mut cells = l.split(',').skip(1);
+            Some((cells.next()?.parse().ok()?, cells.next()?.parse().ok()?))
+        })
+        .ok_or_else(|| anyhow::anyhow!("{}: no step counts in its last row", csv.display()))
 }
 
 /// Runs (or resumes) Algorithm 1 in `opts.out` with `env_factory` building the race env.
