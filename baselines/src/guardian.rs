@@ -109,7 +109,7 @@ unsafe fn guard(agent: libc::pid_t, lifeline: RawFd) -> ! {
             if libc::sigtimedwait(&set, std::ptr::null_mut(), &zero) > 0 {
                 break;
             }
-            if reap(agent, &mut status) {
+            if reap(agent, &mut status).agent_done {
                 break;
             }
         }
@@ -131,14 +131,25 @@ unsafe fn guard(agent: libc::pid_t, lifeline: RawFd) -> ! {
     }
 }
 
-/// Reaps every finished child without blocking; true once the command's process has ended
-/// (its status kept in `status`).
-unsafe fn reap(agent: libc::pid_t, status: &mut Option<libc::c_int>) -> bool {
+/// What [`reap`] found.
+struct Reaped {
+    /// The command's process has ended (its status kept).
+    agent_done: bool,
+    /// The guardian has no children left at all.
+    none_left: bool,
+}
+
+/// Reaps every finished child without blocking, keeping the command's status in `status`.
+unsafe fn reap(agent: libc::pid_t, status: &mut Option<libc::c_int>) -> Reaped {
     loop {
         let mut s = 0;
         let pid = unsafe { libc::waitpid(-1, &mut s, libc::WNOHANG) };
         if pid <= 0 {
-            return status.is_some();
+            let none_left = pid == -1 && unsafe { *libc::__errno_location() } == libc::ECHILD;
+            return Reaped {
+                agent_done: status.is_some(),
+                none_left,
+            };
         }
         if pid == agent {
             *status = Some(s);
@@ -156,13 +167,7 @@ unsafe fn end_tree(agent: libc::pid_t, status: &mut Option<libc::c_int>) {
             for_each_child(me, |pid| {
                 libc::kill(pid, libc::SIGKILL);
             });
-            reap(agent, status);
-            let mut s = 0;
-            let pid = libc::waitpid(-1, &mut s, libc::WNOHANG);
-            if pid == agent {
-                *status = Some(s);
-            }
-            if pid == -1 && *libc::__errno_location() == libc::ECHILD {
+            if reap(agent, status).none_left {
                 return;
             }
             let nap = libc::timespec {
