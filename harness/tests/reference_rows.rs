@@ -25,7 +25,7 @@ fn reference_run(preset: &str, name: &str) -> PathBuf {
     reference_root(preset).join("train").join(name)
 }
 
-/// The trainings of `long` committed so far (it is computed over several sessions) and finished.
+/// The finished trainings of `long` committed so far (it is committed unit by unit).
 fn long_runs() -> Vec<String> {
     let dir = reference_root("long").join("train");
     let Ok(entries) = std::fs::read_dir(&dir) else {
@@ -113,8 +113,8 @@ fn first_race_of_the_long_reference_reruns_to_the_last_digit() {
         .filter(|n| n.ends_with("-s0"))
         .map(|n| ("long", n))
         .collect();
-    // The long reference is computed over several sessions (docs/experiments.md#the-long-run):
-    // until its first seed-0 training is committed there is nothing to rerun.
+    // The long reference is committed unit by unit (docs/protocol.md#the-long-run): until its
+    // first seed-0 training is there, there is nothing to rerun.
     if runs.is_empty() {
         eprintln!("skipped: results/reference/long/train holds no finished seed-0 training yet");
         return;

@@ -5,8 +5,8 @@
 # a cut-off training restarts from its last resume checkpoint, or from race 0 in a fresh clone
 # (it is deterministic, so it gives the same rows). Finished units are skipped.
 #
-# With `--until HH:MM` (UTC) a unit starts only if its measured length (below, minutes on a 2-core
-# AMD EPYC, docs/experiments.md#the-long-run) ends before then, so a session's end cuts off none.
+# With `--until HH:MM` (UTC) a unit starts only if its expected length (below; the measured times
+# are in docs/experiments.md#the-long-run) ends before then, so a session's end cuts off none.
 #
 #   scripts/long/run.sh [--harness BIN] [--until HH:MM] [UNIT...]   # default: every unit of the plan
 #   nohup nice -n 10 scripts/long/run.sh --until 06:30 > results/runs/long.log 2>&1 &
@@ -30,7 +30,7 @@ finished() {
     esac
     [[ -s $dir/train.csv && ! -e $dir/checkpoints/resume.ckpt ]]
 }
-# Minutes a unit takes, rounded up from the measured ones (dlc: 500 races at 13.6–14.2 s each).
+# Minutes a unit takes on a 2-core machine, rounded up from the measured ones.
 minutes() {
     case "$1" in
         train:dlc:*) echo 120 ;;
