@@ -453,43 +453,25 @@ pub fn page(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<PathBuf
     );
     let mut races = Vec::new();
     for &k in &cfg.seeds {
-        let dir = seed_dir(out, k);
-        let csv = dir.join(crate::run_dir::RACES_CSV);
-        let head = crate::run_dir::header(crate::run_dir::RunKind::Tournament);
-        let col = |name: &str| {
-            head.iter()
-                .position(|h| *h == name)
-                .expect("a races.csv column")
-        };
-        for (race, cars) in crate::run_dir::read_complete(&csv, head, 2)? {
-            let replay = crate::replay::path_in(&dir, race);
-            let name = format!(
-                "s{k} race {race}: {} vs {}",
-                cars[0][col("agent")],
-                cars[1][col("agent")]
-            );
-            let watch = if replay.is_file() {
-                p.replay(name.clone(), crate::replay::Replay::read(&replay)?);
-                watch_button(&name)
-            } else {
-                String::new()
+        for r in crate::replay::recorded_races(&seed_dir(out, k))? {
+            let name = format!("s{k} race {}: {}", r.race, r.agents.join(" vs "));
+            let watch = match r.replay {
+                Some(replay) => {
+                    p.replay(name.clone(), replay);
+                    watch_button(&name)
+                }
+                None => String::new(),
             };
             races.push((
                 vec![
                     format!("s{k}"),
-                    race.to_string(),
-                    cars[0][col("track_seed")].clone(),
-                    cars[0][col("agent")].clone(),
-                    cars[1][col("agent")].clone(),
-                    format!(
-                        "{:.1}",
-                        cars[0][col("score")].parse::<f64>().unwrap_or(f64::NAN)
-                    ),
-                    format!(
-                        "{:.1}",
-                        cars[1][col("score")].parse::<f64>().unwrap_or(f64::NAN)
-                    ),
-                    cars[0][col("winner")].clone(),
+                    r.race.to_string(),
+                    r.track_seed,
+                    r.agents[0].clone(),
+                    r.agents[1].clone(),
+                    format!("{:.1}", r.scores[0]),
+                    format!("{:.1}", r.scores[1]),
+                    r.winner,
                 ],
                 watch,
             ));

@@ -330,6 +330,49 @@ pub fn first_of_pairings(
     Ok(written)
 }
 
+/// A recorded race of a tournament directory, as a results page lists it.
+pub struct RecordedRace {
+    pub race: usize,
+    pub track_seed: String,
+    /// Each car's agent label and score, in car order.
+    pub agents: Vec<String>,
+    pub scores: Vec<f64>,
+    pub winner: String,
+    /// Its replay, where `DIR/replays/` holds one.
+    pub replay: Option<Replay>,
+}
+
+/// Every recorded race of the tournament run in `dir`, in race order, with its replay if written.
+pub fn recorded_races(dir: &Path) -> Result<Vec<RecordedRace>> {
+    let head = run_dir::header(run_dir::RunKind::Tournament);
+    let col = |name: &str| {
+        head.iter()
+            .position(|h| *h == name)
+            .expect("a races.csv column")
+    };
+    let csv = dir.join(run_dir::RACES_CSV);
+    let mut out = Vec::new();
+    for (race, cars) in run_dir::read_complete(&csv, head, 2)? {
+        let p = path_in(dir, race);
+        out.push(RecordedRace {
+            race,
+            track_seed: cars[0][col("track_seed")].clone(),
+            agents: cars.iter().map(|c| c[col("agent")].clone()).collect(),
+            scores: cars
+                .iter()
+                .map(|c| c[col("score")].parse().unwrap_or(f64::NAN))
+                .collect(),
+            winner: cars[0][col("winner")].clone(),
+            replay: if p.is_file() {
+                Some(Replay::read(&p)?)
+            } else {
+                None
+            },
+        });
+    }
+    Ok(out)
+}
+
 /// Two frame sinks fed the same frames (a GIF and a replay of one race).
 pub struct Both<'a>(pub &'a mut dyn FrameSink, pub &'a mut dyn FrameSink);
 

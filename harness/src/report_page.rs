@@ -70,12 +70,6 @@ pub fn write(dir: &Path, runs: &[PathBuf], preset: &str) -> Result<PathBuf> {
         "The scripted references' levels (the dashed lines).",
     )?;
     let mut rows = String::new();
-    let head = run_dir::header(RunKind::Tournament);
-    let col = |name: &str| {
-        head.iter()
-            .position(|h| *h == name)
-            .expect("a races.csv column")
-    };
     // The methods' round robins first, then the references'.
     let mut ordered: Vec<&PathBuf> = runs.iter().collect();
     ordered.sort_by_key(|r| {
@@ -88,25 +82,21 @@ pub fn write(dir: &Path, runs: &[PathBuf], preset: &str) -> Result<PathBuf> {
             continue;
         }
         let rel = run.strip_prefix(dir).unwrap_or(run).display().to_string();
-        let recorded = run_dir::read_complete(&run.join(run_dir::RACES_CSV), head, 2)?;
-        for (race, cars) in recorded {
-            let replay = crate::replay::path_in(run, race);
-            if !replay.is_file() {
+        for r in crate::replay::recorded_races(run)? {
+            let Some(replay) = r.replay else {
                 continue;
-            }
-            let vs: Vec<&str> = cars.iter().map(|c| c[col("agent")].as_str()).collect();
-            let name = format!("{rel} race {race}: {}", vs.join(" vs "));
-            p.replay(name.clone(), crate::replay::Replay::read(&replay)?);
+            };
+            let vs = r.agents.join(" vs ");
+            let name = format!("{rel} race {}: {vs}", r.race);
+            p.replay(name.clone(), replay);
+            let scores: Vec<String> = r.scores.iter().map(|x| format!("{x:.1}")).collect();
             rows += &format!(
-                "<tr><td class=\"agent\">{}</td><td>{race}</td><td class=\"agent\">{}</td><td>{}</td><td class=\"agent\">{}</td><td>{}</td></tr>",
+                "<tr><td class=\"agent\">{}</td><td>{}</td><td class=\"agent\">{}</td><td>{}</td><td class=\"agent\">{}</td><td>{}</td></tr>",
                 esc(&rel),
-                esc(&vs.join(" vs ")),
-                esc(&cars
-                    .iter()
-                    .map(|c| format!("{:.1}", c[col("score")].parse::<f64>().unwrap_or(f64::NAN)))
-                    .collect::<Vec<_>>()
-                    .join(" / ")),
-                esc(&cars[0][col("winner")]),
+                r.race,
+                esc(&vs),
+                esc(&scores.join(" / ")),
+                esc(&r.winner),
                 watch_button(&name)
             );
         }
