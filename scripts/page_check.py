@@ -131,9 +131,32 @@ def leaderboard_problems(dom: str, csv_path: pathlib.Path) -> list[str]:
 
     for got, w in zip(page, want):
         expect = [w["rank"], w["agent"], w["seeds"], w["races"], ci(w, "win_ratio", 3),
-                  ci(w, "mean_score", 1), ci(w, "rating", 0)]
+                  ci(w, "mean_score", 1), ci(w, "elo", 0)]
         if got != expect:
             problems.append(f"leaderboard row {w['rank']}: page {got}, csv {expect}")
+    return problems + improvement_problems(dom, csv_path.parent / "improvement.csv",
+                                           [w["agent"] for w in want])
+
+
+def improvement_problems(dom: str, csv_path: pathlib.Path, order: list[str]) -> list[str]:
+    """The page's probability-of-improvement matrix holds improvement.csv's pairs, rounded."""
+    t = Tables("improvement")
+    t.feed(dom)
+    with open(csv_path, newline="") as f:
+        want = {(r["agent"], r["over"]): r for r in csv.DictReader(f)}
+    if len(want) != len(order) * (len(order) - 1):
+        return [f"{csv_path} has {len(want)} pairs, not every ordered pair of {len(order)} agents"]
+    if [r[0] for r in t.rows[1:]] != order or t.rows[0][1:] != order:
+        return [f"the improvement matrix's rows and columns are not the leaderboard's agents {order}"]
+    problems = []
+    for row in t.rows[1:]:
+        for b, cell in zip(order, row[1:]):
+            a = row[0]
+            w = want.get((a, b))
+            expect = "–" if a == b else \
+                f"{float(w['probability']):.2f} [{float(w['lo']):.2f}, {float(w['hi']):.2f}]"
+            if cell != expect:
+                problems.append(f"improvement of {a} over {b}: page {cell}, csv {expect}")
     return problems
 
 

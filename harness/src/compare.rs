@@ -3,16 +3,15 @@
 //! For each baseline seed K, one round robin (the protocol's: paired tracks, both start orders,
 //! 1000-step races) of the given agents, the three committed methods of seed K (`baseline:M:sK`,
 //! labelled `dlc`, `individual`, `joint`) and the fixed references `racer` and `random`, with
-//! tournament seed 1000 + K, in `DIR/sK/` (an ordinary tournament run: it resumes). The leaderboard
-//! pools the seeds: win ratio and mean race score are means over seeds with 95 % stratified-bootstrap
-//! CIs (as panel A), the Bradley–Terry rating is fitted to every race of every seed with a bootstrap
-//! over races stratified by pairing (a pairing's races of all seeds form one stratum), and the wins
-//! against each method are summed over seeds.
+//! tournament seed 1000 + K, in `DIR/sK/` (an ordinary tournament run: it resumes). The
+//! [`leaderboard`] pools the seeds; `leaderboard.csv`, `improvement.csv`, the figure and
+//! `index.html` show it.
 
 use crate::figures::{self, Figure, IntervalsFigure, WinMatrixFigure};
-use crate::report::{self, TournamentSummary};
+use crate::leaderboard::{self, Leaderboard};
+use crate::report;
 use crate::run_dir::RunConfig;
-use crate::stats::{self, BtOptions, Estimate, Scores};
+use crate::stats::Estimate;
 use crate::tournament;
 use anyhow::{Result, bail, ensure};
 use baselines::{AgentSpec, LabeledSpec, Registry};
@@ -25,8 +24,7 @@ pub const REFERENCES: [&str; 2] = ["racer", "random"];
 /// Where `harness compare` writes its arguments (the root's manifest).
 pub const MANIFEST: &str = "compare.json";
 pub const LEADERBOARD_CSV: &str = "leaderboard.csv";
-/// Bootstrap replicates of the leaderboard's CIs.
-const REPS: usize = 2000;
+pub const IMPROVEMENT_CSV: &str = "improvement.csv";
 
 /// What a comparison races.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -128,159 +126,6 @@ pub fn tournament_config(cfg: &CompareConfig, k: usize) -> Result<RunConfig> {
     Ok(t)
 }
 
-/// One agent's line of the leaderboard.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Standing {
-    pub agent: String,
-    pub seeds: usize,
-    pub races: usize,
-    pub win_ratio: Estimate,
-    pub mean_score: Estimate,
-    pub rating: Estimate,
-    /// Per method (in `Method::ALL` order): wins (draws ½) and races against it, over all seeds.
-    pub vs_methods: Vec<(f64, usize)>,
-}
-
-/// The pooled leaderboard, best win ratio first, and the pooled win matrix (over all seeds).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Leaderboard {
-    pub standings: Vec<Standing>,
-    pub labels: Vec<String>,
-    pub points: Vec<Vec<f64>>,
-    pub games: Vec<Vec<usize>>,
-}
-
-/// Pools tournaments that share their agents' labels (one per baseline seed).
-pub fn leaderboard(runs: &[TournamentSummary]) -> Result<Leaderboard> {
-    ensure!(
-        !runs.is_empty(),
-        "a leaderboard needs at least one tournament"
-    );
-    let labels = runs[0].labels.clone();
-    for r in runs {
-        ensure!(
-            r.labels == labels,
-            "the seeds' tournaments race different agents ({} vs {})",
-            r.labels.join(", "),
-            labels.join(", ")
-        );
-    }
-    let k = labels.len();
-    let mut points = vec![vec![0.0; k]; k];
-    let mut games = vec![vec![0usize; k]; k];
-    let mut bt_games = Vec::new();
-    for r in runs {
-        for i in 0..k {
-            for j in 0..k {
-                points[i][j] += r.points[i][j];
-                games[i][j] += r.games[i][j];
-            }
-        }
-        bt_games.extend(r.race_games.iter().copied());
-    }
-    let seed = crate::race::mix(&[crate::race::TAG_STATS, 0xC0, runs[0].config.races as u64]);
-    let ratings = stats::bradley_terry_estimates(k, &bt_games, &BtOptions::default(), REPS, seed)?;
-    let method_idx: Vec<Option<usize>> = Method::ALL
-        .iter()
-        .map(|m| labels.iter().position(|l| *l == m.to_string()))
-        .collect();
-    let mut standings = Vec::with_capacity(k);
-    for i in 0..k {
-        let per_seed = |f: &dyn Fn(&report::AgentSummary) -> f64| -> Result<Scores> {
-            Scores::single_task(runs.iter().map(|r| f(&r.agents[i])).collect())
-        };
-        let est = |s: Scores, tag: u64| -> Result<Estimate> {
-            let e = stats::aggregate_estimates(&s, REPS, crate::race::mix(&[seed, i as u64, tag]))?;
-            Ok(e.into_iter()
-                .find(|(a, _)| *a == stats::Aggregate::Mean)
-                .expect("the mean is an aggregate")
-                .1)
-        };
-        standings.push(Standing {
-            agent: labels[i].clone(),
-            seeds: runs.len(),
-            races: runs.iter().map(|r| r.agents[i].races).sum(),
-            win_ratio: est(per_seed(&|a| a.win_ratio)?, 1)?,
-            mean_score: est(per_seed(&|a| a.mean_score)?, 2)?,
-            rating: ratings[i],
-            vs_methods: method_idx
-                .iter()
-                .map(|m| m.map_or((0.0, 0), |j| (points[i][j], games[i][j])))
-                .collect(),
-        });
-    }
-    standings.sort_by(|a, b| {
-        b.win_ratio
-            .point
-            .total_cmp(&a.win_ratio.point)
-            .then(b.rating.point.total_cmp(&a.rating.point))
-    });
-    Ok(Leaderboard {
-        standings,
-        labels,
-        points,
-        games,
-    })
-}
-
-impl Leaderboard {
-    /// Whether row agent `i` beats column agent `j` in the pooled win matrix (more than half).
-    fn beats(&self, i: usize, j: usize) -> bool {
-        self.games[i][j] > 0 && self.points[i][j] > 0.5 * self.games[i][j] as f64
-    }
-
-    /// Every distinct cycle of [`Self::cycle_text`], one per agent in one, in text order.
-    pub fn cycles(&self) -> std::collections::BTreeSet<String> {
-        self.labels
-            .iter()
-            .map(|l| self.cycle_text(l))
-            .filter(|c| !c.is_empty())
-            .collect()
-    }
-
-    /// [`Self::cycle_through`] the agent labelled `agent`, as `A > B > C > A`; empty if none.
-    pub fn cycle_text(&self, agent: &str) -> String {
-        self.labels
-            .iter()
-            .position(|l| l == agent)
-            .and_then(|i| self.cycle_through(i))
-            .map(|c| format!("{} > {}", c.join(" > "), c[0]))
-            .unwrap_or_default()
-    }
-
-    /// A shortest cycle of "beats" through agent `i` (A beats B beats C beats A, labels in order,
-    /// starting at `i`), if there is one: where a single rating hides one
-    /// (docs/statistics.md#cycles). Breadth-first, so the cycle is as short as any.
-    pub fn cycle_through(&self, i: usize) -> Option<Vec<String>> {
-        let k = self.labels.len();
-        let mut prev: Vec<Option<usize>> = vec![None; k];
-        let mut seen = vec![false; k];
-        let mut queue = std::collections::VecDeque::from([i]);
-        seen[i] = true;
-        while let Some(a) = queue.pop_front() {
-            for b in 0..k {
-                if !self.beats(a, b) {
-                    continue;
-                }
-                if b == i {
-                    let mut path = vec![a];
-                    while let Some(p) = prev[*path.last().expect("non-empty")] {
-                        path.push(p);
-                    }
-                    path.reverse();
-                    return Some(path.iter().map(|&x| self.labels[x].clone()).collect());
-                }
-                if !seen[b] {
-                    seen[b] = true;
-                    prev[b] = Some(a);
-                    queue.push_back(b);
-                }
-            }
-        }
-        None
-    }
-}
-
 /// Races (or resumes) the comparison into `out` and writes its leaderboard; returns it.
 pub fn run(
     cfg: &CompareConfig,
@@ -362,7 +207,7 @@ pub fn run(
         report::rebuild_run(&dir)?;
         runs.push(report::summarize_tournament(&dir)?);
     }
-    let lb = leaderboard(&runs)?;
+    let lb = leaderboard::leaderboard(&runs)?;
     write(out, &lb, cfg)?;
     page(out, &lb, cfg)?;
     Ok(lb)
@@ -396,7 +241,7 @@ pub fn page(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<PathBuf
                 s.races.to_string(),
                 ci(&s.win_ratio, 3),
                 ci(&s.mean_score, 1),
-                ci(&s.rating, 0),
+                ci(&s.elo, 0),
             ]
         })
         .collect();
@@ -411,22 +256,26 @@ pub fn page(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<PathBuf
                 "races",
                 "win ratio [95% CI]",
                 "mean score [95% CI]",
-                "rating [95% CI]",
+                "Elo [95% CI]",
             ],
             &rows,
             &["agent"],
-        ) + "<p class=\"note\">Win ratio: wins (draws ½) over races, pooled over the seeds; CIs by \
-            bootstrap over seeds. Rating: Bradley–Terry on the Elo scale (400 per factor of 10 in \
-            the odds, mean 1000), fitted to every race, bootstrap CI. The numbers of \
-            leaderboard.csv, rounded.</p>"
+        ) + "<p class=\"note\">Win ratio: wins (draws ½) over races; mean score: the env's \
+            reward over a race. Both are means over the seeds, with 95 % CIs from a bootstrap of \
+            the tracks within each seed. Elo: the Bradley–Terry fit to every race on Elo's scale \
+            (400 per factor of 10 in the odds, mean 1000), with a bootstrap CI over races. The \
+            numbers of leaderboard.csv, rounded.</p>"
             + &figure(out, "leaderboard.png", "win ratios and win matrix"),
     );
+    // In leaderboard order, as the figure and the improvement matrix.
+    let order = lb.order();
     let mut header = vec!["row beats column".to_string()];
-    header.extend(lb.labels.iter().cloned());
-    let matrix: Vec<Vec<String>> = (0..lb.labels.len())
-        .map(|i| {
+    header.extend(order.iter().map(|&i| lb.labels[i].clone()));
+    let matrix: Vec<Vec<String>> = order
+        .iter()
+        .map(|&i| {
             std::iter::once(lb.labels[i].clone())
-                .chain((0..lb.labels.len()).map(|j| match lb.games[i][j] {
+                .chain(order.iter().map(|&j| match lb.games[i][j] {
                     0 => "–".into(),
                     n => format!("{:.2}", lb.points[i][j] / n as f64),
                 }))
@@ -451,6 +300,7 @@ pub fn page(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<PathBuf
         "Win matrix",
         table("win-matrix", &h, &matrix, &["row beats column"]) + &transitivity,
     );
+    p.section("Probability of improvement", improvement_table(lb));
     let mut races = Vec::new();
     for &k in &cfg.seeds {
         for r in crate::replay::recorded_races(&seed_dir(out, k))? {
@@ -502,6 +352,31 @@ pub fn page(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<PathBuf
     p.write(out)
 }
 
+/// The probability of improvement of each agent (row) over each other one (column), in
+/// leaderboard order, with its CI.
+fn improvement_table(lb: &Leaderboard) -> String {
+    let order: Vec<&str> = lb.standings.iter().map(|s| s.agent.as_str()).collect();
+    let mut header = vec!["P(row > column)"];
+    header.extend(order.iter().copied());
+    let rows: Vec<Vec<String>> = order
+        .iter()
+        .map(|a| {
+            std::iter::once(a.to_string())
+                .chain(order.iter().map(|b| match lb.improvement_of(a, b) {
+                    Some(e) => format!("{:.2} [{:.2}, {:.2}]", e.point, e.ci[0], e.ci[1]),
+                    None => "–".into(),
+                }))
+                .collect()
+        })
+        .collect();
+    crate::page::table("improvement", &header, &rows, &["P(row > column)"])
+        + "<p class=\"note\">The probability that the row agent's mean race score on a random \
+           track of a seed beats the column agent's on a random track of the same seed (ties ½), \
+           averaged over the seeds: rliable's probability of improvement with seeds as tasks and tracks as runs, \
+           and its stratified bootstrap 95 % CI (improvement.csv). Above 0.5: the row agent \
+           tends to score more.</p>"
+}
+
 /// `--run DIR --stage N`: the stage of a reproduce experiment, checked against its
 /// `reproduce.json`.
 pub fn run_stage(dir: &Path, stage: usize) -> Result<RunStage> {
@@ -551,15 +426,20 @@ pub fn write(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<Vec<Pa
         "mean_score",
         "mean_score_lo",
         "mean_score_hi",
-        "rating",
-        "rating_lo",
-        "rating_hi",
+        "elo",
+        "elo_lo",
+        "elo_hi",
     ]
     .map(String::from)
     .to_vec();
     for m in Method::ALL {
         header.push(format!("wins_vs_{m}"));
         header.push(format!("races_vs_{m}"));
+    }
+    for m in Method::ALL {
+        for c in ["", "_lo", "_hi"] {
+            header.push(format!("p_improve_vs_{m}{c}"));
+        }
     }
     header.push("cycle".into());
     let rows: Vec<Vec<String>> = lb
@@ -578,13 +458,19 @@ pub fn write(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<Vec<Pa
                 f(s.mean_score.point),
                 f(s.mean_score.ci[0]),
                 f(s.mean_score.ci[1]),
-                f(s.rating.point),
-                f(s.rating.ci[0]),
-                f(s.rating.ci[1]),
+                f(s.elo.point),
+                f(s.elo.ci[0]),
+                f(s.elo.ci[1]),
             ];
             for &(w, n) in &s.vs_methods {
                 row.push(format!("{w}"));
                 row.push(n.to_string());
+            }
+            for m in Method::ALL {
+                match lb.improvement_of(&s.agent, &m.to_string()) {
+                    Some(e) => row.extend([f(e.point), f(e.ci[0]), f(e.ci[1])]),
+                    None => row.extend([String::new(), String::new(), String::new()]),
+                }
             }
             row.push(lb.cycle_text(&s.agent));
             row
@@ -592,6 +478,23 @@ pub fn write(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<Vec<Pa
         .collect();
     let csv = out.join(LEADERBOARD_CSV);
     report::write_csv(&csv, &header, &rows)?;
+    let mut pairs = Vec::new();
+    for a in &lb.standings {
+        for b in &lb.standings {
+            if let Some(e) = lb.improvement_of(&a.agent, &b.agent) {
+                pairs.push(vec![
+                    a.agent.clone(),
+                    b.agent.clone(),
+                    f(e.point),
+                    f(e.ci[0]),
+                    f(e.ci[1]),
+                ]);
+            }
+        }
+    }
+    let improvement = out.join(IMPROVEMENT_CSV);
+    let head = ["agent", "over", "probability", "lo", "hi"].map(String::from);
+    report::write_csv(&improvement, &head, &pairs)?;
     let fig = LeaderboardFigure {
         lb,
         title: format!(
@@ -606,7 +509,7 @@ pub fn write(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<Vec<Pa
         ),
     };
     let [png, svg] = figures::save(&fig, &out.join("leaderboard"))?;
-    Ok(vec![csv, png, svg])
+    Ok(vec![csv, improvement, png, svg])
 }
 
 /// Win ratio per agent with its CI (left) beside the pooled pairwise win matrix (right).
@@ -619,16 +522,7 @@ impl LeaderboardFigure<'_> {
     /// Labels, win ratios and the win matrix with its race counts, all in leaderboard order.
     fn parts(&self) -> Parts {
         let lb = self.lb;
-        let order: Vec<usize> = lb
-            .standings
-            .iter()
-            .map(|s| {
-                lb.labels
-                    .iter()
-                    .position(|l| *l == s.agent)
-                    .expect("a standing is an agent")
-            })
-            .collect();
+        let order = lb.order();
         let ratio = order
             .iter()
             .map(|&i| {
@@ -676,19 +570,20 @@ impl Figure for LeaderboardFigure<'_> {
         let right = p.matrix(String::new()).size();
         (left.0 + right.0, left.1.max(right.1) + 40)
     }
+    /// The two panels share their rows: the win ratios are drawn as tall as the matrix, with the
+    /// same caption and axis space, so each agent's interval is level with its matrix row.
     fn draw<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, plotters::coord::Shift>,
     ) -> Result<()> {
         let p = self.parts();
         let left_fig = self.intervals(&p.labels, &p.win_ratios);
-        let (lw, lh) = left_fig.size();
+        let (lw, _) = left_fig.size();
         let (title, body) = area.split_vertically(40);
         title
             .titled(&self.title, (figures::FONT, 24).into_font())
             .map_err(|e| anyhow::anyhow!("plotting failed: {e}"))?;
         let (left, right) = body.split_horizontally(lw);
-        let (left, _) = left.split_vertically(lh);
         left_fig.draw(&left)?;
         p.matrix("pairwise win ratio, all seeds (row agent vs column agent)".into())
             .draw(&right)
@@ -701,54 +596,11 @@ impl LeaderboardFigure<'_> {
             labels,
             estimates: est,
             title: "win ratio per agent".into(),
-            x_desc: "win ratio (draws ½), mean over baseline seeds, 95% bootstrap CI".into(),
+            x_desc: "win ratio (draws ½), mean over seeds; 95% CI: bootstrap over tracks within each seed".into(),
             reference: 0.5,
             min_margin: 0.05,
             decimals: 2,
             note: None,
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn board(labels: &[&str], wins: &[&[f64]]) -> Leaderboard {
-        let k = labels.len();
-        Leaderboard {
-            standings: vec![],
-            labels: labels.iter().map(|l| l.to_string()).collect(),
-            points: wins.iter().map(|r| r.to_vec()).collect(),
-            games: (0..k)
-                .map(|i| (0..k).map(|j| if i == j { 0 } else { 10 }).collect())
-                .collect(),
-        }
-    }
-
-    /// A beats B beats C beats A is found from each of the three, shortest first; D, beaten by
-    /// all, is in no cycle; a tie (5 of 10) beats no one.
-    #[test]
-    fn cycles_of_the_win_matrix_are_found() {
-        let lb = board(
-            &["A", "B", "C", "D"],
-            &[
-                &[0.0, 7.0, 4.0, 9.0],
-                &[3.0, 0.0, 6.0, 8.0],
-                &[6.0, 4.0, 0.0, 10.0],
-                &[1.0, 2.0, 0.0, 0.0],
-            ],
-        );
-        assert_eq!(lb.cycle_text("A"), "A > B > C > A");
-        assert_eq!(lb.cycle_text("B"), "B > C > A > B");
-        assert_eq!(lb.cycle_text("C"), "C > A > B > C");
-        assert_eq!(lb.cycle_text("D"), "");
-        let tie = board(&["A", "B"], &[&[0.0, 5.0], &[5.0, 0.0]]);
-        assert_eq!(tie.cycle_text("A"), "");
-        let order = board(
-            &["A", "B", "C"],
-            &[&[0.0, 6.0, 7.0], &[4.0, 0.0, 6.0], &[3.0, 4.0, 0.0]],
-        );
-        assert!(order.labels.iter().all(|l| order.cycle_text(l).is_empty()));
     }
 }

@@ -622,11 +622,32 @@ pub fn short_label(s: &str, max: usize) -> String {
 
 /// Pairwise win matrix: `ratio[i][j]` = row agent i's win ratio against column agent j (draws ½),
 /// None where they did not meet (and on the diagonal).
+/// Pixels under the win matrix (and a chart beside it) for the column labels and axis text.
+const MATRIX_X_LABELS: u32 = 56;
+
 pub struct WinMatrixFigure<'a> {
     pub labels: &'a [String],
     pub ratio: &'a [Vec<Option<f64>>],
     pub races: &'a [Vec<usize>],
     pub title: String,
+}
+
+impl WinMatrixFigure<'_> {
+    /// The row labels' width: they are right-aligned against the grid, the axis description
+    /// just left of them.
+    fn label_area(&self) -> u32 {
+        label_area(self.labels, 32)
+    }
+}
+
+/// Pixels for row labels of at most `max` characters at 15 pt, with room for an axis text.
+fn label_area(labels: &[String], max: usize) -> u32 {
+    let widest = labels
+        .iter()
+        .map(|l| short_label(l, max).chars().count())
+        .max()
+        .unwrap_or(0) as u32;
+    (widest * 9 + 50).clamp(120, 340)
 }
 
 /// Diverging blue (0) – white (0.5) – red (1) scale.
@@ -683,7 +704,7 @@ impl Figure for WinMatrixFigure<'_> {
     fn size(&self) -> (u32, u32) {
         let k = self.labels.len() as u32;
         let side = (k * 120).clamp(360, 1400);
-        (side + 470, side + 170)
+        (side + self.label_area() + 170, side + 170)
     }
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
         let k = self.labels.len();
@@ -696,8 +717,8 @@ impl Figure for WinMatrixFigure<'_> {
         let mut chart = ChartBuilder::on(&main)
             .caption(&self.title, (FONT, 22).into_font())
             .margin(16)
-            .x_label_area_size(56)
-            .y_label_area_size(300)
+            .x_label_area_size(MATRIX_X_LABELS)
+            .y_label_area_size(self.label_area())
             .build_cartesian_2d(0f64..kf, 0f64..kf)
             .map_err(pe)?;
         chart
@@ -838,7 +859,10 @@ impl IntervalsFigure<'_> {
 
 impl Figure for IntervalsFigure<'_> {
     fn size(&self) -> (u32, u32) {
-        (1050, (self.labels.len() as u32 * 60 + 200).max(350))
+        (
+            740 + label_area(self.labels, 34),
+            (self.labels.len() as u32 * 60 + 200).max(350),
+        )
     }
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
         let k = self.labels.len();
@@ -863,13 +887,16 @@ impl Figure for IntervalsFigure<'_> {
         let m = ((hi - lo) * 0.1).max(self.min_margin);
         let kf = k as f64;
         let (_, h) = area.dim_in_pixel();
-        let (chart_area, foot) = area.split_vertically(h.saturating_sub(30));
+        // The same caption, margin and x-label area as the win matrix, so that beside it (the
+        // leaderboard) the rows of both line up.
+        let foot_h = if self.note.is_some() { 30 } else { 0 };
+        let (chart_area, foot) = area.split_vertically(h.saturating_sub(foot_h));
         let mut chart = ChartBuilder::on(&chart_area)
             .caption(&self.title, (FONT, 22).into_font())
             .margin(16)
             .margin_right(30)
-            .x_label_area_size(50)
-            .y_label_area_size(310)
+            .x_label_area_size(MATRIX_X_LABELS)
+            .y_label_area_size(label_area(self.labels, 34))
             .build_cartesian_2d((lo - m)..(hi + m), 0f64..kf)
             .map_err(pe)?;
         chart

@@ -76,6 +76,26 @@ pub struct TournamentSummary {
     pub ratings: Vec<Estimate>,
     /// Every race as a Bradley–Terry game (car 0's side), in races.csv order.
     pub race_games: Vec<Game>,
+    /// `tracks[i][t]`: agent i's races on track t (every pairing races the same tracks).
+    pub tracks: Vec<Vec<TrackRecord>>,
+}
+
+/// One agent's races on one track of a tournament.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TrackRecord {
+    pub races: usize,
+    /// Wins + draws/2.
+    pub points: f64,
+    pub score_sum: f64,
+}
+
+impl TrackRecord {
+    pub fn win_ratio(&self) -> f64 {
+        self.points / self.races as f64
+    }
+    pub fn mean_score(&self) -> f64 {
+        self.score_sum / self.races as f64
+    }
 }
 
 impl TournamentSummary {
@@ -105,8 +125,9 @@ pub fn summarize_tournament(dir: &Path) -> Result<TournamentSummary> {
             )
         })
     };
-    let (c_race, c_car, c_agent, c_opp, c_score, c_out, c_tiles, c_left, c_fin) = (
+    let (c_race, c_track, c_car, c_agent, c_opp, c_score, c_out, c_tiles, c_left, c_fin) = (
         t.col("race")?,
+        t.col("track")?,
         t.col("car")?,
         t.col("agent")?,
         t.col("opponent")?,
@@ -135,6 +156,9 @@ pub fn summarize_tournament(dir: &Path) -> Result<TournamentSummary> {
     let mut points = vec![vec![0.0; k]; k];
     let mut games = vec![vec![0usize; k]; k];
     let mut bt_games = Vec::new();
+    // Race r of a pairing is on track r/2 (docs/protocol.md#the-round-robin).
+    let n_tracks = config.races.div_ceil(2);
+    let mut tracks = vec![vec![TrackRecord::default(); n_tracks]; k];
     let expected = config.races * config.pairings().len();
     let mut races_seen = std::collections::BTreeSet::new();
     for r in 0..t.rows.len() {
@@ -158,7 +182,24 @@ pub fn summarize_tournament(dir: &Path) -> Result<TournamentSummary> {
             "draw" => a.draws += 1,
             _ => a.losses += 1,
         }
-        a.mean_score += t.num(r, c_score)?;
+        let score = t.num(r, c_score)?;
+        a.mean_score += score;
+        let track = row[c_track]
+            .parse::<usize>()
+            .ok()
+            .filter(|&x| x < n_tracks)
+            .with_context(|| {
+                format!(
+                    "{} row {}: track {:?} is not one of the run's {n_tracks} tracks",
+                    t.path.display(),
+                    r + 2,
+                    row[c_track]
+                )
+            })?;
+        let rec = &mut tracks[i][track];
+        rec.races += 1;
+        rec.points += s;
+        rec.score_sum += score;
         a.mean_tiles += t.num(r, c_tiles)?;
         a.left_playfield += (row[c_left] == "true") as usize;
         a.finished += (row[c_fin] == "true") as usize;
@@ -202,6 +243,7 @@ pub fn summarize_tournament(dir: &Path) -> Result<TournamentSummary> {
         games,
         ratings,
         race_games: bt_games,
+        tracks,
     })
 }
 

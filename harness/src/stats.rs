@@ -790,6 +790,99 @@ mod tests {
         assert!(close(r2[0] - r2[1], 400.0 * (7.0f64 / 3.0).log10(), 1e-6));
     }
 
+    /// The Elo ratings (the MM fit with the default virtual draw) equal a direct maximum of the
+    /// Bradley–Terry likelihood found by Newton's method on log-strengths, on a fixed 4-agent
+    /// matrix with a cycle (A > B > C > A) and a weak D.
+    #[test]
+    fn elo_equals_a_direct_maximum_likelihood_fit() {
+        // wins[i][j]: races i won against j (no draws), 20 races per pair.
+        let wins = [
+            [0.0, 13.0, 8.0, 17.0],
+            [7.0, 0.0, 12.0, 15.0],
+            [12.0, 8.0, 0.0, 16.0],
+            [3.0, 5.0, 4.0, 0.0],
+        ];
+        let mut games = Vec::new();
+        for i in 0..4 {
+            for j in i + 1..4 {
+                for k in 0..20 {
+                    let s = if (k as f64) < wins[i][j] { 1.0 } else { 0.0 };
+                    games.push(Game {
+                        a: i,
+                        b: j,
+                        score_a: s,
+                    });
+                }
+            }
+        }
+        let elo = bradley_terry(
+            &PairTable::from_games(4, &games).unwrap(),
+            &BtOptions::default(),
+        )
+        .unwrap();
+        // Newton's method on β (β_0 = 0) with the prior's ½ win each way per pair.
+        let n = 4;
+        let w = |i: usize, j: usize| wins[i][j] + 0.5;
+        let games_ij = 20.0 + 1.0;
+        let mut beta = [0.0f64; 4];
+        for _ in 0..50 {
+            let m = n - 1;
+            let mut grad = vec![0.0; m];
+            let mut hess = vec![vec![0.0; m]; m];
+            for i in 0..n {
+                for j in 0..n {
+                    if i == j {
+                        continue;
+                    }
+                    let p = 1.0 / (1.0 + (beta[j] - beta[i]).exp());
+                    if i > 0 {
+                        grad[i - 1] += w(i, j) - games_ij * p;
+                        hess[i - 1][i - 1] -= games_ij * p * (1.0 - p);
+                        if j > 0 {
+                            hess[i - 1][j - 1] += games_ij * p * (1.0 - p);
+                        }
+                    }
+                }
+            }
+            // Solve hess · step = −grad by Gaussian elimination (the Hessian is negative definite).
+            let mut a: Vec<Vec<f64>> = hess
+                .iter()
+                .zip(&grad)
+                .map(|(r, g)| r.iter().copied().chain([-g]).collect())
+                .collect();
+            for c in 0..m {
+                for r in c + 1..m {
+                    let f = a[r][c] / a[c][c];
+                    for k in c..=m {
+                        a[r][k] -= f * a[c][k];
+                    }
+                }
+            }
+            let mut step = vec![0.0; m];
+            for r in (0..m).rev() {
+                let rest: f64 = (r + 1..m).map(|k| a[r][k] * step[k]).sum();
+                step[r] = (a[r][m] - rest) / a[r][r];
+            }
+            for i in 1..n {
+                beta[i] += step[i - 1];
+            }
+        }
+        let direct: Vec<f64> = beta.iter().map(|b| 400.0 * b / 10f64.ln()).collect();
+        let shift = 1000.0 - mean(&direct);
+        for i in 0..n {
+            assert!(
+                close(elo[i], direct[i] + shift, 1e-6),
+                "agent {i}: MM {} vs Newton {}",
+                elo[i],
+                direct[i] + shift
+            );
+        }
+        assert!(
+            elo[0] > elo[2] && elo[2] > elo[1] && elo[1] > elo[3],
+            "{elo:?}"
+        );
+    }
+
     #[test]
     fn bradley_terry_perfect_record_needs_prior() {
         let games: Vec<Game> = (0..10)

@@ -111,6 +111,38 @@ fn compare_races_the_baselines_and_resumes() {
         "{csv}"
     );
     assert_eq!(csv.lines().count(), 7);
+    let header = csv.lines().next().unwrap();
+    for col in [
+        "elo,elo_lo,elo_hi",
+        "p_improve_vs_dlc,p_improve_vs_dlc_lo",
+        ",cycle",
+    ] {
+        assert!(header.contains(col), "{header}");
+    }
+    // Every ordered pair of the 6 agents, each the mirror of its reverse.
+    let pairs = std::fs::read_to_string(out.join("improvement.csv")).unwrap();
+    assert_eq!(pairs.lines().count(), 1 + 6 * 5, "{pairs}");
+    for s in &lb.standings {
+        for o in &lb.standings {
+            let (a, b) = (s.agent.as_str(), o.agent.as_str());
+            match (lb.improvement_of(a, b), lb.improvement_of(b, a)) {
+                (Some(x), Some(y)) => {
+                    assert!((x.point + y.point - 1.0).abs() < 1e-12, "{a} {b}");
+                    assert!(
+                        x.ci[0] <= x.point && x.point <= x.ci[1],
+                        "{a} over {b}: {x:?}"
+                    );
+                }
+                (None, None) => assert_eq!(a, b),
+                other => panic!("{a} {b}: {other:?}"),
+            }
+        }
+    }
+    let imp = lb.improvement_of("racer", "random").unwrap();
+    assert_eq!(
+        imp.point, 1.0,
+        "racer scores more than random on every track"
+    );
     assert!(out.join("leaderboard.png").is_file());
     assert!(out.join("s1/races.csv").is_file());
     let rank = |a: &str| lb.standings.iter().position(|s| s.agent == a).unwrap();

@@ -80,7 +80,7 @@ pub fn run(a: Args) -> Result<()> {
     let lb = with_threads(a.threads, || compare::run(&cfg, &a.out, &registry, true))??;
     println!(
         "{:<4} {:<28} {:>6} {:>20} {:>24} {:>20}",
-        "rank", "agent", "races", "win ratio [95% CI]", "mean score [95% CI]", "rating [95% CI]"
+        "rank", "agent", "races", "win ratio [95% CI]", "mean score [95% CI]", "Elo [95% CI]"
     );
     for (r, s) in lb.standings.iter().enumerate() {
         println!(
@@ -98,7 +98,7 @@ pub fn run(a: Args) -> Result<()> {
             ),
             format!(
                 "{:.0} [{:.0}, {:.0}]",
-                s.rating.point, s.rating.ci[0], s.rating.ci[1]
+                s.elo.point, s.elo.ci[0], s.elo.ci[1]
             ),
         );
     }
@@ -106,10 +106,12 @@ pub fn run(a: Args) -> Result<()> {
         println!("not transitive (a single rating hides this cycle): {c}");
     }
     println!(
-        "{:.1} s; {} and leaderboard.png in {}",
+        "{:.1} s; {}, {} and leaderboard.png in {}",
         t0.elapsed().as_secs_f64(),
         compare::LEADERBOARD_CSV,
+        compare::IMPROVEMENT_CSV,
         a.out.display()
     );
+    println!("results page: {}", a.out.join("index.html").display());
     Ok(())
 }

@@ -25,5 +25,8 @@ pub fn run(a: Args) -> Result<()> {
         out.files.len(),
         out.missing.len()
     );
+    if let Some(page) = out.files.iter().find(|f| f.ends_with("index.html")) {
+        println!("results page: {}", page.display());
+    }
     Ok(())
 }

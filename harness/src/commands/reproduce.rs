@@ -104,5 +104,9 @@ pub fn run(a: Args) -> Result<()> {
         t0.elapsed().as_secs_f64(),
         out.display()
     );
+    let page = out.join("index.html");
+    if selected.iter().any(|u| u.id() == "report") && page.is_file() {
+        eprintln!("results page: {}", page.display());
+    }
     Ok(())
 }
