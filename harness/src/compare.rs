@@ -413,8 +413,33 @@ fn f(x: f64) -> String {
     format!("{x:.6}")
 }
 
-/// `leaderboard.csv` and `leaderboard.png`/`.svg`.
-pub fn write(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<Vec<PathBuf>> {
+/// One value of a leaderboard row: what `leaderboard.csv` writes (numbers to 6 decimals) and
+/// `mcr_bench.compare` returns (numbers in full; a missing value is `None`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(untagged)]
+pub enum Cell {
+    Count(usize),
+    /// Wins with draws ½, written as counted (`3`, `3.5`).
+    Points(f64),
+    Number(f64),
+    Text(String),
+    Missing,
+}
+
+impl Cell {
+    fn csv(&self) -> String {
+        match self {
+            Cell::Count(n) => n.to_string(),
+            Cell::Points(w) => format!("{w}"),
+            Cell::Number(x) => f(*x),
+            Cell::Text(t) => t.clone(),
+            Cell::Missing => String::new(),
+        }
+    }
+}
+
+/// `leaderboard.csv`'s header and rows, best first (docs/protocol.md#harness-compare).
+pub fn leaderboard_table(lb: &Leaderboard) -> (Vec<String>, Vec<Vec<Cell>>) {
     let mut header: Vec<String> = [
         "rank",
         "agent",
@@ -442,39 +467,43 @@ pub fn write(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<Vec<Pa
         }
     }
     header.push("cycle".into());
-    let rows: Vec<Vec<String>> = lb
+    let est = |e: &Estimate| [e.point, e.ci[0], e.ci[1]].map(Cell::Number);
+    let rows = lb
         .standings
         .iter()
         .enumerate()
         .map(|(r, s)| {
             let mut row = vec![
-                (r + 1).to_string(),
-                s.agent.clone(),
-                s.seeds.to_string(),
-                s.races.to_string(),
-                f(s.win_ratio.point),
-                f(s.win_ratio.ci[0]),
-                f(s.win_ratio.ci[1]),
-                f(s.mean_score.point),
-                f(s.mean_score.ci[0]),
-                f(s.mean_score.ci[1]),
-                f(s.elo.point),
-                f(s.elo.ci[0]),
-                f(s.elo.ci[1]),
+                Cell::Count(r + 1),
+                Cell::Text(s.agent.clone()),
+                Cell::Count(s.seeds),
+                Cell::Count(s.races),
             ];
+            row.extend(est(&s.win_ratio));
+            row.extend(est(&s.mean_score));
+            row.extend(est(&s.elo));
             for &(w, n) in &s.vs_methods {
-                row.push(format!("{w}"));
-                row.push(n.to_string());
+                row.extend([Cell::Points(w), Cell::Count(n)]);
             }
             for m in Method::ALL {
                 match lb.improvement_of(&s.agent, &m.to_string()) {
-                    Some(e) => row.extend([f(e.point), f(e.ci[0]), f(e.ci[1])]),
-                    None => row.extend([String::new(), String::new(), String::new()]),
+                    Some(e) => row.extend(est(&e)),
+                    None => row.extend([Cell::Missing, Cell::Missing, Cell::Missing]),
                 }
             }
-            row.push(lb.cycle_text(&s.agent));
+            row.push(Cell::Text(lb.cycle_text(&s.agent)));
             row
         })
+        .collect();
+    (header, rows)
+}
+
+/// `leaderboard.csv`, `improvement.csv` and `leaderboard.png`/`.svg`.
+pub fn write(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<Vec<PathBuf>> {
+    let (header, cells) = leaderboard_table(lb);
+    let rows: Vec<Vec<String>> = cells
+        .iter()
+        .map(|r| r.iter().map(Cell::csv).collect())
         .collect();
     let csv = out.join(LEADERBOARD_CSV);
     report::write_csv(&csv, &header, &rows)?;

@@ -6,6 +6,8 @@ with the benchmark's scripted and trained (DLC) agents as in-process opponents.
 - ``VectorEnv(num_envs, num_agents=2, ...)``: many envs on Rust threads, Gymnasium vector API.
 - ``Agent(spec)``: any harness agent (``random``, ``pure-pursuit:…``, ``racer``, ``checkpoint:DIR[@N]``).
 - ``race(agents, track_seed, ...)``: one race, the dict ``harness race --json`` prints.
+- ``compare(agents, ...)``: your agents (spec strings or Python callables) against the committed
+  DLC baselines, as ``harness compare`` runs it; returns the leaderboard.
 
 Same seed and actions give bit-identical observations to the Rust env and the harness.
 """
@@ -19,6 +21,7 @@ from ._core import (
     env_seed,
 )
 from ._agent import Agent, race
+from ._compare import compare
 from ._gym import ENV_ID, MultiCarRacingEnv
 from ._gym import register as _register
 from ._parallel import MultiCarRacingParallelEnv, env, parallel_env
@@ -37,6 +40,7 @@ __all__ = [
     "RustPanicError",
     "VectorEnv",
     "agent_seed",
+    "compare",
     "env",
     "env_seed",
     "parallel_env",

@@ -81,10 +81,13 @@ class Agent:
     __call__ = act
 
 
-def _adapter(f, car: int, label: str):
+def _adapter(f, who: str):
+    """`f(observation, state)` as the core calls an agent: from the observation's bytes, returning
+    a checked (steer, gas, brake); `who` names it in errors."""
+
     def call(pixels, state):
         obs = np.frombuffer(pixels, np.uint8).reshape(_checks.OBS_SHAPE)
-        a = _checks.check_action(f(obs, state), f"car {car} ({label})")
+        a = _checks.check_action(f(obs, state), who)
         return float(a[0]), float(a[1]), float(a[2])
 
     return call
@@ -95,9 +98,9 @@ def race(agents, track_seed, max_steps=1000, direction="ccw", start_order="ident
 
     ``agents[i]`` drives car i: a spec string (``"racer"``, ``"mine@pure-pursuit:k=6"``), an
     ``Agent`` (raced by its spec), or a Python callable ``f(observation, state) -> action``
-    (labelled ``python:<name>``). ``direction``: "ccw", "cw" or "random" (drawn from the track seed);
-    ``start_order``: "identity" or "random"; ``seed``: the agents' master seed (``harness race
-    --seed``)."""
+    (labelled ``python:<name>``; ``state["car"]`` is the car it drives). ``direction``: "ccw",
+    "cw" or "random" (drawn from the track seed); ``start_order``: "identity" or "random";
+    ``seed``: the agents' master seed (``harness race --seed``)."""
     if isinstance(agents, str) or not hasattr(agents, "__iter__"):
         raise ValueError(f"agents must be a list, one per car, e.g. ['racer', 'random']; got {agents!r}")
     track_seed = _checks.check_int(track_seed, "track_seed", 0, 2**64 - 1)
@@ -113,7 +116,7 @@ def race(agents, track_seed, max_steps=1000, direction="ccw", start_order="ident
             entries.append(a.spec)
         elif callable(a):
             label = f"python:{getattr(a, '__name__', type(a).__name__)}"
-            entries.append((label, _adapter(a, i, label)))
+            entries.append((label, _adapter(a, f"car {i} ({label})")))
         else:
             raise ValueError(f"agents[{i}] must be a spec string, an Agent or a callable f(observation, state); got {a!r}")
     return json.loads(race_json(entries, track_seed, max_steps, direction, start_order, seed))

@@ -17,7 +17,7 @@ use pyo3::types::{PyByteArray, PyTuple};
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// The harness's registry (the baselines' kinds and `checkpoint:`), built once.
-fn registry() -> &'static Registry {
+pub fn registry() -> &'static Registry {
     static R: OnceLock<Registry> = OnceLock::new();
     R.get_or_init(harness::race::default_registry)
 }
@@ -236,7 +236,7 @@ impl CoreAgent {
 /// was raised.
 struct CallableAgent {
     adapter: Py<PyAny>,
-    error: Arc<Mutex<Option<PyErr>>>,
+    error: CallableError,
 }
 
 impl Agent for CallableAgent {
@@ -250,8 +250,13 @@ impl Agent for CallableAgent {
     fn try_act(&mut self, obs: &Observation<'_>) -> Result<Action, AgentError> {
         let r = Python::attach(|py| -> PyResult<(f64, f64, f64)> {
             let pixels = PyByteArray::new(py, obs.pixels);
+            // The state as the env's infos give it, plus the car this agent drives.
             let state = match obs.state {
-                Some(s) => state_to_py(py, s)?.into_any(),
+                Some(s) => {
+                    let d = state_to_py(py, s)?;
+                    d.set_item("car", obs.car)?;
+                    d.into_any()
+                }
                 None => py.None().into_bound(py),
             };
             self.adapter.bind(py).call1((pixels, state))?.extract()
@@ -260,7 +265,7 @@ impl Agent for CallableAgent {
             Ok((s, g, b)) => Ok(Action::new(s, g, b)),
             Err(e) => {
                 let msg = e.to_string();
-                *self.error.lock().unwrap() = Some(e);
+                self.error.lock().unwrap().get_or_insert(e);
                 Err(AgentError(format!("the Python callable failed: {msg}")))
             }
         }
@@ -296,6 +301,40 @@ fn start_choice(s: &str) -> PyResult<StartChoice> {
     }
 }
 
+/// An error a Python callable raised during a race, kept to be raised as it was.
+pub type CallableError = Arc<Mutex<Option<PyErr>>>;
+
+/// `registry` with the kind `python:KEY`: the callable `adapters` holds under KEY, each
+/// `adapter(observation_bytearray, state_dict) -> (steer, gas, brake)`. The first exception a
+/// callable raises lands in the returned slot (and ends its race).
+pub fn with_callables(
+    mut registry: Registry,
+    adapters: std::collections::BTreeMap<String, Py<PyAny>>,
+) -> (Registry, CallableError) {
+    let error: CallableError = Arc::new(Mutex::new(None));
+    let adapters = Arc::new(adapters);
+    let slot = error.clone();
+    registry.register(AgentKind {
+        name: "python".into(),
+        usage: "python:KEY".into(),
+        about: "a Python callable passed to mcr_bench.race or mcr_bench.compare".into(),
+        factory: Arc::new(move |spec| {
+            let key = spec.arg.as_deref().unwrap_or("");
+            let adapter = adapters.get(key).ok_or_else(|| {
+                AgentError(format!(
+                    "python:{key}: no such Python callable in this call (python: agents are the callables passed to mcr_bench.race or mcr_bench.compare)"
+                ))
+            })?;
+            let adapter = Python::attach(|py| adapter.clone_ref(py));
+            Ok(Box::new(CallableAgent {
+                adapter,
+                error: slot.clone(),
+            }))
+        }),
+    });
+    (registry, error)
+}
+
 /// One race, as `harness race --json` runs it: `entries[i]` drives car i, each a spec string
 /// (`SPEC` or `LABEL@SPEC`) or a `(label, adapter)` tuple for a Python callable. Agent seeds are
 /// `agent_seed(seed, 0, 0, car)` as in `harness race --seed`. Returns the result as JSON.
@@ -328,7 +367,7 @@ pub fn race_json(
         }
         let direction = direction_choice(direction)?;
         let start_order = start_choice(start_order)?;
-        let mut registry = registry().clone();
+        let registry = registry().clone();
         let mut adapters: Vec<Py<PyAny>> = Vec::new();
         let mut agents: Vec<(String, AgentSpec)> = Vec::new();
         for (i, e) in entries.iter().enumerate() {
@@ -354,24 +393,14 @@ pub fn race_json(
                 )));
             }
         }
-        let error: Arc<Mutex<Option<PyErr>>> = Arc::new(Mutex::new(None));
-        let adapters = Arc::new(adapters);
-        {
-            let (adapters, error) = (adapters.clone(), error.clone());
-            registry.register(AgentKind {
-                name: "python".into(),
-                usage: "python:INDEX".into(),
-                about: "a Python callable passed to mcr_bench.race".into(),
-                factory: Arc::new(move |spec| {
-                    let i: usize = spec.arg.as_deref().unwrap_or("0").parse().unwrap_or(0);
-                    let adapter = Python::attach(|py| adapters[i].clone_ref(py));
-                    Ok(Box::new(CallableAgent {
-                        adapter,
-                        error: error.clone(),
-                    }))
-                }),
-            });
-        }
+        let (registry, error) = with_callables(
+            registry,
+            adapters
+                .into_iter()
+                .enumerate()
+                .map(|(i, a)| (i.to_string(), a))
+                .collect(),
+        );
         let setup = RaceSetup {
             track_seed,
             direction,

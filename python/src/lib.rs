@@ -6,6 +6,7 @@
 //! `EpisodeOverError` (a `RuntimeError`) or `ValueError`. Env steps run with the GIL released.
 
 mod agents;
+mod compare;
 mod convert;
 mod core_env;
 mod errors;
@@ -114,6 +115,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vector::CoreVectorEnv>()?;
     m.add_class::<agents::CoreAgent>()?;
     m.add_function(wrap_pyfunction!(agents::race_json, m)?)?;
+    m.add_function(wrap_pyfunction!(compare::compare_json, m)?)?;
     m.add_function(wrap_pyfunction!(env_seed, m)?)?;
     m.add_function(wrap_pyfunction!(agent_seed, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;

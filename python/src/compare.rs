@@ -1,0 +1,70 @@
+//! `compare` for Python: `harness compare`'s tournaments and leaderboard, with spec strings and
+//! Python callables as the agents, raced in-process (python/README.md).
+
+use crate::agents::{registry, with_callables};
+use crate::errors::{AgentSpecError, guard};
+use baselines::{AgentSpec, LabeledSpec};
+use harness::compare::{self, CompareConfig};
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+use std::path::PathBuf;
+
+/// Runs the comparison into `out` and returns its leaderboard as JSON `{"header": [...], "rows":
+/// [[...], ...]}` (leaderboard.csv's columns, numbers in full). `entries` are `(label, spec)`
+/// with `spec` a spec string or an adapter callable (raced as `python:LABEL`).
+#[pyfunction]
+#[pyo3(signature = (entries, baselines, seeds, races_per_pairing, max_steps, out, references, progress))]
+#[allow(clippy::too_many_arguments)]
+pub fn compare_json(
+    py: Python<'_>,
+    entries: Vec<Bound<'_, PyTuple>>,
+    baselines: String,
+    seeds: Vec<usize>,
+    races_per_pairing: usize,
+    max_steps: u32,
+    out: PathBuf,
+    references: bool,
+    progress: bool,
+) -> PyResult<String> {
+    guard(|| {
+        let mut agents = Vec::new();
+        let mut adapters = std::collections::BTreeMap::new();
+        for e in &entries {
+            let label: String = e.get_item(0)?.extract()?;
+            let what = e.get_item(1)?;
+            let spec = if let Ok(s) = what.extract::<String>() {
+                let spec = AgentSpec::parse(&s).map_err(|e| AgentSpecError::new_err(e.0))?;
+                registry()
+                    .check_spec(&spec)
+                    .map_err(|e| AgentSpecError::new_err(format!("agents[{label:?}]: {}", e.0)))?;
+                spec
+            } else {
+                adapters.insert(label.clone(), what.unbind());
+                AgentSpec {
+                    name: "python".into(),
+                    arg: Some(label.clone()),
+                }
+            };
+            agents.push(LabeledSpec { label, spec });
+        }
+        let cfg = CompareConfig {
+            agents,
+            baselines,
+            seeds,
+            races_per_pairing,
+            max_steps,
+            run: None,
+            references,
+        };
+        let (registry, error) = with_callables(registry().clone(), adapters);
+        let result = py.detach(|| compare::run(&cfg, &out, &registry, progress));
+        if let Some(e) = error.lock().unwrap().take() {
+            return Err(e);
+        }
+        let lb = result.map_err(|e| PyRuntimeError::new_err(format!("{e:#}")))?;
+        let (header, rows) = compare::leaderboard_table(&lb);
+        serde_json::to_string(&serde_json::json!({ "header": header, "rows": rows }))
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    })
+}
