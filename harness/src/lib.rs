@@ -6,6 +6,7 @@ pub mod commands;
 pub mod compare;
 pub mod eval;
 pub mod figures;
+pub mod interrupt;
 pub mod leaderboard;
 pub mod page;
 pub mod progress;

@@ -190,6 +190,7 @@ pub fn run_race(
     let mut steps = 0;
     let mut prev_actions = vec![env::Action::default(); n];
     loop {
+        crate::interrupt::check()?;
         let actions: Vec<env::Action> = built
             .iter_mut()
             .enumerate()

@@ -30,6 +30,9 @@ class VectorEnv(_GymVectorEnv):
       terminated, ``infos["reset"][i]`` True. Reset draws continue env i's streams (a new track).
     - ``threads``: None for rayon's global pool (one thread per core), or a count. Results are
       identical for any count.
+    - Ctrl-C during ``step``: signal handlers run while the envs step; a step is all or nothing, so
+      it finishes, and the ``KeyboardInterrupt`` it then raises carries the step's return value as
+      ``e.step_result`` (the envs have taken that step).
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
@@ -88,14 +91,20 @@ class VectorEnv(_GymVectorEnv):
 
     def step(self, actions):
         arr = _checks.check_batch_actions(actions, (*self._shape, 3))
-        obs, rew, term, trunc, infos = _checks.exclusive(self._core.step, arr.tobytes())
-        return (
+        obs, rew, term, trunc, infos, raised = _checks.exclusive(self._core.step, arr.tobytes())
+        result = (
             self._obs(obs),
             np.ndarray(self._shape, "<f4", rew),
             np.frombuffer(term, np.bool_),
             np.frombuffer(trunc, np.bool_),
             self._infos(infos),
         )
+        if raised is not None:
+            # Ctrl-C (or a signal handler's exception) arrived during the step: the step finished,
+            # and its result rides on the exception, so no step is applied unseen.
+            raised.step_result = result
+            raise raised
+        return result
 
     def close_extras(self, **kwargs):
         pass

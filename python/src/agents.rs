@@ -410,7 +410,13 @@ pub fn race_json(
                 .collect(),
             max_steps,
         };
-        let result = py.detach(|| harness::race::run_race(&registry, &agents, &setup, None));
+        let (result, raised) = crate::signals::run(py, || {
+            harness::race::run_race(&registry, &agents, &setup, None)
+        });
+        // Ctrl-C (or another signal handler's exception) ends the race at its next step.
+        if let Some(e) = raised {
+            return Err(e);
+        }
         if let Some(e) = error.lock().unwrap().take() {
             return Err(e);
         }

@@ -58,7 +58,12 @@ pub fn compare_json(
             references,
         };
         let (registry, error) = with_callables(registry().clone(), adapters);
-        let result = py.detach(|| compare::run(&cfg, &out, &registry, progress));
+        // Ctrl-C ends the comparison before its next race; finished races stay in `out`.
+        let (result, raised) =
+            crate::signals::run(py, || compare::run(&cfg, &out, &registry, progress));
+        if let Some(e) = raised {
+            return Err(e);
+        }
         if let Some(e) = error.lock().unwrap().take() {
             return Err(e);
         }

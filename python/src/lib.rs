@@ -10,6 +10,7 @@ mod compare;
 mod convert;
 mod core_env;
 mod errors;
+mod signals;
 mod vector;
 
 use pyo3::prelude::*;

@@ -22,13 +22,14 @@ pub fn env_seed(master: u64, i: u64) -> u64 {
 }
 
 /// What `step` returns, as bytes for numpy: (observations, rewards f32, terminated u8,
-/// truncated u8, infos).
+/// truncated u8, infos, and the exception a signal handler raised during the step, if one did).
 type StepOut<'py> = (
     Bound<'py, PyByteArray>,
     Bound<'py, PyByteArray>,
     Bound<'py, PyByteArray>,
     Bound<'py, PyByteArray>,
     Bound<'py, PyDict>,
+    Option<Py<PyAny>>,
 );
 
 #[pyclass(module = "mcr_bench._core")]
@@ -343,6 +344,7 @@ impl CoreVectorEnv {
         }
         let per_env: Vec<&[Action]> = flat.chunks_exact(a).collect();
         let result = guard(|| {
+            let mut raised: Option<PyErr> = None;
             let mut outs = vec![Out::default(); n];
             // Every chunk is written, or its env reports an error and the array is dropped unseen.
             let obs = bytearray_filled(py, n * a * OBS_LEN, |buf| {
@@ -373,11 +375,14 @@ impl CoreVectorEnv {
                         }
                     }
                 };
-                py.detach(|| match threads {
+                // A step is all or nothing: a Ctrl-C during it lets it finish, and the wrapper
+                // raises the KeyboardInterrupt with the step's result on it.
+                raised = crate::signals::run(py, || match threads {
                     Threads::Caller => work(false),
                     Threads::Pool(p) => p.install(|| work(true)),
                     Threads::Global => work(true),
-                });
+                })
+                .1;
             })?;
             if let Some((i, e)) = outs
                 .iter()
@@ -396,7 +401,8 @@ impl CoreVectorEnv {
             let term: Vec<u8> = outs.iter().map(|o| o.terminated as u8).collect();
             let trunc: Vec<u8> = outs.iter().map(|o| o.truncated as u8).collect();
             let (term, trunc) = (PyByteArray::new(py, &term), PyByteArray::new(py, &trunc));
-            Ok((obs, rew, term, trunc, self.infos(py, &outs)?))
+            let raised = raised.map(|e| e.into_value(py).into_any());
+            Ok((obs, rew, term, trunc, self.infos(py, &outs)?, raised))
         });
         if let Err(e) = &result
             && e.is_instance_of::<RustPanicError>(py)

@@ -73,6 +73,7 @@ pub fn execute(
     let new: Vec<(usize, Vec<Vec<String>>)> = pending
         .par_iter()
         .map(|job| -> Result<(usize, Vec<Vec<String>>)> {
+            crate::interrupt::check()?;
             let agents: Vec<(String, AgentSpec)> = job
                 .cars
                 .iter()
