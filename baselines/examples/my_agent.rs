@@ -54,7 +54,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         agents.push(registry.build(&AgentSpec::parse(name)?)?);
     }
 
-    // One race, as the harness runs it (harness/src/race.rs): car i is agents[i].
+    // One race, as the harness runs it (arena/src/race.rs): car i is agents[i].
     let n = agents.len();
     let mut env = MultiCarRacing::new(EnvConfig {
         num_agents: n,

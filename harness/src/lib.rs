@@ -2,21 +2,18 @@
 //! Each subcommand lives in `commands/<name>.rs` with its clap `Args` and a `run` function.
 
 pub mod commands;
-// Races, tournaments, evaluations, statistics, figures, the experiment and comparisons.
+// The experiment and comparisons, statistics, figures and pages.
 pub mod compare;
-pub mod eval;
 pub mod figures;
-pub mod interrupt;
+pub mod gif;
 pub mod leaderboard;
 pub mod page;
-pub mod progress;
-pub mod race;
-pub mod replay;
 pub mod report;
 pub mod report_page;
 pub mod reproduce;
-pub mod run_dir;
 pub mod score_stats;
 pub mod stats;
 pub mod table;
-pub mod tournament;
+
+// The race engine, under its old paths (`harness::race`, `harness::run_dir`, …).
+pub use arena::{eval, interrupt, progress, race, replay, run_dir, tournament};

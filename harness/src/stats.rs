@@ -27,7 +27,7 @@ pub const DEFAULT_REPS: usize = 50_000;
 /// Replicates per RNG stream; fixed so results do not depend on the thread count.
 pub const CHUNK: usize = 512;
 /// Two scores closer than this are tied (docs/protocol.md#outcome-of-a-race).
-pub const TIE_EPS: f64 = 1e-9;
+pub use arena::race::TIE_EPS;
 
 /// A point estimate with its 95 % percentile bootstrap interval.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]

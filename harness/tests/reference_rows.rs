@@ -59,7 +59,9 @@ fn method_and_seed(run: &Path) -> (String, u64) {
 
 /// Reruns race 1 of each `(preset, run)` and compares it with the committed row.
 fn first_races_rerun(runs: &[(&str, String)]) {
-    let tmp = std::env::temp_dir().join(format!("mcr-reference-rows-{}", std::process::id()));
+    // One directory per call: the tests of this file run at once.
+    let tag = runs.first().map_or("none", |(p, _)| *p);
+    let tmp = std::env::temp_dir().join(format!("mcr-reference-rows-{}-{tag}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
     for (preset, name) in runs {
         let reference = reference_run(preset, name);

@@ -6,11 +6,11 @@
 use crate::convert::{state_from_py, state_to_py};
 use crate::core_env::CoreEnv;
 use crate::errors::{AgentSpecError, guard};
+use arena::race::{DirectionChoice, RaceSetup, StartChoice};
 use baselines::{
     Agent, AgentError, AgentKind, AgentSpec, LabeledSpec, Observation, RaceInfo, Registry,
 };
 use env::{Action, Direction, OBS_LEN, Track};
-use harness::race::{DirectionChoice, RaceSetup, StartChoice};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyTuple};
@@ -19,7 +19,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 /// The harness's registry (the baselines' kinds and `checkpoint:`), built once.
 pub fn registry() -> &'static Registry {
     static R: OnceLock<Registry> = OnceLock::new();
-    R.get_or_init(harness::race::default_registry)
+    R.get_or_init(arena::race::default_registry)
 }
 
 /// What a pixel-only agent reset without an env is told about the track (it never reads it).
@@ -406,12 +406,12 @@ pub fn race_json(
             direction,
             start_order,
             agent_seeds: (0..agents.len())
-                .map(|c| harness::race::agent_seed(seed, 0, 0, c as u64))
+                .map(|c| arena::race::agent_seed(seed, 0, 0, c as u64))
                 .collect(),
             max_steps,
         };
         let (result, raised) = crate::signals::run(py, || {
-            harness::race::run_race(&registry, &agents, &setup, None)
+            arena::race::run_race(&registry, &agents, &setup, None)
         });
         // Ctrl-C (or another signal handler's exception) ends the race at its next step.
         if let Some(e) = raised {

@@ -230,7 +230,7 @@ impl CoreEnv {
                 )));
             }
             let env = &self.env;
-            let canvas = py.detach(|| harness::race::topdown_of_track(env, size));
+            let canvas = py.detach(|| arena::race::topdown_of_track(env, size));
             Ok(PyByteArray::new(py, &canvas.data))
         })
     }

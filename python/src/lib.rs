@@ -24,7 +24,7 @@ fn bench_actions(k: u64, agents: usize) -> Vec<env::Action> {
         .collect()
 }
 
-/// The reset seed `VectorEnv.reset(seed=master)` gives env `i`: `harness::race::track_seed(master,
+/// The reset seed `VectorEnv.reset(seed=master)` gives env `i`: `arena::race::track_seed(master,
 /// i)`, the seed of track i of master seed `master` in the harness.
 #[pyfunction]
 fn env_seed(master: u64, i: u64) -> u64 {
@@ -35,7 +35,7 @@ fn env_seed(master: u64, i: u64) -> u64 {
 /// `agent_seed(S, 0, 0, car)`).
 #[pyfunction]
 fn agent_seed(master: u64, pairing: u64, race: u64, car: u64) -> u64 {
-    harness::race::agent_seed(master, pairing, race, car)
+    arena::race::agent_seed(master, pairing, race, car)
 }
 
 /// `harness bench-env`'s loop in this process, for `python/bench.py`: `steps` env steps of

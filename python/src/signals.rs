@@ -2,7 +2,7 @@
 //! the calling thread waits with the GIL released, taking it back every [`POLL`] to run Python's
 //! signal handlers (`Python::check_signals`): a user's handler runs within a poll, not when the
 //! call ends. The first exception a handler raises (Ctrl-C's `KeyboardInterrupt`) is returned
-//! beside the work's value and asks the harness to stop (`harness::interrupt`), so a race ends at
+//! beside the work's value and asks the harness to stop (`arena::interrupt`), so a race ends at
 //! its next step and a run before its next race. Python runs handlers on its main thread only, so a
 //! call from another thread is interrupted by nothing, as in Python itself.
 
@@ -16,7 +16,7 @@ const POLL: Duration = Duration::from_millis(20);
 /// Runs `work` to its end and returns its value with the first exception a signal handler raised
 /// meanwhile, if any.
 pub fn run<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> (T, Option<PyErr>) {
-    harness::interrupt::clear();
+    arena::interrupt::clear();
     let done = (Mutex::new(false), Condvar::new());
     let (value, raised) = std::thread::scope(|s| {
         let handle = s.spawn(|| {
@@ -38,7 +38,7 @@ pub fn run<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> (T, Opti
             if raised.is_none()
                 && let Err(e) = py.check_signals()
             {
-                harness::interrupt::request();
+                arena::interrupt::request();
                 raised = Some(e);
             }
         }
@@ -47,6 +47,6 @@ pub fn run<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> (T, Opti
             Err(panic) => std::panic::resume_unwind(panic),
         }
     });
-    harness::interrupt::clear();
+    arena::interrupt::clear();
     (value, raised)
 }

@@ -2,7 +2,7 @@
 //! Gymnasium's next-step auto-reset. Observations are written by the worker threads straight into
 //! the `bytearray` that numpy then wraps.
 //!
-//! Seeds: `reset(seed=S)` resets env i with `env_seed(S, i) = harness::race::track_seed(S, i)`
+//! Seeds: `reset(seed=S)` resets env i with `env_seed(S, i) = arena::race::track_seed(S, i)`
 //! (`mix(&[TAG_TRACK, S, i]) >> 33`, baselines::seed), the track seed the harness gives track i
 //! of master seed S. Each env is deterministic and independent, so results do not depend on
 //! the thread count.
@@ -18,7 +18,7 @@ use rayon::prelude::*;
 
 /// The reset seed of env `i` under master seed `master`.
 pub fn env_seed(master: u64, i: u64) -> u64 {
-    harness::race::track_seed(master, i)
+    arena::race::track_seed(master, i)
 }
 
 /// What `step` returns, as bytes for numpy: (observations, rewards f32, terminated u8,

@@ -1,6 +1,7 @@
 //! `harness race`: one race, printed as JSON, optionally replayed as a GIF.
 
-use crate::race::{self, DirectionChoice, GifRecorder, RaceSetup, StartChoice};
+use crate::gif::GifRecorder;
+use crate::race::{self, DirectionChoice, RaceSetup, StartChoice};
 use crate::replay::{Both, ReplayRecorder};
 use anyhow::{Result, ensure};
 use clap::Args as ClapArgs;
