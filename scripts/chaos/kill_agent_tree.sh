@@ -39,7 +39,10 @@ for ((t = 0; t < trials; t++)); do
   sig=${signals[$(((t / 3) % 3))]}
   export PIDS="$dir/pids-$t"
   : > "$PIDS"
-  "$harness" race --track-seed "$t" --agents "external:$shape,racer" --max-steps 1000 >/dev/null 2>&1 &
+  # A script's background job starts with SIGINT ignored (POSIX): without the reset, the SIGINT
+  # trials would be normal exits.
+  env --default-signal=INT "$harness" race --track-seed "$t" --agents "external:$shape,racer" \
+    --max-steps 1000 >/dev/null 2>&1 &
   h=$!
   sleep "0.$((RANDOM % 9 + 1))"
   while [ "$(wc -l < "$PIDS")" -lt 3 ]; do sleep 0.05; done
