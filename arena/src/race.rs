@@ -1,34 +1,25 @@
-//! One race between agents, its outcome (docs/protocol.md#outcome-of-a-race), the seed derivation
-//! every unit of work uses, and the top-down picture of a race.
+//! One race between agents, its outcome (docs/protocol.md#outcome-of-a-race), and the top-down
+//! picture of a race.
 
 use anyhow::{Context, Result, bail};
 use baselines::{Agent, AgentSpec, Observation, RaceInfo, Registry};
 use env::{Direction, EnvConfig, MultiCarRacing, StartOrder};
 use serde::{Deserialize, Serialize};
 
-pub use baselines::seed::mix;
+pub use crate::seeds::{TAG_AGENT, TAG_STATS, TAG_TRACK, mix};
 
 /// Two scores closer than this are tied (docs/protocol.md#outcome-of-a-race).
 pub const TIE_EPS: f64 = 1e-9;
 
-/// Domain tags of [`mix`], so track seeds, agent seeds and bootstrap seeds never coincide.
-pub const TAG_TRACK: u64 = 0x7472_6163_6b00_0001; // "track"
-pub const TAG_AGENT: u64 = 0x6167_656e_7400_0002; // "agent"
-pub const TAG_STATS: u64 = 0x7374_6174_7300_0003; // "stats"
-
-/// Track seed of track `t` under master seed `master`: `mix(&[TAG_TRACK, master, t]) >> 33`.
-///
-/// It depends on neither the pairing nor the stage, so every pairing (and every stage of one seed)
-/// races the same tracks: the paired design of docs/protocol.md#seeds. The shift keeps seeds
-/// below 2³¹, valid for the original Python env too.
+/// Track seed of track `t` under master seed `master` ([`crate::seeds::track`]).
 pub fn track_seed(master: u64, t: u64) -> u64 {
-    mix(&[TAG_TRACK, master, t]) >> 33
+    crate::seeds::track(master, t)
 }
 
-/// Reset seed of the agent in car `car` of race `race` of pairing `pairing`:
-/// `mix(&[TAG_AGENT, master, pairing, race, car])`.
+/// Reset seed of the agent in car `car` of race `race` of pairing `pairing`
+/// ([`crate::seeds::agent`]).
 pub fn agent_seed(master: u64, pairing: u64, race: u64, car: u64) -> u64 {
-    mix(&[TAG_AGENT, master, pairing, race, car])
+    crate::seeds::agent(master, pairing, race, car)
 }
 
 /// `--direction`: fixed, or drawn per reset by the env from the reset seed (the original default).

@@ -269,7 +269,7 @@ pub fn summarize(panel: &StagePanel, reps: usize, seed: u64) -> Result<Vec<Stage
                 panel.tag
             );
             let s = Scores::single_task(vals.clone())?;
-            let cell_seed = crate::race::mix(&[seed, mi as u64, stage]);
+            let cell_seed = arena::seeds::stage_cell_bootstrap(seed, mi as u64, stage);
             let est = stats::aggregate_estimates(&s, reps, cell_seed)?;
             out.push(StageSummary {
                 method: method.clone(),

@@ -69,7 +69,7 @@ pub fn leaderboard(runs: &[TournamentSummary]) -> Result<Leaderboard> {
         }
         bt_games.extend(r.race_games.iter().copied());
     }
-    let seed = crate::race::mix(&[crate::race::TAG_STATS, 0xC0, runs[0].config.races as u64]);
+    let seed = arena::seeds::leaderboard_bootstrap(runs[0].config.races as u64);
     let elo = stats::bradley_terry_estimates(k, &bt_games, &BtOptions::default(), REPS, seed)?;
     let method_idx: Vec<Option<usize>> = Method::ALL
         .iter()
@@ -88,7 +88,11 @@ pub fn leaderboard(runs: &[TournamentSummary]) -> Result<Leaderboard> {
     let mut standings = Vec::with_capacity(k);
     for i in 0..k {
         let mean = |s: &Scores, tag: u64| -> Result<Estimate> {
-            mean_estimate(s, REPS, crate::race::mix(&[seed, i as u64, tag]))
+            mean_estimate(
+                s,
+                REPS,
+                arena::seeds::leaderboard_agent_bootstrap(seed, i as u64, tag),
+            )
         };
         standings.push(Standing {
             agent: labels[i].clone(),
@@ -114,7 +118,7 @@ pub fn leaderboard(runs: &[TournamentSummary]) -> Result<Leaderboard> {
         labels,
         points,
         games,
-        improvement: improvement(&scores, REPS, crate::race::mix(&[seed, 0x1A]))?,
+        improvement: improvement(&scores, REPS, seed)?,
     })
 }
 
@@ -143,7 +147,7 @@ pub fn improvement(
                 &scores[i],
                 &scores[j],
                 reps,
-                crate::race::mix(&[seed, i as u64, j as u64]),
+                arena::seeds::leaderboard_improvement_bootstrap(seed, i as u64, j as u64),
             )?;
             out[i][j] = Some(e);
             out[j][i] = Some(Estimate {

@@ -21,11 +21,11 @@
 //! the run's `baseline` meta value (default `individual`, else the first agent).
 
 use crate::figures::{self, StagePanel};
-use crate::race::{TAG_STATS, mix};
 use crate::run_dir::{self, MANIFEST, RACES_CSV, RunConfig, RunKind, SCORES_CSV};
 use crate::stats::{self, BtOptions, Estimate, Game, Scores};
 use crate::table::Table;
 use anyhow::{Context, Result, bail, ensure};
+use arena::seeds;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
@@ -233,7 +233,7 @@ pub fn summarize_tournament(dir: &Path) -> Result<TournamentSummary> {
         &bt_games,
         &BtOptions::default(),
         RATING_REPS,
-        mix(&[TAG_STATS, config.seed, 1]),
+        seeds::ratings_bootstrap(config.seed),
     )?;
     Ok(TournamentSummary {
         config,
@@ -452,7 +452,8 @@ pub fn summarize_eval(dir: &Path) -> Result<(RunConfig, EvalSummary, Vec<f64>)> 
     );
     // The races are the runs of one task, so the bootstrap resamples races.
     let m = Scores::single_task(scores.clone())?;
-    let est = stats::aggregate_estimates(&m, SUMMARY_REPS, mix(&[TAG_STATS, config.seed, 2]))?;
+    let est =
+        stats::aggregate_estimates(&m, SUMMARY_REPS, seeds::eval_summary_bootstrap(config.seed))?;
     let summary = EvalSummary {
         agent: config.agents[0].label.clone(),
         races: scores.len(),
@@ -935,7 +936,7 @@ fn write_panels(
     let mut sums = Vec::new();
     let mut rows = Vec::new();
     for (pi, p) in panels.iter().enumerate() {
-        let s = figures::summarize(p, SUMMARY_REPS, mix(&[TAG_STATS, 3, pi as u64]))?;
+        let s = figures::summarize(p, SUMMARY_REPS, seeds::stage_panel_bootstrap(pi as u64))?;
         for r in &s {
             rows.push(vec![
                 p.tag.clone(),

@@ -13,17 +13,12 @@
 use crate::run_dir::RunConfig;
 use crate::{eval, report, tournament};
 use anyhow::{Context, Result, bail};
+use arena::seeds;
 use baselines::Registry;
-use baselines::seed::mix;
 use baselines::{AgentSpec, LabeledSpec};
 use dlc::config::{DlcConfig, Method};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-
-/// Domain tags of `mix` for the seeds this module derives.
-const TAG_TRAIN: u64 = 0x7472_6169_6e00_0001;
-const TAG_TOURNAMENT: u64 = 0x746f_7572_6e00_0002;
-const TAG_SINGLE: u64 = 0x7369_6e67_6c00_0003;
 
 /// The experiment's scale (docs/protocol.md#presets). `paper` is the protocol exactly; smaller
 /// presets keep the pipeline.
@@ -80,7 +75,7 @@ impl ReproduceConfig {
     pub fn train_config(&self, method: Method, replicate: u64) -> DlcConfig {
         DlcConfig {
             method,
-            seed: mix(&[TAG_TRAIN, self.master_seed, replicate]),
+            seed: seeds::training(self.master_seed, replicate),
             ..self.train.clone()
         }
     }
@@ -363,7 +358,7 @@ fn stage_tournament(root: &Path, cfg: &ReproduceConfig, replicate: u64, stage: u
         .iter()
         .map(|m| checkpoint_agent(root, *m, replicate, stage))
         .collect();
-    let seed = mix(&[TAG_TOURNAMENT, cfg.master_seed, replicate]);
+    let seed = seeds::tournament(cfg.master_seed, replicate);
     let mut rc = RunConfig::tournament(agents, cfg.races_per_pairing, seed);
     rc.max_steps = cfg.max_steps;
     rc.meta = meta(cfg, replicate, stage);
@@ -442,7 +437,7 @@ pub fn run_unit(
             stage,
         } => {
             let agent = checkpoint_agent(root, *method, *replicate, *stage);
-            let seed = mix(&[TAG_SINGLE, cfg.master_seed, *replicate]);
+            let seed = seeds::single(cfg.master_seed, *replicate);
             let mut rc = RunConfig::eval(agent, cfg.single_races, seed);
             rc.max_steps = cfg.max_steps;
             rc.meta = meta(cfg, *replicate, *stage);
@@ -455,7 +450,7 @@ pub fn run_unit(
             // what a scripted driver scores on exactly those tracks.
             let dir = unit_dir(root, unit).expect("a references unit has a directory");
             let mut meta = reference_meta(cfg, *replicate, "round robin");
-            let seed = mix(&[TAG_TOURNAMENT, cfg.master_seed, *replicate]);
+            let seed = seeds::tournament(cfg.master_seed, *replicate);
             let mut rc = RunConfig::tournament(reference_agents()?, cfg.races_per_pairing, seed);
             rc.max_steps = cfg.max_steps;
             rc.meta = meta.clone();
@@ -468,7 +463,7 @@ pub fn run_unit(
             )?];
             meta.insert("reference".into(), "alone".into());
             for agent in reference_agents()? {
-                let seed = mix(&[TAG_SINGLE, cfg.master_seed, *replicate]);
+                let seed = seeds::single(cfg.master_seed, *replicate);
                 let d = dir.join(&agent.label);
                 let mut rc = RunConfig::eval(agent, cfg.single_races, seed);
                 rc.max_steps = cfg.max_steps;

@@ -6,10 +6,10 @@
 //! Output: `{"groups": {G: {"iqm": {"point", "ci"}, "mean": …, "median_of_means": …}},
 //! "probability_of_improvement": {"A>B": {"point", "ci"}}}`, with groups and pairs in sorted order.
 
-use crate::race::{TAG_STATS, mix};
 use crate::stats::{self, Estimate, Scores};
 use crate::table::Table;
 use anyhow::{Result, bail, ensure};
+use arena::seeds;
 use serde_json::{Map, Value, json};
 use std::collections::BTreeMap;
 
@@ -94,7 +94,11 @@ pub fn compute(t: &Table, a: &Query) -> Result<Value> {
         .collect::<Result<_>>()?;
     let mut groups = Map::new();
     for (gi, (name, (_, m))) in matrices.iter().enumerate() {
-        let est = stats::aggregate_estimates(m, a.reps, mix(&[TAG_STATS, a.seed, 10, gi as u64]))?;
+        let est = stats::aggregate_estimates(
+            m,
+            a.reps,
+            seeds::stats_aggregates_bootstrap(a.seed, gi as u64),
+        )?;
         let mut o = Map::new();
         for (agg, e) in est {
             o.insert(agg.name().into(), estimate_json(&e));
@@ -122,7 +126,7 @@ pub fn compute(t: &Table, a: &Query) -> Result<Value> {
                 mx,
                 my,
                 a.reps,
-                mix(&[TAG_STATS, a.seed, 11, xi as u64, yi as u64]),
+                seeds::stats_improvement_bootstrap(a.seed, xi as u64, yi as u64),
             )?;
             poi.insert(format!("{x}>{y}"), estimate_json(&e));
         }
