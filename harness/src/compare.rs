@@ -19,8 +19,9 @@ use dlc::Method;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
-/// The fixed references raced in every comparison besides the trained baselines.
-pub const REFERENCES: [&str; 2] = ["racer", "random"];
+/// The fixed references raced in every comparison besides the trained baselines: the
+/// experiment's own.
+pub use crate::reproduce::REFERENCES;
 /// Where `harness compare` writes its arguments (the root's manifest).
 pub const MANIFEST: &str = "compare.json";
 pub const LEADERBOARD_CSV: &str = "leaderboard.csv";
