@@ -32,7 +32,8 @@ pub fn run<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> (T, Opti
                 let (guard, _) = done.1.wait_timeout_while(guard, POLL, |d| !*d).unwrap();
                 *guard
             });
-            if finished {
+            // A work that panicked never sets `done`: its thread has ended all the same.
+            if finished || handle.is_finished() {
                 break;
             }
             if raised.is_none()
