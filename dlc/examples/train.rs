@@ -9,7 +9,7 @@ fn main() -> anyhow::Result<()> {
         &get(2, "quick"),
         get(3, "0").parse()?,
         &[],
-        "cpu",
+        dlc::config::Device::Cpu,
     )?;
     let mut opts = dlc::train_loop::TrainOptions::new(get(4, "/tmp/dlc-train"));
     opts.progress = true;

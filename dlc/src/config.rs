@@ -64,6 +64,7 @@ impl std::fmt::Display for Method {
 /// The device a training runs on (`docs/dlc.md#devices`): burn's flex backend on the CPU, or burn's
 /// wgpu backend (Vulkan, Metal, DX12) in a build with the `gpu` feature.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Device {
     #[default]

@@ -422,7 +422,7 @@ fn a_device_this_build_cannot_run_is_refused_before_anything_is_written() {
     }
     let (rc, err) = harness(&["train", "--method", "dlc", "--device", "tpu", "--out", &s]);
     assert_eq!(rc, 2, "{err}");
-    assert!(err.contains("valid devices: cpu, wgpu"), "{err}");
+    assert!(err.contains("possible values: cpu, wgpu"), "{err}");
     assert!(!d.exists());
 }
 

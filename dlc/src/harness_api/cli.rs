@@ -13,10 +13,9 @@ pub fn config(
     preset: &str,
     seed: u64,
     sets: &[String],
-    device: &str,
+    device: Device,
 ) -> Result<DlcConfig> {
     let m = Method::parse(method).map_err(|e| anyhow!(e))?;
-    let device = Device::parse(device).map_err(|e| anyhow!("--device: {e}"))?;
     DlcConfig::preset(preset, m, seed)
         .and_then(|c| c.with_overrides(sets))
         .map(|c| c.on_device(device))
@@ -46,9 +45,8 @@ pub fn imagine_command(
     track_seed: u64,
     context: usize,
     horizon: usize,
-    device: &str,
+    device: Device,
 ) -> Result<Image> {
-    let device = Device::parse(device).map_err(|e| anyhow!("--device: {e}"))?;
     let policy = crate::harness_api::checkpoint_agent::load_policy_on(checkpoint, device)?;
     let mut envr = McrEnv::training(((context + horizon) * policy.cfg.action_repeat) as u32)?;
     crate::harness_api::imagine::imagine(&policy, &mut envr, track_seed, context, horizon)

@@ -24,8 +24,8 @@ pub struct Args {
     #[arg(long)]
     pub png: PathBuf,
     /// cpu, or wgpu (burn's GPU backend, in a build with `--features gpu`; docs/dlc.md#devices).
-    #[arg(long, default_value = "cpu")]
-    pub device: String,
+    #[arg(long, value_enum, default_value_t = dlc::config::Device::Cpu)]
+    pub device: dlc::config::Device,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -34,7 +34,7 @@ pub fn run(a: Args) -> Result<()> {
         a.track_seed,
         a.context,
         a.horizon,
-        &a.device,
+        a.device,
     )?;
     write_labelled(&img, &a.png)?;
     eprintln!("wrote {}", a.png.display());

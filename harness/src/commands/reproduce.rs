@@ -6,7 +6,7 @@
 //! always safe.
 
 use crate::reproduce::{self, ReproduceConfig, Unit};
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Result, bail};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -43,12 +43,12 @@ pub struct Args {
     pub jobs: u16,
     /// The device the trainings run on: cpu, or wgpu (burn's GPU backend, in a build with
     /// `--features gpu`; docs/dlc.md#devices). Evaluations act on the CPU either way.
-    #[arg(long, default_value = "cpu")]
-    pub device: String,
+    #[arg(long, value_enum, default_value_t = dlc::config::Device::Cpu)]
+    pub device: dlc::config::Device,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let device = dlc::config::Device::parse(&a.device).map_err(|e| anyhow!("--device: {e}"))?;
+    let device = a.device;
     let mut cfg = ReproduceConfig::preset(&a.preset, a.seed)?;
     cfg.train = cfg.train.on_device(device);
     let units = reproduce::plan(&cfg);

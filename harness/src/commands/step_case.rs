@@ -26,7 +26,13 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let cfg = dlc::harness_api::cli::config(&a.method, &a.preset, a.seed, &a.sets, "cpu")?;
+    let cfg = dlc::harness_api::cli::config(
+        &a.method,
+        &a.preset,
+        a.seed,
+        &a.sets,
+        dlc::config::Device::Cpu,
+    )?;
     let case = dlc::harness_api::step_case::write_step_case(&cfg, &a.out)?;
     let l = &case.metrics.losses;
     println!(

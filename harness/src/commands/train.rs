@@ -30,12 +30,12 @@ pub struct Args {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
     /// cpu, or wgpu (burn's GPU backend, in a build with `--features gpu`; docs/dlc.md#devices).
-    #[arg(long, default_value = "cpu")]
-    pub device: String,
+    #[arg(long, value_enum, default_value_t = dlc::config::Device::Cpu)]
+    pub device: dlc::config::Device,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let cfg = dlc::harness_api::cli::config(&a.method, &a.preset, a.seed, &a.sets, &a.device)?;
+    let cfg = dlc::harness_api::cli::config(&a.method, &a.preset, a.seed, &a.sets, a.device)?;
     let mut opts = dlc::train_loop::TrainOptions::new(&a.out);
     opts.progress = a.log;
     if !a.log {
