@@ -46,8 +46,8 @@ pub enum StartChoice {
 /// agent, and `baseline:METHOD[:sK]`, the committed ones.
 pub fn default_registry() -> Registry {
     let mut r = Registry::builtin();
-    r.register(dlc::harness_api::checkpoint_agent::checkpoint_kind());
-    r.register(dlc::harness_api::checkpoint_agent::baseline_kind());
+    r.register(dlc::checkpoint_agent::checkpoint_kind());
+    r.register(dlc::checkpoint_agent::baseline_kind());
     r
 }
 

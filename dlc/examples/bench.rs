@@ -7,6 +7,6 @@ fn main() {
     let cfg =
         dlc::DlcConfig::preset(a.get(2).map(|s| s.as_str()).unwrap_or("quick"), method, 0).unwrap();
     let steps = a.get(3).and_then(|s| s.parse().ok()).unwrap_or(5);
-    let r = dlc::harness_api::bench::bench_train(&cfg, steps, false, dlc::default_device());
+    let r = dlc::bench::bench_train(&cfg, steps, false, dlc::default_device());
     println!("{}", serde_json::to_string(&r).unwrap());
 }

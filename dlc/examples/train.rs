@@ -4,7 +4,7 @@ fn main() -> anyhow::Result<()> {
     dlc::alloc::keep_freed_memory();
     let a: Vec<String> = std::env::args().collect();
     let get = |i: usize, d: &str| a.get(i).cloned().unwrap_or_else(|| d.to_string());
-    let cfg = dlc::harness_api::cli::config(
+    let cfg = dlc::commands::config(
         &get(1, "dlc"),
         &get(2, "quick"),
         get(3, "0").parse()?,
@@ -13,7 +13,7 @@ fn main() -> anyhow::Result<()> {
     )?;
     let mut opts = dlc::train_loop::TrainOptions::new(get(4, "/tmp/dlc-train"));
     opts.progress = true;
-    let s = dlc::harness_api::cli::train_command(&cfg, &mut opts)?;
+    let s = dlc::commands::train_command(&cfg, &mut opts)?;
     eprintln!(
         "done: {} races, {} env steps, {} train steps",
         s.races_done, s.env_steps, s.train_steps

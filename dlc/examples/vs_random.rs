@@ -3,7 +3,7 @@
 //! other race; prints both mean scores and the checkpoint's win ratio. A quick check without the
 //! harness (which races checkpoints as `checkpoint:DIR[@N]`).
 use baselines::{Agent, Observation, RaceInfo, RandomAgent};
-use dlc::harness_api::checkpoint_agent::{CheckpointAgent, load_policy};
+use dlc::checkpoint_agent::{CheckpointAgent, load_policy};
 fn main() -> anyhow::Result<()> {
     dlc::alloc::keep_freed_memory();
     let a: Vec<String> = std::env::args().collect();

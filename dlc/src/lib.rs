@@ -10,24 +10,32 @@
 //! [`train`] (losses and one train step) with [`optim`] (Adam, global-norm clipping), [`replay`] and
 //! [`flops`] (the step's FLOP count) →
 //! [`agent`] (acting) → [`train_loop`] (Algorithm 1) with [`checkpoint`] (exact resume) and [`weights`] (the parameters as safetensors).
-//! [`kernels`] holds the faster CPU forms of burn ops (same maths); [`harness_api`] what the
-//! harness calls (subcommands, the `checkpoint:` agent, benchmarks, the imagination figure).
+//! [`kernels`] holds the faster CPU forms of burn ops (same maths). A trained DLC outside
+//! training: [`checkpoint_agent`] (the `checkpoint:` and `baseline:` agents), [`bench`] and
+//! [`profile`] (train-step timings and phases), [`imagine`] (the open-loop prediction figure),
+//! [`step_case`] (one train step as files) and [`commands`] (what the harness's `train`,
+//! `bench-train` and `imagine` subcommands call).
 
 pub mod agent;
 pub mod alloc;
+pub mod bench;
 pub mod checkpoint;
+pub mod checkpoint_agent;
+pub mod commands;
 pub mod config;
 pub mod files;
 pub mod flops;
-pub mod harness_api;
+pub mod imagine;
 pub mod kernels;
 pub mod model;
 pub mod nets;
 pub mod optim;
+pub mod profile;
 pub mod replay;
 pub mod rssm;
 pub mod seeds;
 pub mod shards;
+pub mod step_case;
 pub mod train;
 pub mod train_loop;
 pub mod weights;

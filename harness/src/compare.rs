@@ -161,7 +161,7 @@ pub fn run(
             );
         }
     } else {
-        let valid = dlc::harness_api::checkpoint_agent::BASELINE_SEEDS;
+        let valid = dlc::checkpoint_agent::BASELINE_SEEDS;
         for &k in &cfg.seeds {
             ensure!(
                 k < valid,
@@ -170,10 +170,10 @@ pub fn run(
             );
         }
         ensure!(
-            dlc::harness_api::checkpoint_agent::BASELINE_SETS.contains(&cfg.baselines.as_str()),
+            dlc::checkpoint_agent::BASELINE_SETS.contains(&cfg.baselines.as_str()),
             "--baselines {}: the committed sets are {}",
             cfg.baselines,
-            dlc::harness_api::checkpoint_agent::BASELINE_SETS.join(", ")
+            dlc::checkpoint_agent::BASELINE_SETS.join(", ")
         );
     }
     let configs: Vec<RunConfig> = cfg

@@ -396,7 +396,7 @@ pub fn run_unit(
             let out = unit_dir(root, unit).expect("a train unit has a directory");
             let mut opts = dlc::train_loop::TrainOptions::new(&out);
             opts.progress = progress;
-            let s = dlc::harness_api::cli::train_command(&tc, &mut opts)
+            let s = dlc::commands::train_command(&tc, &mut opts)
                 .with_context(|| format!("unit {}", unit.id()))?;
             // The evaluations act from the stage weights; the replay and optimiser state go.
             if s.races_done == tc.races {

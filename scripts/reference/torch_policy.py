@@ -229,7 +229,7 @@ def from_env(action_map, env_action):
 
 class TorchPolicy:
     """One car's decentralised filter in evaluation mode, as `Racer::act` with one car
-    (`dlc/src/agent.rs`) and the harness's `CheckpointAgent` (`harness_api/checkpoint_agent.rs`)."""
+    (`dlc/src/agent.rs`) and the harness's `CheckpointAgent` (`dlc/src/checkpoint_agent.rs`)."""
 
     def __init__(self, path, dtype=torch.float32):
         """`dtype` float64 runs the same networks in double precision (the burn agent is f32):

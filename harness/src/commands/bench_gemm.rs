@@ -16,7 +16,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     for &t in &a.threads {
         anyhow::ensure!(t >= 1, "--threads {t}: a thread count is at least 1");
-        let p = dlc::harness_api::bench::sgemm_peak(t);
+        let p = dlc::bench::sgemm_peak(t);
         if a.json {
             println!("{}", serde_json::to_string(&p)?);
         } else {

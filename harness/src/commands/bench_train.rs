@@ -30,8 +30,8 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let cfg = dlc::harness_api::cli::config(&a.method, &a.preset, 0, &a.sets, a.device)?;
-    let r = dlc::harness_api::cli::bench_command(&cfg, a.steps, a.profile)?;
+    let cfg = dlc::commands::config(&a.method, &a.preset, 0, &a.sets, a.device)?;
+    let r = dlc::commands::bench_command(&cfg, a.steps, a.profile)?;
     if a.json {
         println!("{}", serde_json::to_string(&r)?);
     } else {

@@ -29,7 +29,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let img = dlc::harness_api::cli::imagine_command(
+    let img = dlc::commands::imagine_command(
         &a.checkpoint,
         a.track_seed,
         a.context,
@@ -42,7 +42,7 @@ pub fn run(a: Args) -> Result<()> {
 }
 
 /// The strip with its rows named on the left and the two phases named above.
-fn write_labelled(img: &dlc::harness_api::imagine::Image, png: &Path) -> Result<()> {
+fn write_labelled(img: &dlc::imagine::Image, png: &Path) -> Result<()> {
     let (left, top) = (250, 24);
     let label = |x: usize, y: usize, text: &str| Label {
         x: x as i32,

@@ -26,14 +26,14 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let cfg = dlc::harness_api::cli::config(
+    let cfg = dlc::commands::config(
         &a.method,
         &a.preset,
         a.seed,
         &a.sets,
         dlc::config::Device::Cpu,
     )?;
-    let case = dlc::harness_api::step_case::write_step_case(&cfg, &a.out)?;
+    let case = dlc::step_case::write_step_case(&cfg, &a.out)?;
     let l = &case.metrics.losses;
     println!(
         "{}",

@@ -35,7 +35,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let cfg = dlc::harness_api::cli::config(&a.method, &a.preset, a.seed, &a.sets, a.device)?;
+    let cfg = dlc::commands::config(&a.method, &a.preset, a.seed, &a.sets, a.device)?;
     let mut opts = dlc::train_loop::TrainOptions::new(&a.out);
     opts.progress = a.log;
     if !a.log {
@@ -59,7 +59,7 @@ pub fn run(a: Args) -> Result<()> {
             ));
         }));
     }
-    let s = dlc::harness_api::cli::train_command(&cfg, &mut opts)?;
+    let s = dlc::commands::train_command(&cfg, &mut opts)?;
     eprintln!(
         "{}: {} races, {} env steps, {} train steps; train.csv and checkpoints/ written",
         a.out.display(),

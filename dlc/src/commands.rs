@@ -1,9 +1,9 @@
 //! Entry points of the harness subcommands `train`, `bench-train` and `imagine` (the harness parses
 //! arguments and writes files; the work is here).
 
+use crate::bench::{BenchResult, bench_train};
 use crate::config::{Device, DlcConfig, Method};
-use crate::harness_api::bench::{BenchResult, bench_train};
-use crate::harness_api::imagine::Image;
+use crate::imagine::Image;
 use crate::train_loop::{McrEnv, RaceEnv, TrainOptions, TrainSummary, train};
 use anyhow::{Result, anyhow};
 
@@ -47,7 +47,7 @@ pub fn imagine_command(
     horizon: usize,
     device: Device,
 ) -> Result<Image> {
-    let policy = crate::harness_api::checkpoint_agent::load_policy_on(checkpoint, device)?;
+    let policy = crate::checkpoint_agent::load_policy_on(checkpoint, device)?;
     let mut envr = McrEnv::training(((context + horizon) * policy.cfg.action_repeat) as u32)?;
-    crate::harness_api::imagine::imagine(&policy, &mut envr, track_seed, context, horizon)
+    crate::imagine::imagine(&policy, &mut envr, track_seed, context, horizon)
 }

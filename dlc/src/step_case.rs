@@ -13,9 +13,9 @@
 //!   before clipping;
 //! - `case.json`: the config, the shards' sizes, the step's losses and gradient norms.
 
+use crate::bench::synthetic_replay;
 use crate::config::DlcConfig;
 use crate::files::write_atomic;
-use crate::harness_api::bench::synthetic_replay;
 use crate::seeds::Rng;
 use crate::train::{StepMetrics, Trainer};
 use crate::weights::{self, NamedParam, WeightsMeta};

@@ -5,7 +5,7 @@
 use crate::agent::{Policy, Racer, View};
 use crate::config::DlcConfig;
 use crate::flops::StepFlops;
-use crate::harness_api::profile::{Phases, profile_step};
+use crate::profile::{Phases, profile_step};
 use crate::replay::{Episode, Replay};
 use crate::seeds::Rng;
 use crate::train::Trainer;
