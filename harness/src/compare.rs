@@ -217,7 +217,7 @@ pub fn run(
 /// `index.html`: the leaderboard with its CIs, the figure, the pooled win matrix, and every race of
 /// every seed, the first of each pairing with its replay (docs/protocol.md#results-pages).
 pub fn page(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<PathBuf> {
-    use crate::page::{Page, figure, table, watch_button};
+    use crate::page::{Page, figure, table};
     let seeds: Vec<String> = cfg.seeds.iter().map(|k| format!("s{k}")).collect();
     let mut p = Page::new(
         "harness compare",
@@ -302,6 +302,16 @@ pub fn page(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<PathBuf
         table("win-matrix", &h, &matrix, &["row beats column"]) + &transitivity,
     );
     p.section("Probability of improvement", improvement_table(lb));
+    let races = races_section(&mut p, out, cfg)?;
+    p.player();
+    p.section("Races", races);
+    p.write(out)
+}
+
+/// Every race of every seed, each with a button that plays its replay where it has one (the
+/// replays go into `p`).
+fn races_section(p: &mut crate::page::Page, out: &Path, cfg: &CompareConfig) -> Result<String> {
+    use crate::page::watch_button;
     let mut races = Vec::new();
     for &k in &cfg.seeds {
         for r in crate::replay::recorded_races(&seed_dir(out, k))? {
@@ -348,9 +358,7 @@ pub fn page(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<PathBuf
     }
     t += "</tbody></table></div><p class=\"note\">The first race of every pairing has a replay; \
           <code>harness replay --run DIR/sK --race N</code> writes any other.</p>";
-    p.player();
-    p.section("Races", t);
-    p.write(out)
+    Ok(t)
 }
 
 /// The probability of improvement of each agent (row) over each other one (column), in
