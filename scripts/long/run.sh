@@ -3,7 +3,8 @@
 # results/reference/long/ (docs/protocol.md#the-long-run). Each seed's trainings run longest
 # first (dlc, joint, individual), so a working session that ends cuts off the shortest unit;
 # a cut-off training restarts from its last resume checkpoint, or from race 0 in a fresh clone
-# (it is deterministic, so it gives the same rows). Finished units are skipped.
+# (it is deterministic, so it gives the same rows). Finished units are skipped, and so is an
+# evaluation unit of a seed whose three trainings are not all done.
 #
 # With `--until HH:MM` (UTC) a unit starts only if its expected length (below; the measured times
 # are in docs/experiments.md#the-long-run) ends before then, so a session's end cuts off none.
@@ -30,6 +31,19 @@ finished() {
     esac
     [[ -s $dir/train.csv && ! -e $dir/checkpoints/resume.ckpt ]]
 }
+# Whether seed $1's three trainings are finished: its evaluation units race their checkpoints.
+trained() {
+    local m
+    for m in dlc joint individual; do finished "train:$m:$1" || return 1; done
+}
+# The seed (sK) whose checkpoints an evaluation unit races; empty for trainings, the report and
+# `references:sK` (the references alone and against each other).
+seed_of() {
+    case "$1" in
+        tournament:*|references:*:*) cut -d: -f2 <<< "$1" ;;
+        single:*) cut -d: -f3 <<< "$1" ;;
+    esac
+}
 # Minutes a unit takes on a 2-core machine, rounded up from the measured ones.
 minutes() {
     case "$1" in
@@ -54,6 +68,11 @@ if [[ ${#units[@]} -eq 0 ]]; then
 fi
 for u in "${units[@]}"; do
     start=$(date +%s)
+    k=$(seed_of "$u")
+    if [[ -n $k ]] && ! trained "$k"; then
+        echo "== $u skipped: seed $k's trainings are not all done"
+        continue
+    fi
     if [[ -n $until_s ]] && ! finished "$u" && (( start + $(minutes "$u") * 60 > until_s )); then
         echo "== $u skipped: $(minutes "$u") min would end after --until"
         continue
