@@ -50,8 +50,8 @@ minutes() {
         train:dlc:*) echo 120 ;;
         train:joint:*) echo 85 ;;
         train:individual:*) echo 60 ;;
-        tournament:*) echo 4 ;;
-        references:*:*) echo 6 ;;
+        tournament:*) echo 2 ;;
+        references:*:*) echo 2 ;;
         *) echo 1 ;;
     esac
 }
