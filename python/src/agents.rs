@@ -368,7 +368,8 @@ pub fn race_json(
         let direction = direction_choice(direction)?;
         let start_order = start_choice(start_order)?;
         let registry = registry().clone();
-        let mut adapters: Vec<Py<PyAny>> = Vec::new();
+        // Each callable under its car's index, the key of its `python:` spec.
+        let mut adapters = std::collections::BTreeMap::new();
         let mut agents: Vec<(String, AgentSpec)> = Vec::new();
         for (i, e) in entries.iter().enumerate() {
             if let Ok(s) = e.extract::<String>() {
@@ -379,12 +380,12 @@ pub fn race_json(
                 && t.len() == 2
             {
                 let label: String = t.get_item(0)?.extract()?;
-                adapters.push(t.get_item(1)?.unbind());
+                adapters.insert(i.to_string(), t.get_item(1)?.unbind());
                 agents.push((
                     label,
                     AgentSpec {
                         name: "python".into(),
-                        arg: Some((adapters.len() - 1).to_string()),
+                        arg: Some(i.to_string()),
                     },
                 ));
             } else {
@@ -393,14 +394,7 @@ pub fn race_json(
                 )));
             }
         }
-        let (registry, error) = with_callables(
-            registry,
-            adapters
-                .into_iter()
-                .enumerate()
-                .map(|(i, a)| (i.to_string(), a))
-                .collect(),
-        );
+        let (registry, error) = with_callables(registry, adapters);
         let setup = RaceSetup {
             track_seed,
             direction,
