@@ -30,7 +30,8 @@ class VectorEnv(_GymVectorEnv):
       terminated, ``infos["reset"][i]`` True. Reset draws continue env i's streams (a new track).
     - ``threads``: None for rayon's global pool (one thread per core), or a count. Results are
       identical for any count.
-    - Ctrl-C during ``step``: signal handlers run while the envs step; a step is all or nothing, so
+    - Ctrl-C during ``step``: signal handlers run while the envs step (from 16 envs; with fewer,
+      right after the step, which takes a millisecond or two); a step is all or nothing, so
       it finishes, and the ``KeyboardInterrupt`` it then raises carries the step's return value as
       ``e.step_result`` (the envs have taken that step).
     """

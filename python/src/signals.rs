@@ -51,3 +51,11 @@ pub fn run<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> (T, Opti
     arena::interrupt::clear();
     (value, raised)
 }
+
+/// Runs a short `work` on the calling thread with the GIL released, then Python's signal
+/// handlers: a signal that came meanwhile is returned beside the value, as [`run`] returns it,
+/// without the helper thread a call of a millisecond or two does not need.
+pub fn run_short<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> (T, Option<PyErr>) {
+    let value = py.detach(work);
+    (value, py.check_signals().err())
+}

@@ -32,6 +32,10 @@ type StepOut<'py> = (
     Option<Py<PyAny>>,
 );
 
+/// From this many envs a step runs beside a thread that runs the signal handlers while it works
+/// (`signals::run`); fewer finish before a poll would come.
+const SIGNALS_DURING_STEP: usize = 16;
+
 #[pyclass(module = "mcr_bench._core")]
 pub struct CoreVectorEnv {
     vec: VecEnv,
@@ -377,12 +381,17 @@ impl CoreVectorEnv {
                 };
                 // A step is all or nothing: a Ctrl-C during it lets it finish, and the wrapper
                 // raises the KeyboardInterrupt with the step's result on it.
-                raised = crate::signals::run(py, || match threads {
+                let step = || match threads {
                     Threads::Caller => work(false),
                     Threads::Pool(p) => p.install(|| work(true)),
                     Threads::Global => work(true),
-                })
-                .1;
+                };
+                // A few envs step in about a millisecond: no helper thread for them.
+                raised = if n >= SIGNALS_DURING_STEP {
+                    crate::signals::run(py, step).1
+                } else {
+                    crate::signals::run_short(py, step).1
+                };
             })?;
             if let Some((i, e)) = outs
                 .iter()
