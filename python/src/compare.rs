@@ -4,7 +4,7 @@
 use crate::agents::{registry, with_callables};
 use crate::errors::{AgentSpecError, guard};
 use baselines::{AgentSpec, LabeledSpec};
-use harness::compare::{self, CompareConfig};
+use experiments::compare::{self, CompareConfig};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;

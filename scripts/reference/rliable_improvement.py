@@ -1,5 +1,5 @@
 """rliable's probability of improvement, with its stratified-bootstrap 95 % CI, on the fixed score
-matrices of `harness/src/leaderboard.rs`'s test: the independent computation that test checks
+matrices of `experiments/src/leaderboard.rs`'s test: the independent computation that test checks
 against (docs/statistics.md#probability-of-improvement).
 
 Rows are runs (tracks), columns are tasks (seeds), as rliable lays out a score matrix.

@@ -1,10 +1,10 @@
 //! `harness compare`: your agents against the committed DLC baselines (docs/protocol.md#harness-compare).
 
 use crate::commands::with_threads;
-use crate::compare::{self, CompareConfig};
-use crate::race;
 use anyhow::{Context, Result};
+use arena::race;
 use clap::Args as ClapArgs;
+use experiments::compare::{self, CompareConfig};
 use std::path::PathBuf;
 
 #[derive(ClapArgs, Debug)]
@@ -86,7 +86,7 @@ pub fn run(a: Args) -> Result<()> {
         println!(
             "{:<4} {:<28} {:>6} {:>20} {:>24} {:>20}",
             r + 1,
-            crate::figures::short_label(&s.agent, 28),
+            experiments::figures::short_label(&s.agent, 28),
             s.races,
             format!(
                 "{:.2} [{:.2}, {:.2}]",

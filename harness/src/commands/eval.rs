@@ -2,8 +2,8 @@
 //! (docs/protocol.md#single-agent-evaluations).
 
 use crate::commands::{RunArgs, with_threads};
-use crate::race;
 use anyhow::Result;
+use arena::race;
 use clap::Args as ClapArgs;
 use std::path::PathBuf;
 
@@ -28,13 +28,13 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let registry = race::default_registry();
-    let mut cfg = crate::eval::config(&a.agent, a.races, a.seed)?;
+    let mut cfg = arena::eval::config(&a.agent, a.races, a.seed)?;
     a.run.apply(&mut cfg);
     let out = with_threads(a.run.threads, || {
-        crate::eval::run(&cfg, &a.out, &registry, true)
+        arena::eval::run(&cfg, &a.out, &registry, true)
     })??;
-    crate::report::rebuild_run(&a.out)?;
-    let (_, s, _) = crate::report::summarize_eval(&a.out)?;
+    experiments::report::rebuild_run(&a.out)?;
+    let (_, s, _) = experiments::report::summarize_eval(&a.out)?;
     println!(
         "{}: {} races, mean score {:.1} [{:.1}, {:.1}], IQM {:.1} [{:.1}, {:.1}], finished {}/{}, left playfield {}",
         s.agent,

@@ -2,8 +2,8 @@
 //! open-loop prediction figure: rows of car 1's true frames, its reconstruction / open-loop prediction,
 //! car 2's true frames and car 2's view as predicted by car 1's model (red bar: open loop).
 
-use crate::figures::{self, Label, Rgb};
 use anyhow::Result;
+use experiments::figures::{self, Label, Rgb};
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]

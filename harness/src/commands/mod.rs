@@ -1,9 +1,9 @@
 //! One module per subcommand: its clap `Args` and a `run` that parses and calls the library.
 //! Env tools: track, trace, bench_env, render; bench_gemm, the machine's GEMM peak.
 
-use crate::race::DirectionChoice;
-use crate::run_dir::RunConfig;
 use anyhow::{Context, Result};
+use arena::race::DirectionChoice;
+use arena::run_dir::RunConfig;
 
 pub mod bench_env;
 pub mod bench_gemm;

@@ -1,10 +1,10 @@
 //! `harness race`: one race, printed as JSON, optionally replayed as a GIF.
 
-use crate::gif::GifRecorder;
-use crate::race::{self, DirectionChoice, RaceSetup, StartChoice};
-use crate::replay::{Both, ReplayRecorder};
 use anyhow::{Result, ensure};
+use arena::race::{self, DirectionChoice, RaceSetup, StartChoice};
+use arena::replay::{Both, ReplayRecorder};
 use clap::Args as ClapArgs;
+use experiments::gif::GifRecorder;
 use std::path::PathBuf;
 
 #[derive(ClapArgs, Debug)]

@@ -19,16 +19,16 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let registry = crate::race::default_registry();
-    let cfg = crate::run_dir::read_config(&a.run)?;
+    let registry = arena::race::default_registry();
+    let cfg = arena::run_dir::read_config(&a.run)?;
     let jobs = match cfg.kind {
-        crate::run_dir::RunKind::Tournament => crate::tournament::jobs(&cfg),
-        crate::run_dir::RunKind::Eval => crate::eval::jobs(&cfg),
+        arena::run_dir::RunKind::Tournament => arena::tournament::jobs(&cfg),
+        arena::run_dir::RunKind::Eval => arena::eval::jobs(&cfg),
     };
-    let replay = crate::replay::of_run(&a.run, &cfg, &jobs, a.race, &registry)?;
+    let replay = arena::replay::of_run(&a.run, &cfg, &jobs, a.race, &registry)?;
     let out = a
         .out
-        .unwrap_or_else(|| crate::replay::path_in(&a.run, a.race));
+        .unwrap_or_else(|| arena::replay::path_in(&a.run, a.race));
     if let Some(parent) = out.parent() {
         std::fs::create_dir_all(parent)?;
     }

@@ -12,7 +12,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let out = crate::report::rebuild(&a.run)?;
+    let out = experiments::report::rebuild(&a.run)?;
     for f in &out.files {
         println!("wrote {}", f.display());
     }

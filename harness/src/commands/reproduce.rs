@@ -5,8 +5,8 @@
 //! where an interrupted run stopped and skips finished work, so rerunning the same command is
 //! always safe.
 
-use crate::reproduce::{self, ReproduceConfig, Unit};
 use anyhow::{Result, bail};
+use experiments::reproduce::{self, ReproduceConfig, Unit};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]

@@ -1,11 +1,11 @@
 //! `harness stats`: rliable-style aggregates of any score CSV (docs/statistics.md), computed by
 //! `score_stats`.
 
-use crate::score_stats::{Query, compute};
-use crate::stats;
-use crate::table::Table;
 use anyhow::Result;
 use clap::Args as ClapArgs;
+use experiments::score_stats::{Query, compute};
+use experiments::stats;
+use experiments::table::Table;
 use std::path::PathBuf;
 
 #[derive(ClapArgs, Debug)]

@@ -2,11 +2,12 @@
 //! (docs/protocol.md#the-round-robin).
 
 use crate::commands::{RunArgs, with_threads};
-use crate::race::{self, StartChoice};
-use crate::run_dir::RunConfig;
-use crate::{report, tournament};
 use anyhow::Result;
+use arena::race::{self, StartChoice};
+use arena::run_dir::RunConfig;
+use arena::tournament;
 use clap::Args as ClapArgs;
+use experiments::report;
 use std::path::PathBuf;
 
 #[derive(ClapArgs, Debug)]

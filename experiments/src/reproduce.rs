@@ -10,10 +10,11 @@
 //! scripted references' levels) · `references/s<k>/stage-<N>/` (the references against that
 //! stage's checkpoints) · the report's figures and CSVs at the root.
 
-use crate::run_dir::RunConfig;
-use crate::{eval, report, tournament};
+use crate::report;
 use anyhow::{Context, Result, bail};
+use arena::run_dir::RunConfig;
 use arena::seeds;
+use arena::{eval, tournament};
 use baselines::Registry;
 use baselines::{AgentSpec, LabeledSpec};
 use dlc::config::{DlcConfig, Method};
@@ -110,8 +111,7 @@ pub enum Unit {
     Report,
 }
 
-/// The scripted references whose levels panels A–D draw (docs/protocol.md#figures).
-pub const REFERENCES: [&str; 2] = ["racer", "random"];
+pub use crate::report::REFERENCES;
 
 impl Unit {
     /// The unit's id as `--unit` takes it: `train:dlc:s0`, `tournament:s0:50`, `single:joint:s1:100`, `report`.
@@ -520,10 +520,10 @@ fn run_and_summarise(
     dir: &Path,
     registry: &Registry,
     progress: bool,
-) -> Result<crate::run_dir::RunOutcome> {
+) -> Result<arena::run_dir::RunOutcome> {
     let run = match rc.kind {
-        crate::run_dir::RunKind::Tournament => tournament::run,
-        crate::run_dir::RunKind::Eval => eval::run,
+        arena::run_dir::RunKind::Tournament => tournament::run,
+        arena::run_dir::RunKind::Eval => eval::run,
     };
     run(rc, dir, registry, progress)
         .and_then(|o| report::rebuild_run(dir).map(|_| o))
@@ -532,7 +532,7 @@ fn run_and_summarise(
 
 /// Says so when an evaluation unit found races already done, so a resumed unit does not look like
 /// a fresh run (a training unit says it itself).
-fn say_if_resumed(unit: &Unit, outcomes: &[crate::run_dir::RunOutcome]) {
+fn say_if_resumed(unit: &Unit, outcomes: &[arena::run_dir::RunOutcome]) {
     let total: usize = outcomes.iter().map(|o| o.races_total).sum();
     let run: usize = outcomes.iter().map(|o| o.races_run).sum();
     if run == 0 {
@@ -557,7 +557,7 @@ pub fn run_units(
     log: bool,
     announce: &(dyn Fn(usize, &Unit) + Sync),
 ) -> Result<()> {
-    let registry = crate::race::default_registry();
+    let registry = arena::race::default_registry();
     let mut i = 0;
     while i < units.len() {
         let batch = if jobs > 1 && units[i].phase() == 0 {
@@ -597,7 +597,7 @@ fn run_parallel(
     std::thread::scope(|scope| {
         for _ in 0..jobs.min(units.len()) {
             scope.spawn(|| {
-                let registry = crate::race::default_registry();
+                let registry = arena::race::default_registry();
                 let pool = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
                     Ok(p) => p,
                     Err(e) => {

@@ -10,10 +10,10 @@
 use crate::figures::{self, Figure, IntervalsFigure, WinMatrixFigure};
 use crate::leaderboard::{self, Leaderboard};
 use crate::report;
-use crate::run_dir::RunConfig;
 use crate::stats::Estimate;
-use crate::tournament;
 use anyhow::{Result, bail, ensure};
+use arena::run_dir::RunConfig;
+use arena::tournament;
 use baselines::{AgentSpec, LabeledSpec, Registry};
 use dlc::Method;
 use plotters::prelude::*;
@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 
 /// The fixed references raced in every comparison besides the trained baselines: the
 /// experiment's own.
-pub use crate::reproduce::REFERENCES;
+pub use crate::report::REFERENCES;
 /// Where `harness compare` writes its arguments (the root's manifest).
 pub const MANIFEST: &str = "compare.json";
 pub const LEADERBOARD_CSV: &str = "leaderboard.csv";
@@ -314,7 +314,7 @@ fn races_section(p: &mut crate::page::Page, out: &Path, cfg: &CompareConfig) -> 
     use crate::page::watch_button;
     let mut races = Vec::new();
     for &k in &cfg.seeds {
-        for r in crate::replay::recorded_races(&seed_dir(out, k))? {
+        for r in arena::replay::recorded_races(&seed_dir(out, k))? {
             let name = format!("s{k} race {}: {}", r.race, r.agents.join(" vs "));
             let watch = match r.replay {
                 Some(replay) => {

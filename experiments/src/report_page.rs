@@ -3,9 +3,9 @@
 //! and the races of the round robins that have replays, with the player.
 
 use crate::page::{Page, esc, figure, table, watch_button};
-use crate::run_dir::{self, RunKind};
 use crate::table::Table;
 use anyhow::Result;
+use arena::run_dir::{self, RunKind};
 use std::path::{Path, PathBuf};
 
 /// A CSV beside the page as a table (its own header and cells), if it exists.
@@ -82,7 +82,7 @@ pub fn write(dir: &Path, runs: &[PathBuf], preset: &str) -> Result<PathBuf> {
             continue;
         }
         let rel = run.strip_prefix(dir).unwrap_or(run).display().to_string();
-        for r in crate::replay::recorded_races(run)? {
+        for r in arena::replay::recorded_races(run)? {
             let Some(replay) = r.replay else {
                 continue;
             };

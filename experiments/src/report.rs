@@ -21,14 +21,16 @@
 //! the run's `baseline` meta value (default `individual`, else the first agent).
 
 use crate::figures::{self, StagePanel};
-use crate::run_dir::{self, MANIFEST, RACES_CSV, RunConfig, RunKind, SCORES_CSV};
 use crate::stats::{self, BtOptions, Estimate, Game, Scores};
 use crate::table::Table;
 use anyhow::{Context, Result, bail, ensure};
+use arena::run_dir::{self, MANIFEST, RACES_CSV, RunConfig, RunKind, SCORES_CSV};
 use arena::seeds;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
+/// The scripted references whose levels panels A–D draw (docs/protocol.md#figures).
+pub const REFERENCES: [&str; 2] = ["racer", "random"];
 /// Bootstrap replicates for ratings CIs (each replicate is one Bradley–Terry fit).
 pub const RATING_REPS: usize = 10_000;
 /// Bootstrap replicates for the CIs of eval summaries and panels.
@@ -881,7 +883,7 @@ pub fn stage_panels(cells: &PanelCells, order: &[String]) -> Vec<StagePanel> {
 /// Each panel's reference levels, in `REFERENCES` order: the agent, its level, and one row per
 /// stage (none for a flat level) of (stage, replicates, mean over them).
 fn panel_levels(levels: &PanelLevels, tag: char) -> Vec<(String, figures::Level, Vec<LevelRow>)> {
-    crate::reproduce::REFERENCES
+    REFERENCES
         .iter()
         .filter_map(|r| {
             let by_stage = levels.get(&(tag, r.to_string()))?;
@@ -998,8 +1000,8 @@ fn write_panels(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::run_dir::RunConfig;
-    use crate::{eval, tournament};
+    use arena::run_dir::RunConfig;
+    use arena::{eval, tournament};
     use baselines::{Registry, parse_labeled_list as entries_from_list};
 
     /// A reproduce-shaped tree: 2 replicates × 2 stages of tournaments and evals, scripted agents

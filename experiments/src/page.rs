@@ -3,8 +3,8 @@
 //! `file://` with no network. Its sections are HTML fragments built by the caller (`compare`,
 //! `report`); its replays (`replay.rs` files) are embedded, and `page/player.js` plays them.
 
-use crate::replay::Replay;
 use anyhow::Result;
+use arena::replay::Replay;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
