@@ -293,11 +293,13 @@ pub fn of_run(
         .collect();
     let mut rec = ReplayRecorder::new(agents.iter().map(|(l, _)| l.clone()).collect());
     let result = crate::race::run_race(registry, &agents, &job.setup, Some(&mut rec))?;
-    let got = run_dir::rows(cfg, job, &result);
+    let got = run_dir::race_bytes(cfg, job, &result)?;
     ensure!(
         &got == want,
-        "{}: race {race} rerun differs from the recorded one (recorded {want:?}, rerun {got:?}); the run was made by another version or machine",
-        csv.display()
+        "{}: race {race} rerun differs from the recorded one (recorded {:?}, rerun {:?}); the run was made by another version or machine",
+        csv.display(),
+        String::from_utf8_lossy(want),
+        String::from_utf8_lossy(&got)
     );
     rec.finish(&result)
 }
@@ -344,25 +346,17 @@ pub struct RecordedRace {
 
 /// Every recorded race of the tournament run in `dir`, in race order, with its replay if written.
 pub fn recorded_races(dir: &Path) -> Result<Vec<RecordedRace>> {
-    let head = run_dir::header(run_dir::RunKind::Tournament);
-    let col = |name: &str| {
-        head.iter()
-            .position(|h| *h == name)
-            .expect("a races.csv column")
-    };
     let csv = dir.join(run_dir::RACES_CSV);
+    let by_race = run_dir::read_complete_rows::<run_dir::RaceRow>(&csv, 2)?;
     let mut out = Vec::new();
-    for (race, cars) in run_dir::read_complete(&csv, head, 2)? {
+    for (race, cars) in by_race {
         let p = path_in(dir, race);
         out.push(RecordedRace {
             race,
-            track_seed: cars[0][col("track_seed")].clone(),
-            agents: cars.iter().map(|c| c[col("agent")].clone()).collect(),
-            scores: cars
-                .iter()
-                .map(|c| c[col("score")].parse().unwrap_or(f64::NAN))
-                .collect(),
-            winner: cars[0][col("winner")].clone(),
+            track_seed: cars[0].track_seed.to_string(),
+            agents: cars.iter().map(|c| c.agent.clone()).collect(),
+            scores: cars.iter().map(|c| c.score).collect(),
+            winner: cars[0].winner.clone(),
             replay: if p.is_file() {
                 Some(Replay::read(&p)?)
             } else {

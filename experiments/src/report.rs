@@ -22,9 +22,11 @@
 
 use crate::figures::{self, StagePanel};
 use crate::stats::{self, BtOptions, Estimate, Game, Scores};
-use crate::table::Table;
-use anyhow::{Context, Result, bail, ensure};
-use arena::run_dir::{self, MANIFEST, RACES_CSV, RunConfig, RunKind, SCORES_CSV};
+
+use anyhow::{Context, Result, ensure};
+use arena::run_dir::{
+    self, MANIFEST, Outcome, RACES_CSV, RaceRow, RunConfig, RunKind, SCORES_CSV, ScoreRow,
+};
 use arena::seeds;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -64,6 +66,45 @@ pub struct AgentSummary {
     pub mean_tiles: f64,
     pub left_playfield: usize,
     pub finished: usize,
+}
+
+impl AgentSummary {
+    fn empty(agent: &str) -> Self {
+        AgentSummary {
+            agent: agent.to_string(),
+            races: 0,
+            wins: 0,
+            draws: 0,
+            losses: 0,
+            win_ratio: 0.0,
+            mean_score: 0.0,
+            mean_tiles: 0.0,
+            left_playfield: 0,
+            finished: 0,
+        }
+    }
+
+    /// Counts one of the agent's races (sums; [`AgentSummary::finish`] turns them into means).
+    fn add(&mut self, row: &RaceRow) {
+        self.races += 1;
+        match row.outcome {
+            Outcome::Win => self.wins += 1,
+            Outcome::Draw => self.draws += 1,
+            Outcome::Loss => self.losses += 1,
+        }
+        self.mean_score += row.score;
+        self.mean_tiles += row.tiles as f64;
+        self.left_playfield += row.left_playfield as usize;
+        self.finished += row.finished as usize;
+    }
+
+    fn finish(&mut self) {
+        if self.races > 0 {
+            self.win_ratio = (self.wins as f64 + 0.5 * self.draws as f64) / self.races as f64;
+            self.mean_score /= self.races as f64;
+            self.mean_tiles /= self.races as f64;
+        }
+    }
 }
 
 /// Everything `report` derives from one tournament's `races.csv`.
@@ -114,47 +155,21 @@ pub fn summarize_tournament(dir: &Path) -> Result<TournamentSummary> {
         "{} is not a tournament run",
         dir.display()
     );
-    let t = Table::read(&dir.join(RACES_CSV))?;
+    let path = dir.join(RACES_CSV);
+    let rows: Vec<RaceRow> = run_dir::read_rows(&path)?;
     let labels: Vec<String> = config.agents.iter().map(|a| a.label.clone()).collect();
-    let idx = |name: &str, r: usize, c: usize| -> Result<usize> {
+    let idx = |name: &str, line: usize| -> Result<usize> {
         labels.iter().position(|l| l == name).with_context(|| {
             format!(
-                "{} row {}: {name} `{}` is not an agent of this run ({})",
-                t.path.display(),
-                r + 2,
-                t.rows[r][c],
+                "{} line {}: `{name}` is not an agent of this run ({})",
+                path.display(),
+                line + 2,
                 labels.join(", ")
             )
         })
     };
-    let (c_race, c_track, c_car, c_agent, c_opp, c_score, c_out, c_tiles, c_left, c_fin) = (
-        t.col("race")?,
-        t.col("track")?,
-        t.col("car")?,
-        t.col("agent")?,
-        t.col("opponent")?,
-        t.col("score")?,
-        t.col("outcome")?,
-        t.col("tiles")?,
-        t.col("left_playfield")?,
-        t.col("finished")?,
-    );
     let k = labels.len();
-    let mut acc: Vec<AgentSummary> = labels
-        .iter()
-        .map(|l| AgentSummary {
-            agent: l.clone(),
-            races: 0,
-            wins: 0,
-            draws: 0,
-            losses: 0,
-            win_ratio: 0.0,
-            mean_score: 0.0,
-            mean_tiles: 0.0,
-            left_playfield: 0,
-            finished: 0,
-        })
-        .collect();
+    let mut acc: Vec<AgentSummary> = labels.iter().map(|l| AgentSummary::empty(l)).collect();
     let mut points = vec![vec![0.0; k]; k];
     let mut games = vec![vec![0usize; k]; k];
     let mut bt_games = Vec::new();
@@ -162,53 +177,26 @@ pub fn summarize_tournament(dir: &Path) -> Result<TournamentSummary> {
     let n_tracks = config.races.div_ceil(2);
     let mut tracks = vec![vec![TrackRecord::default(); n_tracks]; k];
     let expected = config.races * config.pairings().len();
-    let mut races_seen = std::collections::BTreeSet::new();
-    for r in 0..t.rows.len() {
-        let row = &t.rows[r];
-        let i = idx(&row[c_agent], r, c_agent)?;
-        let j = idx(&row[c_opp], r, c_opp)?;
-        let s = match row[c_out].as_str() {
-            "win" => 1.0,
-            "draw" => 0.5,
-            "loss" => 0.0,
-            o => bail!(
-                "{} row {}: outcome {o:?} is not win, draw or loss",
-                t.path.display(),
-                r + 2
-            ),
-        };
-        let a = &mut acc[i];
-        a.races += 1;
-        match row[c_out].as_str() {
-            "win" => a.wins += 1,
-            "draw" => a.draws += 1,
-            _ => a.losses += 1,
-        }
-        let score = t.num(r, c_score)?;
-        a.mean_score += score;
-        let track = row[c_track]
-            .parse::<usize>()
-            .ok()
-            .filter(|&x| x < n_tracks)
-            .with_context(|| {
-                format!(
-                    "{} row {}: track {:?} is not one of the run's {n_tracks} tracks",
-                    t.path.display(),
-                    r + 2,
-                    row[c_track]
-                )
-            })?;
-        let rec = &mut tracks[i][track];
+    let mut races_seen = BTreeSet::new();
+    for (line, row) in rows.iter().enumerate() {
+        let (i, j) = (idx(&row.agent, line)?, idx(&row.opponent, line)?);
+        ensure!(
+            row.track < n_tracks,
+            "{} line {}: track {} is not one of the run's {n_tracks} tracks",
+            path.display(),
+            line + 2,
+            row.track
+        );
+        let s = row.outcome.points();
+        acc[i].add(row);
+        let rec = &mut tracks[i][row.track];
         rec.races += 1;
         rec.points += s;
-        rec.score_sum += score;
-        a.mean_tiles += t.num(r, c_tiles)?;
-        a.left_playfield += (row[c_left] == "true") as usize;
-        a.finished += (row[c_fin] == "true") as usize;
+        rec.score_sum += row.score;
         points[i][j] += s;
         games[i][j] += 1;
-        races_seen.insert(row[c_race].clone());
-        if row[c_car] == "0" {
+        races_seen.insert(row.race);
+        if row.car == 0 {
             bt_games.push(Game {
                 a: i,
                 b: j,
@@ -216,20 +204,14 @@ pub fn summarize_tournament(dir: &Path) -> Result<TournamentSummary> {
             });
         }
     }
-    ensure!(!bt_games.is_empty(), "{} has no races", t.path.display());
+    ensure!(!bt_games.is_empty(), "{} has no races", path.display());
     ensure!(
         races_seen.len() == expected,
         "{} holds {} of the run's {expected} races: finish the run first (rerun the same command to resume)",
-        t.path.display(),
+        path.display(),
         races_seen.len()
     );
-    for a in acc.iter_mut() {
-        if a.races > 0 {
-            a.win_ratio = (a.wins as f64 + 0.5 * a.draws as f64) / a.races as f64;
-            a.mean_score /= a.races as f64;
-            a.mean_tiles /= a.races as f64;
-        }
-    }
+    acc.iter_mut().for_each(AgentSummary::finish);
     let ratings = stats::bradley_terry_estimates(
         k,
         &bt_games,
@@ -436,19 +418,13 @@ pub fn summarize_eval(dir: &Path) -> Result<(RunConfig, EvalSummary, Vec<f64>)> 
         "{} is not an eval run",
         dir.display()
     );
-    let t = Table::read(&dir.join(SCORES_CSV))?;
-    let (c_score, c_fin, c_left) = (
-        t.col("score")?,
-        t.col("finished")?,
-        t.col("left_playfield")?,
-    );
-    let scores: Vec<f64> = (0..t.rows.len())
-        .map(|r| t.num(r, c_score))
-        .collect::<Result<_>>()?;
+    let path = dir.join(SCORES_CSV);
+    let rows: Vec<ScoreRow> = run_dir::read_rows(&path)?;
+    let scores: Vec<f64> = rows.iter().map(|r| r.score).collect();
     ensure!(
         scores.len() == config.races,
         "{} holds {} of {} races: finish the run first (rerun the same command to resume)",
-        t.path.display(),
+        path.display(),
         scores.len(),
         config.races
     );
@@ -463,8 +439,8 @@ pub fn summarize_eval(dir: &Path) -> Result<(RunConfig, EvalSummary, Vec<f64>)> 
         mean: est[1].1,
         median_of_means: est[2].1,
         median_race: stats::median(&scores),
-        finished: t.rows.iter().filter(|r| r[c_fin] == "true").count(),
-        left_playfield: t.rows.iter().filter(|r| r[c_left] == "true").count(),
+        finished: rows.iter().filter(|r| r.finished).count(),
+        left_playfield: rows.iter().filter(|r| r.left_playfield).count(),
     };
     Ok((config, summary, scores))
 }
@@ -1000,6 +976,7 @@ fn write_panels(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::table::Table;
     use arena::run_dir::RunConfig;
     use arena::{eval, tournament};
     use baselines::{Registry, parse_labeled_list as entries_from_list};

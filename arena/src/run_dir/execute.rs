@@ -58,8 +58,13 @@ pub fn execute(
     };
     done.retain(|race, _| *race < all.len());
     // Start the append log from exactly the complete races (drops any torn tail).
-    let existing: Vec<Vec<String>> = done.values().flatten().cloned().collect();
-    dlc::files::write_atomic(&path, &csv_bytes(Some(header), &existing)?)?;
+    let header_line = csv_bytes::<()>(Some(header), &[])?;
+    let log_of = |done: &BTreeMap<usize, Vec<u8>>| -> Vec<u8> {
+        let mut bytes = header_line.clone();
+        done.values().for_each(|b| bytes.extend_from_slice(b));
+        bytes
+    };
+    dlc::files::write_atomic(&path, &log_of(&done))?;
     let pending: Vec<&Job> = all.iter().filter(|j| !done.contains_key(&j.race)).collect();
     let what = format!("{:?} {}", cfg.kind, dir.display()).to_lowercase();
     let bar = Progress::new(&what, all.len() as u64, done.len() as u64, progress);
@@ -70,9 +75,9 @@ pub fn execute(
             .with_context(|| format!("opening {}", path.display()))?,
     );
     let start = std::time::Instant::now();
-    let new: Vec<(usize, Vec<Vec<String>>)> = pending
+    let new: Vec<(usize, Vec<u8>)> = pending
         .par_iter()
-        .map(|job| -> Result<(usize, Vec<Vec<String>>)> {
+        .map(|job| -> Result<(usize, Vec<u8>)> {
             crate::interrupt::check()?;
             let agents: Vec<(String, AgentSpec)> = job
                 .cars
@@ -83,8 +88,7 @@ pub fn execute(
                 race::run_race(registry, &agents, &job.setup, None).with_context(|| {
                     format!("race {} (track seed {})", job.race, job.setup.track_seed)
                 })?;
-            let rows = raw_csv::rows(cfg, job, &result);
-            let bytes = csv_bytes(None, &rows)?;
+            let bytes = raw_csv::race_bytes(cfg, job, &result)?;
             {
                 let mut f = log.lock().expect("log lock");
                 f.write_all(&bytes)
@@ -92,27 +96,25 @@ pub fn execute(
                 f.flush()?;
             }
             bar.inc();
-            Ok((job.race, rows))
+            Ok((job.race, bytes))
         })
         .collect::<Result<_>>()?;
     bar.finish();
     let seconds = start.elapsed().as_secs_f64();
     drop(log);
-    for (race, rows) in new.iter().cloned() {
-        done.insert(race, rows);
-    }
+    let races_run = new.len();
+    done.extend(new);
     ensure!(
         done.len() == all.len(),
         "internal: {} of {} races recorded",
         done.len(),
         all.len()
     );
-    let sorted: Vec<Vec<String>> = done.into_values().flatten().collect();
-    dlc::files::write_atomic(&path, &csv_bytes(Some(header), &sorted)?)?;
+    dlc::files::write_atomic(&path, &log_of(&done))?;
     Ok(RunOutcome {
         dir: dir.to_path_buf(),
         races_total: all.len(),
-        races_run: new.len(),
+        races_run,
         seconds,
     })
 }

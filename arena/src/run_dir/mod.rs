@@ -17,4 +17,7 @@ mod raw_csv;
 pub use config::{Job, RunConfig, RunKind};
 pub use execute::{RunOutcome, execute};
 pub use manifest::{MANIFEST, RUN_FORMAT, open_run_dir, read_config};
-pub use raw_csv::{RACES_CSV, SCORES_CSV, file_name, header, read_complete, rows};
+pub use raw_csv::{
+    Outcome, RACES_CSV, RaceRow, RawRow, SCORES_CSV, ScoreRow, file_name, header, race_bytes,
+    race_rows, read_complete, read_complete_rows, read_rows, score_rows,
+};
