@@ -12,6 +12,7 @@
 use crate::stats::{self, Estimate, Scores};
 use anyhow::{Context, Result, anyhow, ensure};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -347,32 +348,14 @@ fn draw_stage_panel<DB: DrawingBackend>(
         "panel {} has no data to plot",
         panel.tag
     );
-    let xs: Vec<f64> = summary.iter().map(|s| s.stage as f64).collect();
-    let n_stages = xs
-        .iter()
-        .map(|x| x.to_bits())
-        .collect::<std::collections::BTreeSet<_>>()
-        .len();
-    let (mut x0, mut x1) = min_max(&xs);
-    if x1 - x0 < 1e-9 {
-        x0 -= 1.0;
-        x1 += 1.0;
-    }
-    let pad = (x1 - x0) * 0.03;
-    let (y0, y1) = match panel.y_range {
-        Some(r) => r,
-        None => {
-            let ys: Vec<f64> = summary
-                .iter()
-                .flat_map(|s| [s.mean.ci[0], s.mean.ci[1], s.iqm.point, s.mean.point])
-                .chain(panel.reference)
-                .chain(panel.levels.iter().flat_map(|l| l.1.values()))
-                .collect();
-            let (lo, hi) = min_max(&ys);
-            let m = ((hi - lo) * 0.08).max(1e-6);
-            (lo - m, hi + m)
-        }
-    };
+    let StageAxes {
+        x0,
+        x1,
+        pad,
+        y0,
+        y1,
+        n_stages,
+    } = StageAxes::of(panel, summary);
     let (w, _) = area.dim_in_pixel();
     let (plot, legend) = area.split_horizontally(w.saturating_sub(170));
     let mut chart = ChartBuilder::on(&plot)
@@ -432,6 +415,101 @@ fn draw_stage_panel<DB: DrawingBackend>(
                 .map_err(pe)?;
         }
     }
+    let drawn = draw_methods(&mut chart, panel, summary)?;
+    // The levels' labels last, so no band covers them.
+    for (li, (agent, level)) in panel.levels.iter().enumerate() {
+        let ink = level_ink(li);
+        use plotters::style::text_anchor::{HPos, Pos, VPos};
+        let (_, (x, y)) = level.line(x0 - pad, x1 + pad);
+        // At the right end (the last stage, where trained curves have left the start), on the
+        // side of the line away from the panel's middle, unless that side has no room, and clear
+        // of the line's last segment.
+        let room = 0.05 * (y1 - y0);
+        let above = if y > (y0 + y1) / 2.0 {
+            y1 - y > room
+        } else {
+            y - y0 < room
+        };
+        let (lo, hi) = level.tail();
+        let at = local(
+            &plot,
+            chart.backend_coord(&(x, if above { hi } else { lo })),
+        );
+        let (dy, v) = if above {
+            (-4, VPos::Bottom)
+        } else {
+            (4, VPos::Top)
+        };
+        plot.draw(&Text::new(
+            format!("{agent} {}", tick(y)),
+            (at.0 - 6, at.1 + dy),
+            (FONT, 14)
+                .into_font()
+                .color(&ink)
+                .pos(Pos::new(HPos::Right, v)),
+        ))
+        .map_err(pe)?;
+    }
+    let seeds = summary.iter().map(|r| r.seeds).max().unwrap_or(0);
+    draw_stage_legend(&legend, panel, &drawn, seeds)
+}
+
+/// A stage panel's axes: the stages' x range with its padding, the y range, and the number of
+/// distinct stages (at most one x tick each).
+struct StageAxes {
+    x0: f64,
+    x1: f64,
+    pad: f64,
+    y0: f64,
+    y1: f64,
+    n_stages: usize,
+}
+
+impl StageAxes {
+    fn of(panel: &StagePanel, summary: &[StageSummary]) -> Self {
+        let xs: Vec<f64> = summary.iter().map(|s| s.stage as f64).collect();
+        let n_stages = xs
+            .iter()
+            .map(|x| x.to_bits())
+            .collect::<std::collections::BTreeSet<_>>()
+            .len();
+        let (mut x0, mut x1) = min_max(&xs);
+        if x1 - x0 < 1e-9 {
+            x0 -= 1.0;
+            x1 += 1.0;
+        }
+        let pad = (x1 - x0) * 0.03;
+        let (y0, y1) = match panel.y_range {
+            Some(r) => r,
+            None => {
+                let ys: Vec<f64> = summary
+                    .iter()
+                    .flat_map(|s| [s.mean.ci[0], s.mean.ci[1], s.iqm.point, s.mean.point])
+                    .chain(panel.reference)
+                    .chain(panel.levels.iter().flat_map(|l| l.1.values()))
+                    .collect();
+                let (lo, hi) = min_max(&ys);
+                let m = ((hi - lo) * 0.08).max(1e-6);
+                (lo - m, hi + m)
+            }
+        };
+        StageAxes {
+            x0,
+            x1,
+            pad,
+            y0,
+            y1,
+            n_stages,
+        }
+    }
+}
+
+/// Each method's CI band, mean line and IQM markers; returns the methods drawn with their colours.
+fn draw_methods<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    panel: &StagePanel,
+    summary: &[StageSummary],
+) -> Result<Vec<(String, RGBColor)>> {
     let mut drawn = Vec::new();
     for (mi, (method, _)) in panel.series.iter().enumerate() {
         let color = panel.color(mi);
@@ -468,44 +546,20 @@ fn draw_stage_panel<DB: DrawingBackend>(
             }))
             .map_err(pe)?;
     }
-    // The levels' labels last, so no band covers them.
-    for (li, (agent, level)) in panel.levels.iter().enumerate() {
-        let ink = level_ink(li);
-        use plotters::style::text_anchor::{HPos, Pos, VPos};
-        let (_, (x, y)) = level.line(x0 - pad, x1 + pad);
-        // At the right end (the last stage, where trained curves have left the start), on the
-        // side of the line away from the panel's middle, unless that side has no room, and clear
-        // of the line's last segment.
-        let room = 0.05 * (y1 - y0);
-        let above = if y > (y0 + y1) / 2.0 {
-            y1 - y > room
-        } else {
-            y - y0 < room
-        };
-        let (lo, hi) = level.tail();
-        let at = local(
-            &plot,
-            chart.backend_coord(&(x, if above { hi } else { lo })),
-        );
-        let (dy, v) = if above {
-            (-4, VPos::Bottom)
-        } else {
-            (4, VPos::Top)
-        };
-        plot.draw(&Text::new(
-            format!("{agent} {}", tick(y)),
-            (at.0 - 6, at.1 + dy),
-            (FONT, 14)
-                .into_font()
-                .color(&ink)
-                .pos(Pos::new(HPos::Right, v)),
-        ))
-        .map_err(pe)?;
-    }
-    // Legend beside the plot, so it never hides data.
+    Ok(drawn)
+}
+
+/// A stage panel's legend, beside the plot so it never hides data: the methods, the line, band and
+/// marker conventions, and the reference levels.
+fn draw_stage_legend<DB: DrawingBackend>(
+    legend: &DrawingArea<DB, Shift>,
+    panel: &StagePanel,
+    drawn: &[(String, RGBColor)],
+    seeds: usize,
+) -> Result<()> {
     let text = (FONT, 15).into_font();
     let mut y = 70;
-    for (method, color) in &drawn {
+    for (method, color) in drawn {
         legend
             .draw(&Rectangle::new(
                 [(4, y - 7), (30, y + 7)],
@@ -534,7 +588,6 @@ fn draw_stage_panel<DB: DrawingBackend>(
     legend
         .draw(&Text::new("band: 95% CI", (4, y + 14), text.clone()))
         .map_err(pe)?;
-    let seeds = summary.iter().map(|r| r.seeds).max().unwrap_or(0);
     legend
         .draw(&Text::new(
             format!("  over {seeds} seed(s)"),

@@ -55,8 +55,30 @@ pub(crate) fn write_csv(path: &Path, header: &[String], rows: &[Vec<String>]) ->
     dlc::files::write_atomic(path, &bytes)
 }
 
+/// Typed rows as a CSV (the header is the struct's field names); returns the path written.
+pub(crate) fn write_rows<R: serde::Serialize>(path: &Path, rows: &[R]) -> Result<PathBuf> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r)?;
+    }
+    let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))?;
+    dlc::files::write_atomic(path, &bytes)?;
+    Ok(path.to_path_buf())
+}
+
+/// A summary number: six decimals.
 fn f(x: f64) -> String {
     format!("{x:.6}")
+}
+
+/// [`f`]'s form for a typed row's field (`#[serde(serialize_with = "six")]`).
+fn six<S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+    s.collect_str(&format_args!("{x:.6}"))
+}
+
+/// A float in Rust's shortest round-trip form, for a typed row's field.
+fn display<S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+    s.collect_str(x)
 }
 
 /// Rebuilds one run directory's summaries and figures.

@@ -1,12 +1,13 @@
 //! A tournament run's summary: per-agent numbers, the pairwise win matrix, per-track records and
 //! Bradley–Terry ratings, and the files `report` writes from them.
 
-use super::{RATING_REPS, f, write_csv};
-use crate::figures::{self};
+use super::{RATING_REPS, display, f, six, write_csv, write_rows};
+use crate::figures;
 use crate::stats::{self, BtOptions, Estimate, Game};
 use anyhow::{Context, Result, ensure};
 use arena::run_dir::{self, Outcome, RACES_CSV, RaceRow, RunConfig, RunKind};
 use arena::seeds;
+use serde::Serialize;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
@@ -253,52 +254,64 @@ pub fn write_tournament(dir: &Path, s: &TournamentSummary) -> Result<Vec<PathBuf
     let p = dir.join("summary.csv");
     write_csv(&p, &header, &rows)?;
     out.push(p);
-    let wm_header: Vec<String> = ["agent", "opponent", "races", "points", "win_ratio"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-    let wm_rows: Vec<Vec<String>> = (0..k)
+    let wm_rows: Vec<WinMatrixRow> = (0..k)
         .flat_map(|i| (0..k).map(move |j| (i, j)))
         .filter(|&(i, j)| s.games[i][j] > 0)
-        .map(|(i, j)| {
-            vec![
-                s.labels[i].clone(),
-                s.labels[j].clone(),
-                s.games[i][j].to_string(),
-                s.points[i][j].to_string(),
-                f(s.win_ratio(i, j).unwrap()),
-            ]
+        .map(|(i, j)| WinMatrixRow {
+            agent: &s.labels[i],
+            opponent: &s.labels[j],
+            races: s.games[i][j],
+            points: s.points[i][j],
+            win_ratio: s.win_ratio(i, j).unwrap(),
         })
         .collect();
-    let p = dir.join("win_matrix.csv");
-    write_csv(&p, &wm_header, &wm_rows)?;
-    out.push(p);
-    let r_header: Vec<String> = [
-        "agent",
-        "rating",
-        "ci_low",
-        "ci_high",
-        "bootstrap_reps",
-        "prior_draws",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    let r_rows: Vec<Vec<String>> = (0..k)
-        .map(|i| {
-            vec![
-                s.labels[i].clone(),
-                f(s.ratings[i].point),
-                f(s.ratings[i].ci[0]),
-                f(s.ratings[i].ci[1]),
-                RATING_REPS.to_string(),
-                BtOptions::default().prior_draws.to_string(),
-            ]
+    out.push(write_rows(&dir.join("win_matrix.csv"), &wm_rows)?);
+    let r_rows: Vec<RatingRow> = (0..k)
+        .map(|i| RatingRow {
+            agent: &s.labels[i],
+            rating: s.ratings[i].point,
+            ci_low: s.ratings[i].ci[0],
+            ci_high: s.ratings[i].ci[1],
+            bootstrap_reps: RATING_REPS,
+            prior_draws: BtOptions::default().prior_draws,
         })
         .collect();
-    let p = dir.join("ratings.csv");
-    write_csv(&p, &r_header, &r_rows)?;
-    out.push(p);
+    out.push(write_rows(&dir.join("ratings.csv"), &r_rows)?);
+    out.extend(tournament_figures(dir, s)?);
+    Ok(out)
+}
+
+/// A line of `win_matrix.csv`: one ordered pairing.
+#[derive(Serialize)]
+struct WinMatrixRow<'a> {
+    agent: &'a str,
+    opponent: &'a str,
+    races: usize,
+    #[serde(serialize_with = "display")]
+    points: f64,
+    #[serde(serialize_with = "six")]
+    win_ratio: f64,
+}
+
+/// A line of `ratings.csv`: an agent's Bradley–Terry rating (Elo scale) and its bootstrap CI.
+#[derive(Serialize)]
+struct RatingRow<'a> {
+    agent: &'a str,
+    #[serde(serialize_with = "six")]
+    rating: f64,
+    #[serde(serialize_with = "six")]
+    ci_low: f64,
+    #[serde(serialize_with = "six")]
+    ci_high: f64,
+    bootstrap_reps: usize,
+    #[serde(serialize_with = "display")]
+    prior_draws: f64,
+}
+
+/// A tournament's win matrix and ratings figures.
+fn tournament_figures(dir: &Path, s: &TournamentSummary) -> Result<Vec<PathBuf>> {
+    let k = s.labels.len();
+    let mut out = Vec::new();
     let preset = preset_of(&s.config);
     let ratio: Vec<Vec<Option<f64>>> = (0..k)
         .map(|i| (0..k).map(|j| s.win_ratio(i, j)).collect())
