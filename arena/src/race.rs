@@ -109,6 +109,36 @@ pub trait FrameSink {
     fn frame(&mut self, env: &MultiCarRacing) -> Result<()>;
 }
 
+impl RaceSetup {
+    /// The env a race of `num_agents` cars runs in; `pixels` renders observations.
+    fn env_config(&self, num_agents: usize, pixels: bool) -> EnvConfig {
+        EnvConfig {
+            num_agents,
+            direction: match self.direction {
+                DirectionChoice::Cw => Direction::Cw,
+                _ => Direction::Ccw,
+            },
+            use_random_direction: self.direction == DirectionChoice::Random,
+            start_order: match self.start_order {
+                StartChoice::Identity => StartOrder::Identity,
+                StartChoice::Random => StartOrder::Random,
+            },
+            max_episode_steps: self.max_steps,
+            render_observations: pixels,
+            ..EnvConfig::default()
+        }
+    }
+}
+
+/// The car whose action the env refused, if the error is about one.
+fn refused_car(e: &env::EnvError) -> Option<usize> {
+    match e {
+        env::EnvError::ActionOutOfRange { car, .. }
+        | env::EnvError::NonFiniteAction { car, .. } => Some(*car),
+        _ => None,
+    }
+}
+
 /// Runs one race: `agents[i]` drives car i. Builds fresh agents from `registry`.
 pub fn run_race(
     registry: &Registry,
@@ -132,21 +162,7 @@ pub fn run_race(
         .collect::<Result<_, _>>()
         .map_err(anyhow::Error::from)?;
     let pixels = sink.is_some() || built.iter().any(|a| a.uses_pixels());
-    let config = EnvConfig {
-        num_agents: agents.len(),
-        direction: match setup.direction {
-            DirectionChoice::Cw => Direction::Cw,
-            _ => Direction::Ccw,
-        },
-        use_random_direction: setup.direction == DirectionChoice::Random,
-        start_order: match setup.start_order {
-            StartChoice::Identity => StartOrder::Identity,
-            StartChoice::Random => StartOrder::Random,
-        },
-        max_episode_steps: setup.max_steps,
-        render_observations: pixels,
-        ..EnvConfig::default()
-    };
+    let config = setup.env_config(agents.len(), pixels);
     let mut env = MultiCarRacing::new(config).context("creating the env")?;
     let mut obs = env
         .reset(Some(setup.track_seed))
@@ -161,16 +177,14 @@ pub fn run_race(
         )
     };
     for (i, a) in built.iter_mut().enumerate() {
-        a.try_reset(
-            setup.agent_seeds[i],
-            &RaceInfo {
-                car: i,
-                num_agents: agents.len(),
-                track: &track,
-                direction,
-            },
-        )
-        .with_context(|| at(i, 0))?;
+        let info = RaceInfo {
+            car: i,
+            num_agents: agents.len(),
+            track: &track,
+            direction,
+        };
+        a.try_reset(setup.agent_seeds[i], &info)
+            .with_context(|| at(i, 0))?;
     }
     let uses_state: Vec<bool> = built.iter().map(|a| a.uses_state()).collect();
     let mut sink = sink;
@@ -202,16 +216,9 @@ pub fn run_race(
             })
             .collect::<Result<_>>()?;
         // An action the env refuses is the agent's: the error names it, its car and the step.
-        let r = env.step(&actions).map_err(|e| {
-            let car = match &e {
-                env::EnvError::ActionOutOfRange { car, .. }
-                | env::EnvError::NonFiniteAction { car, .. } => Some(*car),
-                _ => None,
-            };
-            match car {
-                Some(c) => anyhow::Error::from(e).context(at(c, steps + 1)),
-                None => anyhow::Error::from(e).context("stepping the env"),
-            }
+        let r = env.step(&actions).map_err(|e| match refused_car(&e) {
+            Some(c) => anyhow::Error::from(e).context(at(c, steps + 1)),
+            None => anyhow::Error::from(e).context("stepping the env"),
         })?;
         prev_actions = actions;
         for i in 0..n {
@@ -232,17 +239,15 @@ pub fn run_race(
     }
     let final_state = env.state();
     let w = winner(&returns);
-    let cars = (0..n)
-        .map(|i| CarResult {
-            agent: agents[i].0.clone(),
-            total_reward: returns[i],
-            env_score: env_score[i],
-            tiles: tiles[i],
-            left_playfield: left[i],
-            finished: tiles[i] == track.n_tiles(),
-            start_slot: final_state.cars[i].start_slot,
-        })
-        .collect();
+    let cars = (0..n).map(|i| CarResult {
+        agent: agents[i].0.clone(),
+        total_reward: returns[i],
+        env_score: env_score[i],
+        tiles: tiles[i],
+        left_playfield: left[i],
+        finished: tiles[i] == track.n_tiles(),
+        start_slot: final_state.cars[i].start_slot,
+    });
     Ok(RaceResult {
         steps,
         winner: w,
@@ -250,7 +255,7 @@ pub fn run_race(
         direction,
         n_tiles: track.n_tiles(),
         track_seed: setup.track_seed,
-        cars,
+        cars: cars.collect(),
     })
 }
 

@@ -126,6 +126,25 @@ pub fn imagine(
         recon[0].push(to_u8(&dec[..x], s));
         recon[1].push(to_u8(&dec[x..2 * x], s));
     }
+    Ok(compose(
+        [&ep.obs[0], &ep.obs[1]],
+        &recon,
+        s,
+        context,
+        c.method,
+    ))
+}
+
+/// The figure: 4 rows (car 1's true frames and its model's, then car 2's) × the steps, each tile
+/// scaled to about 64 px, with a red bar over the open-loop columns after `context`.
+fn compose(
+    truth: [&[Vec<u8>]; 2],
+    recon: &[Vec<Vec<u8>>; 2],
+    s: usize,
+    context: usize,
+    method: Method,
+) -> Image {
+    let steps = recon[0].len();
     // Compose: 4 rows × steps columns, each tile s×s scaled to 64 px-ish, 2 px gaps.
     let scale = (64 / s).max(1);
     let tile = s * scale;
@@ -134,9 +153,9 @@ pub fn imagine(
     let height = 4 * (tile + gap) + gap + 4;
     let mut rgb = vec![255u8; width * height * 3];
     let rows: [&dyn Fn(usize) -> Vec<u8>; 4] = [
-        &|t| ep.obs[0][t].clone(),
+        &|t| truth[0][t].clone(),
         &|t| recon[0][t].clone(),
-        &|t| ep.obs[1][t].clone(),
+        &|t| truth[1][t].clone(),
         &|t| recon[1][t].clone(),
     ];
     for (r, f) in rows.iter().enumerate() {
@@ -159,7 +178,7 @@ pub fn imagine(
             rgb[(y * width + x) * 3..(y * width + x) * 3 + 3].copy_from_slice(&[220, 30, 30]);
         }
     }
-    let opponent = match c.method {
+    let opponent = match method {
         Method::Individual => "car 2 as its own model predicts it",
         Method::Joint | Method::Dlc => "car 2 as car 1's model predicts it",
     };
@@ -173,12 +192,12 @@ pub fn imagine(
     .enumerate()
     .map(|(r, l)| (4 + gap + r * (tile + gap), l.to_string()))
     .collect();
-    Ok(Image {
+    Image {
         width,
         height,
         rgb,
         rows,
         tile,
         open_loop_x: x_open,
-    })
+    }
 }

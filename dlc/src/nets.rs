@@ -253,9 +253,7 @@ pub fn tensor4(data: Vec<f32>, shape: [usize; 4], d: &Device) -> Tensor<4> {
     Tensor::from_data(TensorData::new(data, shape), d)
 }
 
-pub fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
-    t.into_data().try_into_vec_as::<f32>().expect("f32 tensor")
-}
+pub use crate::kernels::to_vec;
 
 pub fn scalar(t: Tensor<1>) -> f64 {
     t.into_scalar::<f32>() as f64

@@ -1,15 +1,57 @@
 //! The data-parallel train step (config `grad_shards`, `docs/dlc.md#determinism`): the batch's
 //! sequences split into shards whose forward and backward passes run on rayon threads, their
-//! gradients summed in shard order, so the result depends on the shard count, never on the threads.
+//! gradients summed in shard order, so the result depends on the shard count, never on the threads;
+//! then the three optimizers' updates.
 
 use crate::model::Nets;
 use crate::nets::scalar;
 use crate::replay::Batch;
 use crate::seeds::Rng;
-use crate::train::{Behaviour, Losses, Representation, StepNoise, Trainer};
+use crate::train::{Behaviour, Losses, Representation, StepMetrics, StepNoise, Trainer};
 use burn::optim::GradientsParams;
 
 impl Trainer {
+    /// One train step on `batch`: model update, then behaviour update (`docs/dlc.md#training-loop`),
+    /// on the gradients of [`Trainer::gradients`].
+    pub fn train_step(&mut self, batch: &Batch, rng: &mut Rng) -> StepMetrics {
+        let every = self.cfg.value_target_every as u64;
+        if every > 0 && self.steps.is_multiple_of(every) {
+            self.refresh_value_target();
+        }
+        let grads = self.gradients(batch, rng);
+        let losses = grads.losses(self);
+        let StepGrads {
+            world: g_world,
+            value: g_value,
+            actor: g_actor,
+            ..
+        } = grads;
+        let (world, gw) = self.opt_model.step(self.nets.world.clone(), g_world);
+        let (value, gv) = self.opt_value.step(self.nets.value.clone(), g_value);
+        let (actor, ga) = if self.steps < self.cfg.actor_warmup as u64 {
+            // Warm-up (config `actor_warmup`): the actor's gradient is computed but not applied, and
+            // its optimizer state stays untouched.
+            (
+                self.nets.actor.clone(),
+                crate::optim::global_norm(&self.nets.actor, &g_actor),
+            )
+        } else {
+            self.opt_actor.step(self.nets.actor.clone(), g_actor)
+        };
+        self.nets = Nets {
+            world,
+            value,
+            actor,
+        };
+        self.steps += 1;
+        StepMetrics {
+            losses,
+            model_grad_norm: gw,
+            actor_grad_norm: ga,
+            value_grad_norm: gv,
+        }
+    }
+
     /// The gradients of one train step's objective on `batch` (what [`Trainer::train_step`]
     /// applies), the batch split into `grad_shards` data-parallel shards.
     ///

@@ -1,6 +1,7 @@
-//! One train step (`docs/dlc.md#representation-learning`, `docs/dlc.md#behaviour-learning`):
-//! representation learning on a replay batch, then behaviour learning by imagined self-play from every
-//! posterior state, with three Adam optimizers.
+//! One train step's objective (`docs/dlc.md#representation-learning`,
+//! `docs/dlc.md#behaviour-learning`): representation learning on a replay batch, then behaviour
+//! learning by imagined self-play from every posterior state, for three Adam optimizers (the step
+//! itself, its gradients and their updates, is `shards.rs`).
 //!
 //! One forward pass builds all three losses and one backward pass computes every gradient. The groups
 //! stay disjoint because imagination runs through *frozen* copies of the RSSM, reward and value models
@@ -16,7 +17,6 @@ use crate::optim::Adam;
 use crate::replay::Batch;
 use crate::rssm::{ACT, State};
 use crate::seeds::Rng;
-use crate::shards::StepGrads;
 use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
@@ -313,51 +313,54 @@ impl Trainer {
             burn::tensor::TensorData::new(batch.rewards.clone(), [2, l * b]),
             d,
         );
-        let lb = (l * b) as f64;
-        // Per-combination image and reward losses: sum over agents and pixels, mean over time and batch.
-        let (mut recs, mut rews) = (vec![], vec![]);
-        if n == 2 {
-            // The squared error of all combinations at once, reduced per combination before the
-            // combinations are split: narrowing the full decoder output per combination costs a
-            // full-size zero-filled gradient per combination in the backward pass.
-            let dec5: Tensor<4> = dec.reshape([2, l, nc, b * x]);
-            let tgt5: Tensor<4> = tgt_img.reshape([2, l, 1, b * x]);
-            let per_combo: Tensor<1> = (dec5 - tgt5)
-                .powi_scalar(2)
-                .sum_dim(3)
-                .sum_dim(1)
-                .sum_dim(0)
-                .reshape([nc])
-                .mul_scalar(0.5 / lb);
-            let rew4: Tensor<3> = rew.reshape([2, l, nc * b]);
-            for ci in 0..nc {
-                recs.push(per_combo.clone().narrow(0, ci, 1));
-                let rc: Tensor<2> = rew4
-                    .clone()
-                    .reshape([2, l, nc, b])
-                    .narrow(2, ci, 1)
-                    .reshape([2, l * b]);
-                rews.push(
-                    (rc - tgt_rew.clone())
-                        .powi_scalar(2)
-                        .sum()
-                        .mul_scalar(0.5 / lb),
-                );
+        let (recs, rews) = reconstruction_losses(dec, rew, tgt_img, tgt_rew, n, nc, [l, b, x]);
+        let (model_loss, image_loss, reward_loss, kl) =
+            self.weighted_losses(&weights, &recs, &rews, &kl_g, kl_free, n);
+        let image_loss_pred =
+            (nc == 3).then(|| (recs[1].clone() + recs[2].clone()).mul_scalar(0.5));
+        // Imagination starts from every posterior state of combination (z¹, z²): rows (t, combo, b).
+        let starts = if n == 2 && nc > 1 {
+            let pick = |t: Tensor<2>| -> Tensor<2> {
+                let k = t.dims()[1];
+                t.reshape([l, nc, b, k]).narrow(1, 0, 1).reshape([l * b, k])
+            };
+            State {
+                deter: pick(post.deter),
+                stoch: pick(post.stoch),
+                mean: pick(post.mean),
+                std: pick(post.std),
             }
         } else {
-            let dc: Tensor<3> = dec
-                .reshape([l, 2, b * x])
-                .swap_dims(0, 1)
-                .reshape([2, l * b, x]);
-            // Rows first, then their sum: a row is reduced in one fixed order, while burn-flex sums a
-            // whole tensor of ≥ 4M elements in parallel chunks whose grouping varies run to run.
-            let per_row: Tensor<3> = (dc - tgt_img).powi_scalar(2).sum_dim(2);
-            recs.push(per_row.sum().mul_scalar(0.5 / lb));
-            let rc: Tensor<2> = rew.reshape([l, 2, b]).swap_dims(0, 1).reshape([2, l * b]);
-            rews.push((rc - tgt_rew).powi_scalar(2).sum().mul_scalar(0.5 / lb));
+            post
+        };
+        Representation {
+            model_loss,
+            image_loss,
+            reward_loss,
+            kl,
+            image_loss_pred,
+            starts,
+            recs,
+            rews,
+            kl_groups: kl_g,
         }
+    }
+
+    /// The model loss and the logged image, reward and KL losses: combination `ci`'s terms
+    /// weighted by `weights[ci]` (the logged ones by their share), or the one group's as they are.
+    fn weighted_losses(
+        &self,
+        weights: &[f64],
+        recs: &[Tensor<1>],
+        rews: &[Tensor<1>],
+        kl_g: &Tensor<1>,
+        kl_free: Tensor<1>,
+        n: usize,
+    ) -> (Tensor<1>, Tensor<1>, Tensor<1>, Tensor<1>) {
+        let (c, d) = (&self.cfg, &self.device);
+        let nc = weights.len();
         let wsum: f64 = weights.iter().sum();
-        let (model_loss, image_loss, reward_loss, kl) = if n == 2 {
+        if n == 2 {
             let mut total: Option<Tensor<1>> = None;
             let mut im: Option<Tensor<1>> = None;
             let mut rw: Option<Tensor<1>> = None;
@@ -396,34 +399,6 @@ impl Trainer {
         } else {
             let total = recs[0].clone() + rews[0].clone() + kl_free.sum().mul_scalar(c.kl_scale);
             (total, recs[0].clone(), rews[0].clone(), kl_g.clone().sum())
-        };
-        let image_loss_pred =
-            (nc == 3).then(|| (recs[1].clone() + recs[2].clone()).mul_scalar(0.5));
-        // Imagination starts from every posterior state of combination (z¹, z²): rows (t, combo, b).
-        let starts = if n == 2 && nc > 1 {
-            let pick = |t: Tensor<2>| -> Tensor<2> {
-                let k = t.dims()[1];
-                t.reshape([l, nc, b, k]).narrow(1, 0, 1).reshape([l * b, k])
-            };
-            State {
-                deter: pick(post.deter),
-                stoch: pick(post.stoch),
-                mean: pick(post.mean),
-                std: pick(post.std),
-            }
-        } else {
-            post
-        };
-        Representation {
-            model_loss,
-            image_loss,
-            reward_loss,
-            kl,
-            image_loss_pred,
-            starts,
-            recs,
-            rews,
-            kl_groups: kl_g,
         }
     }
 
@@ -558,45 +533,62 @@ impl Trainer {
             imag_reward: mean_all(r.detach()),
         }
     }
+}
 
-    /// One train step on `batch`: model update, then behaviour update (`docs/dlc.md#training-loop`),
-    /// on the gradients of [`Trainer::gradients`].
-    pub fn train_step(&mut self, batch: &Batch, rng: &mut Rng) -> StepMetrics {
-        let every = self.cfg.value_target_every as u64;
-        if every > 0 && self.steps.is_multiple_of(every) {
-            self.refresh_value_target();
+/// Per-combination image and reward losses (paper Eq. 2's reconstruction terms): sums over agents
+/// and pixels, means over time and batch. `dec` and `rew` are the decoder's and reward head's
+/// outputs for every agent feature row; `lbx` is [L, B, 3·S·S].
+fn reconstruction_losses(
+    dec: Tensor<2>,
+    rew: Tensor<1>,
+    tgt_img: Tensor<3>,
+    tgt_rew: Tensor<2>,
+    n: usize,
+    nc: usize,
+    [l, b, x]: [usize; 3],
+) -> (Vec<Tensor<1>>, Vec<Tensor<1>>) {
+    let lb = (l * b) as f64;
+    // Per-combination image and reward losses: sum over agents and pixels, mean over time and batch.
+    let (mut recs, mut rews) = (vec![], vec![]);
+    if n == 2 {
+        // The squared error of all combinations at once, reduced per combination before the
+        // combinations are split: narrowing the full decoder output per combination costs a
+        // full-size zero-filled gradient per combination in the backward pass.
+        let dec5: Tensor<4> = dec.reshape([2, l, nc, b * x]);
+        let tgt5: Tensor<4> = tgt_img.reshape([2, l, 1, b * x]);
+        let per_combo: Tensor<1> = (dec5 - tgt5)
+            .powi_scalar(2)
+            .sum_dim(3)
+            .sum_dim(1)
+            .sum_dim(0)
+            .reshape([nc])
+            .mul_scalar(0.5 / lb);
+        let rew4: Tensor<3> = rew.reshape([2, l, nc * b]);
+        for ci in 0..nc {
+            recs.push(per_combo.clone().narrow(0, ci, 1));
+            let rc: Tensor<2> = rew4
+                .clone()
+                .reshape([2, l, nc, b])
+                .narrow(2, ci, 1)
+                .reshape([2, l * b]);
+            rews.push(
+                (rc - tgt_rew.clone())
+                    .powi_scalar(2)
+                    .sum()
+                    .mul_scalar(0.5 / lb),
+            );
         }
-        let grads = self.gradients(batch, rng);
-        let losses = grads.losses(self);
-        let StepGrads {
-            world: g_world,
-            value: g_value,
-            actor: g_actor,
-            ..
-        } = grads;
-        let (world, gw) = self.opt_model.step(self.nets.world.clone(), g_world);
-        let (value, gv) = self.opt_value.step(self.nets.value.clone(), g_value);
-        let (actor, ga) = if self.steps < self.cfg.actor_warmup as u64 {
-            // Warm-up (config `actor_warmup`): the actor's gradient is computed but not applied, and
-            // its optimizer state stays untouched.
-            (
-                self.nets.actor.clone(),
-                crate::optim::global_norm(&self.nets.actor, &g_actor),
-            )
-        } else {
-            self.opt_actor.step(self.nets.actor.clone(), g_actor)
-        };
-        self.nets = Nets {
-            world,
-            value,
-            actor,
-        };
-        self.steps += 1;
-        StepMetrics {
-            losses,
-            model_grad_norm: gw,
-            actor_grad_norm: ga,
-            value_grad_norm: gv,
-        }
+    } else {
+        let dc: Tensor<3> = dec
+            .reshape([l, 2, b * x])
+            .swap_dims(0, 1)
+            .reshape([2, l * b, x]);
+        // Rows first, then their sum: a row is reduced in one fixed order, while burn-flex sums a
+        // whole tensor of ≥ 4M elements in parallel chunks whose grouping varies run to run.
+        let per_row: Tensor<3> = (dc - tgt_img).powi_scalar(2).sum_dim(2);
+        recs.push(per_row.sum().mul_scalar(0.5 / lb));
+        let rc: Tensor<2> = rew.reshape([l, 2, b]).swap_dims(0, 1).reshape([2, l * b]);
+        rews.push((rc - tgt_rew).powi_scalar(2).sum().mul_scalar(0.5 / lb));
     }
+    (recs, rews)
 }

@@ -21,7 +21,7 @@ use crate::files;
 use crate::replay::{Episode, Replay, downsample};
 use crate::rssm::ACT;
 use crate::seeds::{Rng, derive};
-use crate::train::{Losses, Trainer};
+use crate::train::{Losses, StepMetrics, Trainer};
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -436,65 +436,9 @@ pub fn train(
     }
     let t_start = Instant::now();
     let (mut tr, mut meta, mut replay) = if resume_path.exists() {
-        let (tr, meta) = checkpoint::load_trainer(&resume_path, Some(cfg), &device)?;
-        let mut replay = Replay::new(cfg.replay_races);
-        for name in &meta.episodes {
-            replay.add(checkpoint::load_episode(&out.join(name))?);
-        }
-        if meta.races_done >= cfg.races {
-            stages_present(out, cfg, meta.races_done)?;
-        }
-        if opts.progress && meta.races_done >= cfg.races {
-            eprintln!(
-                "{}: already done ({} races)",
-                out.display(),
-                meta.races_done
-            );
-        } else if opts.progress {
-            eprintln!(
-                "resuming {} after {} races from {}",
-                out.display(),
-                meta.races_done,
-                resume_path.display()
-            );
-        }
-        (tr, meta, replay)
+        resume(out, cfg, &resume_path, &device, opts.progress)?
     } else {
-        let tr = Trainer::new(cfg.clone(), device.clone());
-        let mut replay = Replay::new(cfg.replay_races);
-        let mut episodes = vec![];
-        let mut env_steps = 0;
-        for k in 0..cfg.prefill_races {
-            let mut rng = Rng::derived(cfg.seed, "prefill", k as u64);
-            let (ep, _, n) = run_race(
-                cfg,
-                envr.as_mut(),
-                Driver::Random,
-                derive(cfg.seed, "prefill-track", k as u64),
-                &mut rng,
-            )?;
-            env_steps += n;
-            let name = format!("episodes/prefill-{k:04}.ep");
-            checkpoint::save_episode(&out.join(&name), &ep)?;
-            replay.add(ep);
-            episodes.push(name);
-        }
-        let meta = CheckpointMeta {
-            config: cfg.clone(),
-            races_done: 0,
-            env_steps,
-            train_steps: 0,
-            wall_s: 0.0,
-            rows: vec![],
-            episodes,
-            shapes: Default::default(),
-            adam_t: [0; 3],
-            adam_has: Default::default(),
-        };
-        // Stage 0: the untrained agent (docs/protocol.md: stages start at 0 races).
-        checkpoint::save_stage(&ck_dir, &meta, &tr)?;
-        checkpoint::save_checkpoint(&resume_path, &meta, &tr)?;
-        (tr, meta, replay)
+        start(out, cfg, &ck_dir, &device, envr.as_mut())?
     };
     let wall0 = meta.wall_s;
     write_csv(&out.join("train.csv"), &meta.rows)?;
@@ -521,27 +465,7 @@ pub fn train(
         meta.episodes.push(name);
         let keep = meta.episodes.len().saturating_sub(cfg.replay_races);
         meta.episodes.drain(..keep);
-        let mut sample_rng = Rng::derived(cfg.seed, "sample", race as u64);
-        let mut noise_rng = Rng::derived(cfg.seed, "noise", race as u64);
-        let mut ms = Vec::with_capacity(cfg.train_steps);
-        for _ in 0..cfg.train_steps {
-            let batch = replay.sample(cfg.batch, cfg.seq_len, &mut sample_rng);
-            let m = tr.train_step(&batch, &mut noise_rng);
-            let losses = [
-                ("model", m.losses.model_loss),
-                ("actor", m.losses.actor_loss),
-                ("value", m.losses.value_loss),
-            ];
-            if let Some((name, v)) = losses.iter().find(|(_, v)| !v.is_finite()) {
-                bail!(
-                    "training diverged: the {name} loss is {v} at train step {} (race {}); the checkpoints in {} are intact, but a rerun is deterministic and diverges again: train with lower learning rates (--set actor_lr=...) or another seed into a new --out",
-                    tr.steps,
-                    race + 1,
-                    ck_dir.display()
-                );
-            }
-            ms.push(m);
-        }
+        let ms = train_steps(cfg, &mut tr, &replay, race, &ck_dir)?;
         meta.train_steps = tr.steps;
         meta.races_done += 1;
         meta.wall_s = wall0 + t_start.elapsed().as_secs_f64();
@@ -592,4 +516,117 @@ pub fn train(
         env_steps: meta.env_steps,
         train_steps: meta.train_steps,
     })
+}
+
+/// Reloads an interrupted training from its resume checkpoint: the trainer, its metadata and the
+/// replay buffer's episodes.
+fn resume(
+    out: &Path,
+    cfg: &DlcConfig,
+    resume_path: &Path,
+    device: &burn::tensor::Device,
+    progress: bool,
+) -> Result<(Trainer, CheckpointMeta, Replay)> {
+    let (tr, meta) = checkpoint::load_trainer(resume_path, Some(cfg), device)?;
+    let mut replay = Replay::new(cfg.replay_races);
+    for name in &meta.episodes {
+        replay.add(checkpoint::load_episode(&out.join(name))?);
+    }
+    if meta.races_done >= cfg.races {
+        stages_present(out, cfg, meta.races_done)?;
+    }
+    if progress && meta.races_done >= cfg.races {
+        eprintln!(
+            "{}: already done ({} races)",
+            out.display(),
+            meta.races_done
+        );
+    } else if progress {
+        eprintln!(
+            "resuming {} after {} races from {}",
+            out.display(),
+            meta.races_done,
+            resume_path.display()
+        );
+    }
+    Ok((tr, meta, replay))
+}
+
+/// Starts a training: the untrained trainer, the random prefill races in the replay buffer, and
+/// stage 0 and the first resume checkpoint written.
+fn start(
+    out: &Path,
+    cfg: &DlcConfig,
+    ck_dir: &Path,
+    device: &burn::tensor::Device,
+    envr: &mut dyn RaceEnv,
+) -> Result<(Trainer, CheckpointMeta, Replay)> {
+    let tr = Trainer::new(cfg.clone(), device.clone());
+    let mut replay = Replay::new(cfg.replay_races);
+    let mut episodes = vec![];
+    let mut env_steps = 0;
+    for k in 0..cfg.prefill_races {
+        let mut rng = Rng::derived(cfg.seed, "prefill", k as u64);
+        let (ep, _, n) = run_race(
+            cfg,
+            envr,
+            Driver::Random,
+            derive(cfg.seed, "prefill-track", k as u64),
+            &mut rng,
+        )?;
+        env_steps += n;
+        let name = format!("episodes/prefill-{k:04}.ep");
+        checkpoint::save_episode(&out.join(&name), &ep)?;
+        replay.add(ep);
+        episodes.push(name);
+    }
+    let meta = CheckpointMeta {
+        config: cfg.clone(),
+        races_done: 0,
+        env_steps,
+        train_steps: 0,
+        wall_s: 0.0,
+        rows: vec![],
+        episodes,
+        shapes: Default::default(),
+        adam_t: [0; 3],
+        adam_has: Default::default(),
+    };
+    // Stage 0: the untrained agent (docs/protocol.md: stages start at 0 races).
+    checkpoint::save_stage(ck_dir, &meta, &tr)?;
+    checkpoint::save_checkpoint(&ck_dir.join(RESUME), &meta, &tr)?;
+    Ok((tr, meta, replay))
+}
+
+/// The train steps after race `race` (0-based): batches from the replay buffer, refused once a loss
+/// is not finite.
+fn train_steps(
+    cfg: &DlcConfig,
+    tr: &mut Trainer,
+    replay: &Replay,
+    race: usize,
+    ck_dir: &Path,
+) -> Result<Vec<StepMetrics>> {
+    let mut sample_rng = Rng::derived(cfg.seed, "sample", race as u64);
+    let mut noise_rng = Rng::derived(cfg.seed, "noise", race as u64);
+    let mut ms = Vec::with_capacity(cfg.train_steps);
+    for _ in 0..cfg.train_steps {
+        let batch = replay.sample(cfg.batch, cfg.seq_len, &mut sample_rng);
+        let m = tr.train_step(&batch, &mut noise_rng);
+        let losses = [
+            ("model", m.losses.model_loss),
+            ("actor", m.losses.actor_loss),
+            ("value", m.losses.value_loss),
+        ];
+        if let Some((name, v)) = losses.iter().find(|(_, v)| !v.is_finite()) {
+            bail!(
+                "training diverged: the {name} loss is {v} at train step {} (race {}); the checkpoints in {} are intact, but a rerun is deterministic and diverges again: train with lower learning rates (--set actor_lr=...) or another seed into a new --out",
+                tr.steps,
+                race + 1,
+                ck_dir.display()
+            );
+        }
+        ms.push(m);
+    }
+    Ok(ms)
 }

@@ -80,7 +80,10 @@ impl EnvConfig {
             return Err(EnvError::ZeroAgents);
         }
         if self.num_agents > MAX_AGENTS {
-            return Err(EnvError::TooManyAgents(self.num_agents));
+            return Err(EnvError::TooManyAgents {
+                got: self.num_agents,
+                max: MAX_AGENTS,
+            });
         }
         if !(self.h_ratio.is_finite() && (0.0..=1.0).contains(&self.h_ratio)) {
             return Err(EnvError::InvalidConfig(format!(

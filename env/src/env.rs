@@ -431,34 +431,7 @@ impl MultiCarRacing {
         if let Some(reason) = self.over {
             return Err(EnvError::EpisodeOver(reason));
         }
-        if actions.len() != n {
-            return Err(EnvError::WrongActionCount {
-                expected: n,
-                got: actions.len(),
-            });
-        }
-        // The action box is a contract here (docs/env.md#deviations): the original clips gas and
-        // hands steer and brake to the physics as given.
-        for (car, a) in actions.iter().enumerate() {
-            for (i, (field, value)) in [("steer", a.steer), ("gas", a.gas), ("brake", a.brake)]
-                .into_iter()
-                .enumerate()
-            {
-                if !value.is_finite() {
-                    return Err(EnvError::NonFiniteAction { car, field, value });
-                }
-                let (low, high) = (ACTION_LOW[i], ACTION_HIGH[i]);
-                if !(low..=high).contains(&value) {
-                    return Err(EnvError::ActionOutOfRange {
-                        car,
-                        field,
-                        value,
-                        low,
-                        high,
-                    });
-                }
-            }
-        }
+        check_actions(actions, n)?;
         let dt = 1.0 / FPS;
         // (1) controls, (2) wheel forces with the previous step's tile sets.
         let mut motion = Vec::with_capacity(n);
@@ -731,4 +704,38 @@ fn shuffle<T>(v: &mut [T], rng: &mut ChaCha8Rng) {
         };
         v.swap(i, j);
     }
+}
+
+/// Refuses an action list the env cannot step: the wrong count, a non-finite value or one outside
+/// the action box (docs/env.md#deviations).
+fn check_actions(actions: &[Action], n: usize) -> Result<(), EnvError> {
+    if actions.len() != n {
+        return Err(EnvError::WrongActionCount {
+            expected: n,
+            got: actions.len(),
+        });
+    }
+    // The action box is a contract here (docs/env.md#deviations): the original clips gas and
+    // hands steer and brake to the physics as given.
+    for (car, a) in actions.iter().enumerate() {
+        for (i, (field, value)) in [("steer", a.steer), ("gas", a.gas), ("brake", a.brake)]
+            .into_iter()
+            .enumerate()
+        {
+            if !value.is_finite() {
+                return Err(EnvError::NonFiniteAction { car, field, value });
+            }
+            let (low, high) = (ACTION_LOW[i], ACTION_HIGH[i]);
+            if !(low..=high).contains(&value) {
+                return Err(EnvError::ActionOutOfRange {
+                    car,
+                    field,
+                    value,
+                    low,
+                    high,
+                });
+            }
+        }
+    }
+    Ok(())
 }

@@ -7,8 +7,8 @@ use thiserror::Error;
 pub enum EnvError {
     #[error("num_agents must be at least 1 (got 0)")]
     ZeroAgents,
-    #[error("num_agents = {0} is absurd: at most {max} cars are supported", max = crate::config::MAX_AGENTS)]
-    TooManyAgents(usize),
+    #[error("num_agents = {got} is absurd: at most {max} cars are supported")]
+    TooManyAgents { got: usize, max: usize },
     #[error("invalid config: {0}")]
     InvalidConfig(String),
     #[error("expected {expected} actions (one per car), got {got}")]

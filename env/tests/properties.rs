@@ -227,7 +227,7 @@ fn bad_input_is_a_typed_error_and_the_env_stays_usable() {
     );
     assert!(matches!(
         MultiCarRacing::new(config(10_000)).err(),
-        Some(EnvError::TooManyAgents(_))
+        Some(EnvError::TooManyAgents { .. })
     ));
     assert!(
         MultiCarRacing::new(EnvConfig {

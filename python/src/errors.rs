@@ -40,7 +40,7 @@ pub fn env_err(e: EnvError) -> PyErr {
         | EnvError::NonFiniteAction { .. }
         | EnvError::ActionOutOfRange { .. } => InvalidActionError::new_err(msg),
         EnvError::NotReset | EnvError::EpisodeOver(_) => EpisodeOverError::new_err(msg),
-        EnvError::ZeroAgents | EnvError::TooManyAgents(_) | EnvError::InvalidConfig(_) => {
+        EnvError::ZeroAgents | EnvError::TooManyAgents { .. } | EnvError::InvalidConfig(_) => {
             PyValueError::new_err(msg)
         }
     }

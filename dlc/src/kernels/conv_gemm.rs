@@ -866,7 +866,7 @@ mod tests {
     }
 
     fn vals<const D: usize>(t: Tensor<D>) -> Vec<f32> {
-        crate::nets::to_vec(t)
+        crate::kernels::to_vec(t)
     }
 
     /// Every gradient of `conv(x, w, b)` against a fixed output weighting: (y, dx, dw, db).

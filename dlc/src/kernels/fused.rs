@@ -135,7 +135,7 @@ fn elu_values(xs: &[f32], slope: &[f32]) -> Vec<f32> {
 pub fn elu<const D: usize>(x: Tensor<D>, simd: bool) -> Tensor<D> {
     if simd && is_flex(&x) {
         let (device, dims) = (x.device(), x.dims());
-        let xs = crate::nets::to_vec(x);
+        let xs = crate::kernels::to_vec(x);
         let y = elu_values(&xs, &elu_slopes(&xs, true));
         return Tensor::from_data(TensorData::new(y, dims), &device);
     }
@@ -322,7 +322,7 @@ fn gru_values(sx: &[f32], sg: &[f32], sh: &[f32], n: usize, simd: bool) -> (Vec<
 pub fn gru_gates(gx: Tensor<2>, gh: Tensor<2>, h: Tensor<2>, n: usize, simd: bool) -> Tensor<2> {
     if simd && is_flex(&gx) && is_flex(&gh) && is_flex(&h) {
         let (device, dims) = (h.device(), h.dims());
-        let v = crate::nets::to_vec::<2>;
+        let v = crate::kernels::to_vec::<2>;
         let (out, _) = gru_values(&v(gx), &v(gh), &v(h), n, true);
         return Tensor::from_data(TensorData::new(out, dims), &device);
     }
@@ -366,7 +366,7 @@ mod tests {
     /// Values compared as numbers (+0 = −0): a composition's zero-padded sums can flip the sign
     /// of an exact zero, which changes no later result.
     fn vals<const D: usize>(t: &Tensor<D>) -> Vec<f32> {
-        crate::nets::to_vec(t.clone())
+        crate::kernels::to_vec(t.clone())
     }
 
     fn inputs(n: usize, seed: u64) -> Vec<f32> {

@@ -10,3 +10,10 @@ pub mod conv;
 pub mod conv_gemm;
 pub mod fused;
 pub mod vmath;
+
+use burn::tensor::Tensor;
+
+/// A tensor's values on the host, in row-major order.
+pub fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().try_into_vec_as::<f32>().expect("f32 tensor")
+}
