@@ -186,6 +186,10 @@ mod tests {
         other.seed = 12;
         let err = run(&other, &d3, &r, false).unwrap_err().to_string();
         assert!(err.contains("different run"), "{err}");
+        assert!(
+            err.contains(&format!("config.seed: {} → 12", c.seed)),
+            "{err}"
+        );
         assert_eq!(std::fs::read(d3.join(RACES_CSV)).unwrap(), a);
         for d in [d1, d2, d3] {
             std::fs::remove_dir_all(d).unwrap();

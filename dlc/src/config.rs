@@ -685,8 +685,8 @@ impl DlcConfig {
             } == *new
     }
 
-    /// The fields whose values differ from `other`'s, as `key: self → other` (config.json's keys, in
-    /// its order), for an error that says what changed.
+    /// The fields whose values differ from `other`'s, as `key: self → other` (in key order), for an
+    /// error that says what changed.
     pub fn differences(&self, other: &DlcConfig) -> Vec<String> {
         // `device` is omitted from a CPU config's JSON (config.json stays as before); compare it
         // on both sides all the same.
@@ -695,15 +695,9 @@ impl DlcConfig {
             v["device"] = c.device.name().into();
             v
         };
-        let (a, b) = (json(self), json(other));
-        let (Some(a), Some(b)) = (a.as_object(), b.as_object()) else {
-            return vec![];
-        };
-        a.iter()
-            .filter_map(|(k, v)| {
-                let w = b.get(k).unwrap_or(&serde_json::Value::Null);
-                (v != w).then(|| format!("{k}: {v} → {w}"))
-            })
+        crate::files::field_changes(&json(self), &json(other))
+            .iter()
+            .map(|c| c.to_string())
             .collect()
     }
 

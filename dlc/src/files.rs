@@ -188,6 +188,65 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
+/// One field where a directory's manifest and a command's differ: its dotted path (`train.races`)
+/// and both values, shown as `path: old → new`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldChange {
+    pub path: String,
+    pub old: serde_json::Value,
+    pub new: serde_json::Value,
+}
+
+impl std::fmt::Display for FieldChange {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {} → {}", self.path, self.old, self.new)
+    }
+}
+
+/// Every field where `old` and `new` (a manifest's JSON and a command's) differ, objects walked
+/// down to their leaves, in key order: what a run directory that refuses a command says differs.
+pub fn field_changes(old: &serde_json::Value, new: &serde_json::Value) -> Vec<FieldChange> {
+    fn walk(path: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<FieldChange>) {
+        const NULL: serde_json::Value = serde_json::Value::Null;
+        match (a, b) {
+            (serde_json::Value::Object(a), serde_json::Value::Object(b)) => {
+                let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+                for k in keys {
+                    let sub = if path.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{path}.{k}")
+                    };
+                    walk(
+                        &sub,
+                        a.get(k).unwrap_or(&NULL),
+                        b.get(k).unwrap_or(&NULL),
+                        out,
+                    );
+                }
+            }
+            _ if a != b => out.push(FieldChange {
+                path: path.to_string(),
+                old: a.clone(),
+                new: b.clone(),
+            }),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    walk("", old, new, &mut out);
+    out
+}
+
+/// [`field_changes`] as one line: `a: 1 → 2, b.c: "x" → "y"`.
+pub fn describe_changes(old: &serde_json::Value, new: &serde_json::Value) -> String {
+    let changes: Vec<String> = field_changes(old, new)
+        .iter()
+        .map(|c| c.to_string())
+        .collect();
+    changes.join(", ")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -246,5 +305,17 @@ mod tests {
         assert!(write_atomic(&dir.join("sub"), b"x").is_err());
         assert!(!temp_path(&dir.join("sub")).unwrap().exists());
         fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn field_changes_name_each_differing_leaf_with_both_values() {
+        let a = serde_json::json!({"preset": "quick", "train": {"races": 60, "seed": 1}, "x": [1]});
+        let b =
+            serde_json::json!({"preset": "quick", "train": {"races": 500, "seed": 1}, "y": true});
+        assert_eq!(
+            describe_changes(&a, &b),
+            "train.races: 60 → 500, x: [1] → null, y: null → true"
+        );
+        assert!(field_changes(&a, &a).is_empty());
     }
 }

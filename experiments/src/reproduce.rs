@@ -293,7 +293,7 @@ pub fn open(root: &Path, cfg: &ReproduceConfig) -> Result<()> {
                 root.display(),
                 old.preset,
                 old.master_seed,
-                differing_fields(&old, cfg).join(", ")
+                differing_fields(&old, cfg)
             );
         }
         return Ok(());
@@ -304,35 +304,10 @@ pub fn open(root: &Path, cfg: &ReproduceConfig) -> Result<()> {
     dlc::files::write_atomic(&manifest, serde_json::to_string_pretty(cfg)?.as_bytes())
 }
 
-/// The fields where two configs differ, as dotted paths (`train.races`), in alphabetical order.
-fn differing_fields(a: &ReproduceConfig, b: &ReproduceConfig) -> Vec<String> {
-    fn walk(path: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<String>) {
-        const NULL: serde_json::Value = serde_json::Value::Null;
-        match (a, b) {
-            (serde_json::Value::Object(a), serde_json::Value::Object(b)) => {
-                let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
-                for k in keys {
-                    let sub = if path.is_empty() {
-                        k.clone()
-                    } else {
-                        format!("{path}.{k}")
-                    };
-                    walk(
-                        &sub,
-                        a.get(k).unwrap_or(&NULL),
-                        b.get(k).unwrap_or(&NULL),
-                        out,
-                    );
-                }
-            }
-            _ if a != b => out.push(path.to_string()),
-            _ => {}
-        }
-    }
+/// Where two experiments' configs differ (`train.races: 60 → 500, …`).
+fn differing_fields(a: &ReproduceConfig, b: &ReproduceConfig) -> String {
     let json = |c: &ReproduceConfig| serde_json::to_value(c).expect("a config serialises");
-    let mut out = Vec::new();
-    walk("", &json(a), &json(b), &mut out);
-    out
+    dlc::files::describe_changes(&json(a), &json(b))
 }
 
 fn meta(
@@ -733,10 +708,12 @@ mod tests {
         evals.max_steps += 1;
         evals.races_per_pairing += 2;
         let e = open(&dir, &evals).unwrap_err().to_string();
-        assert!(
-            e.contains("differs in max_steps, races_per_pairing)"),
-            "{e}"
+        let smoke = ReproduceConfig::preset("smoke", 0).unwrap();
+        let want = format!(
+            "differs in max_steps: {} → {}, races_per_pairing: {} → {})",
+            smoke.max_steps, evals.max_steps, smoke.races_per_pairing, evals.races_per_pairing
         );
+        assert!(e.contains(&want), "{e}");
         assert!(e.contains("resume as finished"), "{e}");
         // A training field is named with its prefix, and then the trainings are not offered.
         let mut train = ReproduceConfig::preset("smoke", 0).unwrap();

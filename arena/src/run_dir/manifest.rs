@@ -38,11 +38,11 @@ pub fn open_run_dir(dir: &Path, cfg: &RunConfig) -> Result<()> {
             )
         })?;
         if identity(&have.config) != identity(&want.config) || have.format != want.format {
+            let json = |m: &Manifest| serde_json::to_value(m).expect("a manifest serialises");
             bail!(
-                "{} holds a different run; refusing to touch it (use another --out, or delete it).\n  existing: {}\n  requested: {}",
+                "{} holds a different run; refusing to touch it (use another --out, or delete it). It differs in {} (directory → now)",
                 dir.display(),
-                serde_json::to_string(&have.config)?,
-                serde_json::to_string(&want.config)?
+                dlc::files::describe_changes(&json(&have), &json(&want))
             );
         }
         return Ok(());
