@@ -1,10 +1,11 @@
 //! A single-agent evaluation run's summary (`eval_summary.csv`).
 
-use super::{SUMMARY_REPS, f, write_csv};
+use super::{SUMMARY_REPS, six, write_rows};
 use crate::stats::{self, Estimate, Scores};
 use anyhow::{Result, ensure};
 use arena::run_dir::{self, RunConfig, RunKind, SCORES_CSV, ScoreRow};
 use arena::seeds;
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// One eval's summary.
@@ -57,34 +58,50 @@ pub fn summarize_eval(dir: &Path) -> Result<(RunConfig, EvalSummary, Vec<f64>)> 
 }
 
 pub(super) fn write_eval(dir: &Path, s: &EvalSummary) -> Result<Vec<PathBuf>> {
-    let header: Vec<String> = [
-        "agent",
-        "races",
-        "mean",
-        "mean_ci_low",
-        "mean_ci_high",
-        "iqm",
-        "iqm_ci_low",
-        "iqm_ci_high",
-        "median_of_means",
-        "median_of_means_ci_low",
-        "median_of_means_ci_high",
-        "median_race",
-        "finished",
-        "left_playfield",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    let e = |x: &Estimate| [f(x.point), f(x.ci[0]), f(x.ci[1])];
-    let mut row = vec![s.agent.clone(), s.races.to_string()];
-    row.extend(e(&s.mean));
-    row.extend(e(&s.iqm));
-    row.extend(e(&s.median_of_means));
-    row.push(f(s.median_race));
-    row.push(s.finished.to_string());
-    row.push(s.left_playfield.to_string());
-    let p = dir.join("eval_summary.csv");
-    write_csv(&p, &header, &[row])?;
-    Ok(vec![p])
+    let row = EvalSummaryRow {
+        agent: &s.agent,
+        races: s.races,
+        mean: s.mean.point,
+        mean_ci_low: s.mean.ci[0],
+        mean_ci_high: s.mean.ci[1],
+        iqm: s.iqm.point,
+        iqm_ci_low: s.iqm.ci[0],
+        iqm_ci_high: s.iqm.ci[1],
+        median_of_means: s.median_of_means.point,
+        median_of_means_ci_low: s.median_of_means.ci[0],
+        median_of_means_ci_high: s.median_of_means.ci[1],
+        median_race: s.median_race,
+        finished: s.finished,
+        left_playfield: s.left_playfield,
+    };
+    Ok(vec![write_rows(&dir.join("eval_summary.csv"), &[row])?])
+}
+
+/// The line of `eval_summary.csv`: each estimate with its 95 % bootstrap CI.
+#[derive(Serialize)]
+struct EvalSummaryRow<'a> {
+    agent: &'a str,
+    races: usize,
+    #[serde(serialize_with = "six")]
+    mean: f64,
+    #[serde(serialize_with = "six")]
+    mean_ci_low: f64,
+    #[serde(serialize_with = "six")]
+    mean_ci_high: f64,
+    #[serde(serialize_with = "six")]
+    iqm: f64,
+    #[serde(serialize_with = "six")]
+    iqm_ci_low: f64,
+    #[serde(serialize_with = "six")]
+    iqm_ci_high: f64,
+    #[serde(serialize_with = "six")]
+    median_of_means: f64,
+    #[serde(serialize_with = "six")]
+    median_of_means_ci_low: f64,
+    #[serde(serialize_with = "six")]
+    median_of_means_ci_high: f64,
+    #[serde(serialize_with = "six")]
+    median_race: f64,
+    finished: usize,
+    left_playfield: usize,
 }

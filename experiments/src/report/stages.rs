@@ -6,7 +6,7 @@ use super::REFERENCES;
 use super::ReportOutcome;
 use super::eval::{summarize_eval, write_eval};
 use super::tournament::{TournamentSummary, summarize_tournament, write_tournament};
-use super::{SUMMARY_REPS, f, write_csv};
+use super::{SUMMARY_REPS, f, six, write_csv, write_rows};
 use crate::figures::{self, StagePanel};
 use anyhow::Result;
 use arena::run_dir::{self, RunConfig, RunKind};
@@ -358,18 +358,18 @@ pub(super) fn write_panels(
     for (pi, p) in panels.iter().enumerate() {
         let s = figures::summarize(p, SUMMARY_REPS, seeds::stage_panel_bootstrap(pi as u64))?;
         for r in &s {
-            rows.push(vec![
-                p.tag.clone(),
-                r.method.clone(),
-                r.stage.to_string(),
-                r.seeds.to_string(),
-                f(r.mean.point),
-                f(r.mean.ci[0]),
-                f(r.mean.ci[1]),
-                f(r.iqm.point),
-                f(r.iqm.ci[0]),
-                f(r.iqm.ci[1]),
-            ]);
+            rows.push(StageSummaryRow {
+                panel: p.tag.clone(),
+                method: r.method.clone(),
+                stage: r.stage,
+                seeds: r.seeds,
+                mean: r.mean.point,
+                mean_ci_low: r.mean.ci[0],
+                mean_ci_high: r.mean.ci[1],
+                iqm: r.iqm.point,
+                iqm_ci_low: r.iqm.ci[0],
+                iqm_ci_high: r.iqm.ci[1],
+            });
         }
         files.extend(figures::save(
             &figures::StageFigure {
@@ -381,23 +381,7 @@ pub(super) fn write_panels(
         )?);
         sums.push(s);
     }
-    let header: Vec<String> = [
-        "panel",
-        "method",
-        "stage",
-        "seeds",
-        "mean",
-        "mean_ci_low",
-        "mean_ci_high",
-        "iqm",
-        "iqm_ci_low",
-        "iqm_ci_high",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    let p = dir.join("stage_summary.csv");
-    write_csv(&p, &header, &rows)?;
+    let p = write_rows(&dir.join("stage_summary.csv"), &rows)?;
     files.push(p);
     if !level_rows.is_empty() {
         let header: Vec<String> = ["panel", "agent", "stage", "seeds", "mean"]
@@ -413,4 +397,25 @@ pub(super) fn write_panels(
     };
     files.extend(figures::save(&combined, &dir.join("competition_combined"))?);
     Ok(files)
+}
+
+/// A line of `stage_summary.csv`: one method's panel value at one stage, over the seeds.
+#[derive(serde::Serialize)]
+struct StageSummaryRow {
+    panel: String,
+    method: String,
+    stage: u64,
+    seeds: usize,
+    #[serde(serialize_with = "six")]
+    mean: f64,
+    #[serde(serialize_with = "six")]
+    mean_ci_low: f64,
+    #[serde(serialize_with = "six")]
+    mean_ci_high: f64,
+    #[serde(serialize_with = "six")]
+    iqm: f64,
+    #[serde(serialize_with = "six")]
+    iqm_ci_low: f64,
+    #[serde(serialize_with = "six")]
+    iqm_ci_high: f64,
 }
