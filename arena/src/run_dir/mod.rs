@@ -19,5 +19,5 @@ pub use execute::{RunOutcome, execute};
 pub use manifest::{MANIFEST, RUN_FORMAT, open_run_dir, read_config};
 pub use raw_csv::{
     Outcome, RACES_CSV, RaceRow, RawRow, SCORES_CSV, ScoreRow, file_name, header, race_bytes,
-    race_rows, read_complete, read_complete_rows, read_rows, score_rows,
+    race_rows, read_complete, read_complete_rows, read_rows, score_rows, shortest,
 };

@@ -129,8 +129,9 @@ impl RawRow for ScoreRow {
     ];
 }
 
-/// Floats in Rust's shortest round-trip form (`Display`), the form the raw CSVs have always had.
-mod shortest {
+/// Floats in Rust's shortest round-trip form (`Display`), the form the raw CSVs have always had;
+/// the summaries' exact floats use it too.
+pub mod shortest {
     use serde::{Deserialize, Deserializer, Serializer};
 
     pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {

@@ -76,11 +76,6 @@ fn six<S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
     s.collect_str(&format_args!("{x:.6}"))
 }
 
-/// A float in Rust's shortest round-trip form, for a typed row's field.
-fn display<S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
-    s.collect_str(x)
-}
-
 /// Rebuilds one run directory's summaries and figures.
 pub fn rebuild_run(dir: &Path) -> Result<Vec<PathBuf>> {
     let cfg = run_dir::read_config(dir)?;

@@ -1,7 +1,7 @@
 //! A tournament run's summary: per-agent numbers, the pairwise win matrix, per-track records and
 //! Bradley–Terry ratings, and the files `report` writes from them.
 
-use super::{RATING_REPS, display, f, six, write_csv, write_rows};
+use super::{RATING_REPS, f, six, write_csv, write_rows};
 use crate::figures;
 use crate::stats::{self, BtOptions, Estimate, Game};
 use anyhow::{Context, Result, ensure};
@@ -287,7 +287,7 @@ struct WinMatrixRow<'a> {
     agent: &'a str,
     opponent: &'a str,
     races: usize,
-    #[serde(serialize_with = "display")]
+    #[serde(serialize_with = "run_dir::shortest::serialize")]
     points: f64,
     #[serde(serialize_with = "six")]
     win_ratio: f64,
@@ -304,7 +304,7 @@ struct RatingRow<'a> {
     #[serde(serialize_with = "six")]
     ci_high: f64,
     bootstrap_reps: usize,
-    #[serde(serialize_with = "display")]
+    #[serde(serialize_with = "run_dir::shortest::serialize")]
     prior_draws: f64,
 }
 
