@@ -11,7 +11,7 @@ import pathlib
 import re
 import sys
 
-CRATES = ["env", "baselines", "dlc", "arena", "experiments", "harness", "python"]
+CRATES = ["foundation", "env", "baselines", "dlc", "arena", "experiments", "harness", "python"]
 FN = re.compile(r"^\s*(?:pub(?:\([^)]*\))?\s+)?(?:const\s+|async\s+|unsafe\s+|extern\s+\"C\"\s+)*fn\s+([A-Za-z_][A-Za-z0-9_]*)")
 TOKEN = re.compile(r'//.*|/\*.*?\*/|b?r#*".*?"#*|b?"(?:\\.|[^"\\])*"|\'(?:\\.|[^\'\\])\'|[{}]')
 

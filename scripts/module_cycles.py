@@ -12,7 +12,7 @@ import pathlib
 import re
 import sys
 
-CRATES = ["env", "baselines", "dlc", "arena", "experiments", "harness", "python"]
+CRATES = ["foundation", "env", "baselines", "dlc", "arena", "experiments", "harness", "python"]
 
 
 def named(code: str) -> set[str]:

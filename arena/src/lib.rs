@@ -8,5 +8,4 @@ pub mod progress;
 pub mod race;
 pub mod replay;
 pub mod run_dir;
-pub mod seeds;
 pub mod tournament;

@@ -6,20 +6,18 @@ use baselines::{Agent, AgentSpec, Observation, RaceInfo, Registry};
 use env::{Direction, EnvConfig, MultiCarRacing, StartOrder};
 use serde::{Deserialize, Serialize};
 
-pub use crate::seeds::{TAG_AGENT, TAG_STATS, TAG_TRACK, mix};
-
 /// Two scores closer than this are tied (docs/protocol.md#outcome-of-a-race).
 pub const TIE_EPS: f64 = 1e-9;
 
-/// Track seed of track `t` under master seed `master` ([`crate::seeds::track`]).
+/// Track seed of track `t` under master seed `master` ([`foundation::seeds::track`]).
 pub fn track_seed(master: u64, t: u64) -> u64 {
-    crate::seeds::track(master, t)
+    foundation::seeds::track(master, t)
 }
 
 /// Reset seed of the agent in car `car` of race `race` of pairing `pairing`
-/// ([`crate::seeds::agent`]).
+/// ([`foundation::seeds::agent`]).
 pub fn agent_seed(master: u64, pairing: u64, race: u64, car: u64) -> u64 {
-    crate::seeds::agent(master, pairing, race, car)
+    foundation::seeds::agent(master, pairing, race, car)
 }
 
 /// `--direction`: fixed, or drawn per reset by the env from the reset seed (the original default).
@@ -336,14 +334,5 @@ mod tests {
         assert_eq!(winner(&[3.0]), Some(0));
         assert_eq!(winner(&[1.0, 9.0, 9.0]), None);
         assert_eq!(winner(&[9.0, 1.0, 8.0]), Some(0));
-    }
-
-    #[test]
-    fn seeds_are_documented_functions() {
-        assert_eq!(track_seed(0, 0), mix(&[TAG_TRACK, 0, 0]) >> 33);
-        assert!(track_seed(123, 7) < 1 << 31);
-        assert_ne!(track_seed(0, 1), track_seed(0, 2));
-        assert_ne!(agent_seed(0, 0, 0, 0), agent_seed(0, 0, 0, 1));
-        assert_ne!(agent_seed(0, 1, 0, 0), agent_seed(0, 0, 1, 0));
     }
 }

@@ -197,7 +197,7 @@ impl FrameSink for ReplayRecorder {
 impl Replay {
     /// Writes the replay as JSON (atomically).
     pub fn write(&self, path: &Path) -> Result<()> {
-        dlc::files::write_atomic(path, serde_json::to_string(self)?.as_bytes())
+        foundation::files::write_atomic(path, serde_json::to_string(self)?.as_bytes())
     }
 
     /// Reads a replay file, refusing another format.

@@ -12,7 +12,6 @@ pub mod guardian;
 pub mod pure_pursuit;
 pub mod racer;
 pub mod random;
-pub mod seed;
 pub mod spec;
 
 pub use agent::{Agent, Observation, RaceInfo};

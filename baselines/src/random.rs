@@ -1,8 +1,8 @@
 //! `random[:seed=N]`: uniform actions in the action box (steer [−1, 1], gas [0, 1], brake [0, 1]).
 
-use crate::seed::{mix, unit_f64};
 use crate::{Agent, AgentKind, Observation, RaceInfo};
 use env::Action;
+use foundation::seeds::{random_agent, unit_f64};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 use std::sync::Arc;
@@ -26,7 +26,7 @@ impl RandomAgent {
 
 impl Agent for RandomAgent {
     fn reset(&mut self, seed: u64, _race: &RaceInfo<'_>) {
-        self.rng = ChaCha8Rng::seed_from_u64(mix(&[self.seed, seed]));
+        self.rng = ChaCha8Rng::seed_from_u64(random_agent(self.seed, seed));
     }
     fn act(&mut self, _obs: &Observation<'_>) -> Action {
         let steer = unit_f64(self.rng.next_u64()) * 2.0 - 1.0;

@@ -2,8 +2,8 @@
 //! From real posterior states of replayed races, imagine H steps with *constant* actions and print the
 //! mean predicted reward per step and the λ-free return Σγ^k r_k + γ^H v_H, next to the same for the
 //! actor's own samples. A sanity probe of the world model (does it think driving pays?), not a test.
+use dlc::rng::Rng;
 use dlc::rssm::ACT;
-use dlc::seeds::Rng;
 use std::path::Path;
 
 fn main() -> anyhow::Result<()> {

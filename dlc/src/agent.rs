@@ -17,8 +17,8 @@ use crate::config::{DlcConfig, Method};
 use crate::model::{ActorModel, WorldModel};
 use crate::nets::{inference, tensor2, tensor4, to_vec};
 use crate::replay::{downsample, push_chw};
+use crate::rng::Rng;
 use crate::rssm::{ACT, State};
-use crate::seeds::Rng;
 use burn::tensor::{Device, Tensor};
 
 /// The env's frame side.

@@ -7,7 +7,7 @@ use crate::config::DlcConfig;
 use crate::flops::StepFlops;
 use crate::profile::{Phases, profile_step};
 use crate::replay::{Episode, Replay};
-use crate::seeds::Rng;
+use crate::rng::Rng;
 use crate::train::Trainer;
 use serde::Serialize;
 use std::time::Instant;

@@ -12,13 +12,13 @@
 //! rename, fsync of the directory.
 
 use crate::config::DlcConfig;
-use crate::files::write_atomic;
 use crate::optim::AdamState;
 use crate::replay::Episode;
 use crate::rssm::ACT;
 use crate::train::{Losses, Trainer};
 use anyhow::{Context, Result, anyhow, bail};
-use baselines::seed::fnv1a;
+use foundation::files::write_atomic;
+use foundation::seeds::fnv1a;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

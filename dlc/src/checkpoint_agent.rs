@@ -16,8 +16,8 @@
 use crate::agent::{Policy, Racer, View, to_env_action};
 use crate::checkpoint;
 use crate::config::{Device, DlcConfig, Method};
+use crate::rng::Rng;
 use crate::rssm::ACT;
-use crate::seeds::Rng;
 use crate::weights;
 use baselines::{Agent, AgentError, AgentKind, Observation, RaceInfo};
 use std::collections::BTreeMap;

@@ -188,7 +188,7 @@ pub struct DlcConfig {
     /// Preset name this config started from (informational; the fields are what counts).
     pub preset: String,
     pub method: Method,
-    /// Master seed: every RNG of training derives from it (see `seeds::derive`).
+    /// Master seed: every RNG of training derives from it (the seed plan's trainer streams, `foundation::seeds::trainer`).
     pub seed: u64,
 
     // ---- images and networks (docs/dlc.md#networks) ----
@@ -695,7 +695,7 @@ impl DlcConfig {
             v["device"] = c.device.name().into();
             v
         };
-        crate::files::field_changes(&json(self), &json(other))
+        foundation::files::field_changes(&json(self), &json(other))
             .iter()
             .map(|c| c.to_string())
             .collect()

@@ -8,7 +8,7 @@
 //!
 //! Map: [`config`] (hyperparameters and presets) → [`nets`], [`rssm`], [`model`] (networks) →
 //! [`train`] (losses and one train step) with [`optim`] (Adam, global-norm clipping), [`replay`] and
-//! [`flops`] (the step's FLOP count) →
+//! [`flops`] (the step's FLOP count) and [`rng`] (the trainer's random streams) →
 //! [`agent`] (acting) → [`train_loop`] (Algorithm 1) with [`checkpoint`] (exact resume) and [`weights`] (the parameters as safetensors).
 //! [`kernels`] holds the faster CPU forms of burn ops (same maths). A trained DLC outside
 //! training: [`checkpoint_agent`] (the `checkpoint:` and `baseline:` agents), [`bench`] and
@@ -23,7 +23,6 @@ pub mod checkpoint;
 pub mod checkpoint_agent;
 pub mod commands;
 pub mod config;
-pub mod files;
 pub mod flops;
 pub mod imagine;
 pub mod kernels;
@@ -32,8 +31,8 @@ pub mod nets;
 pub mod optim;
 pub mod profile;
 pub mod replay;
+pub mod rng;
 pub mod rssm;
-pub mod seeds;
 pub mod shards;
 pub mod step_case;
 pub mod train;

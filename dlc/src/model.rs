@@ -5,8 +5,8 @@
 
 use crate::config::{DlcConfig, Method, conv_geometry};
 use crate::nets::{Decoder, Encoder, GlorotInit, Mlp};
+use crate::rng::{Purpose, Rng};
 use crate::rssm::{ACT, Rssm};
-use crate::seeds::Rng;
 use burn::module::Module;
 use burn::tensor::activation::{softplus, tanh};
 use burn::tensor::{Device, Tensor};
@@ -159,9 +159,9 @@ pub struct Nets {
 }
 
 impl Nets {
-    /// Builds and initialises from `derive(seed, "init", 0)`: the weights depend only on the config.
+    /// Builds and initialises from the seed plan's `Init` stream: the weights depend only on the config.
     pub fn new(c: &DlcConfig, d: &Device) -> Self {
-        let mut rng = Rng::derived(c.seed, "init", 0);
+        let mut rng = Rng::derived(c.seed, Purpose::Init, 0);
         let world = WorldModel::new(c, d).map(&mut GlorotInit { rng: &mut rng });
         let value = ValueModel::new(c, d).map(&mut GlorotInit { rng: &mut rng });
         let actor = ActorModel::new(c, d).map(&mut GlorotInit { rng: &mut rng });

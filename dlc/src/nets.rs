@@ -5,7 +5,7 @@
 //! Tensors are `burn::Tensor<D>` on whatever device the model was built on (flex CPU by default).
 
 use crate::config::ConvLayer;
-use crate::seeds::Rng;
+use crate::rng::Rng;
 use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
 use burn::nn::conv::{Conv2d, Conv2dConfig, ConvTranspose2d, ConvTranspose2dConfig};
 use burn::nn::{Linear, LinearConfig};

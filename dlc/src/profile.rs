@@ -8,7 +8,7 @@
 
 use crate::optim::add_grads;
 use crate::replay::Batch;
-use crate::seeds::Rng;
+use crate::rng::Rng;
 use crate::train::Trainer;
 use burn::optim::GradientsParams;
 use serde::Serialize;

@@ -7,8 +7,8 @@
 //! zero reward. The reward head on the state at t predicts r_t. Images are stored as u8 HWC at the
 //! network's size (downsampled once, when stored).
 
+use crate::rng::Rng;
 use crate::rssm::ACT;
-use crate::seeds::Rng;
 use std::collections::VecDeque;
 
 /// One race, both cars.

@@ -6,7 +6,7 @@
 use crate::model::Nets;
 use crate::nets::scalar;
 use crate::replay::Batch;
-use crate::seeds::Rng;
+use crate::rng::Rng;
 use crate::train::{Behaviour, Losses, Representation, StepMetrics, StepNoise, Trainer};
 use burn::optim::GradientsParams;
 

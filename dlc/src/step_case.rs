@@ -15,11 +15,11 @@
 
 use crate::bench::synthetic_replay;
 use crate::config::DlcConfig;
-use crate::files::write_atomic;
-use crate::seeds::Rng;
+use crate::rng::Rng;
 use crate::train::{StepMetrics, Trainer};
 use crate::weights::{self, NamedParam, WeightsMeta};
 use anyhow::{Context, Result};
+use foundation::files::write_atomic;
 use serde::Serialize;
 use std::path::Path;
 

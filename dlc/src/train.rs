@@ -15,8 +15,8 @@ use crate::model::{ActorModel, Nets, ValueModel, WorldModel};
 use crate::nets::{frozen, tensor3, tensor4};
 use crate::optim::Adam;
 use crate::replay::Batch;
+use crate::rng::Rng;
 use crate::rssm::{ACT, State};
-use crate::seeds::Rng;
 use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 

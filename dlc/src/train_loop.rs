@@ -17,12 +17,13 @@
 use crate::agent::{Policy, Racer, View, to_env_action};
 use crate::checkpoint::{self, CheckpointMeta, RESUME, RaceRow};
 use crate::config::DlcConfig;
-use crate::files;
 use crate::replay::{Episode, Replay, downsample};
+use crate::rng::{Purpose, Rng};
 use crate::rssm::ACT;
-use crate::seeds::{Rng, derive};
 use crate::train::{Losses, StepMetrics, Trainer};
 use anyhow::{Context, Result, bail};
+use foundation::files;
+use foundation::seeds;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -450,12 +451,12 @@ pub fn train(
         let race = meta.races_done;
         let policy = Policy::new(cfg, &device, &tr.nets.world, &tr.nets.actor);
         let mut racer = Racer::new(policy, 2, true);
-        let mut rng = Rng::derived(cfg.seed, "explore", race as u64);
+        let mut rng = Rng::derived(cfg.seed, Purpose::Explore, race as u64);
         let (ep, scores, n) = run_race(
             cfg,
             envr.as_mut(),
             Driver::Learner(&mut racer),
-            derive(cfg.seed, "track", race as u64),
+            seeds::trainer(cfg.seed, Purpose::Track, race as u64),
             &mut rng,
         )?;
         meta.env_steps += n;
@@ -566,12 +567,12 @@ fn start(
     let mut episodes = vec![];
     let mut env_steps = 0;
     for k in 0..cfg.prefill_races {
-        let mut rng = Rng::derived(cfg.seed, "prefill", k as u64);
+        let mut rng = Rng::derived(cfg.seed, Purpose::Prefill, k as u64);
         let (ep, _, n) = run_race(
             cfg,
             envr,
             Driver::Random,
-            derive(cfg.seed, "prefill-track", k as u64),
+            seeds::trainer(cfg.seed, Purpose::PrefillTrack, k as u64),
             &mut rng,
         )?;
         env_steps += n;
@@ -607,8 +608,8 @@ fn train_steps(
     race: usize,
     ck_dir: &Path,
 ) -> Result<Vec<StepMetrics>> {
-    let mut sample_rng = Rng::derived(cfg.seed, "sample", race as u64);
-    let mut noise_rng = Rng::derived(cfg.seed, "noise", race as u64);
+    let mut sample_rng = Rng::derived(cfg.seed, Purpose::Sample, race as u64);
+    let mut noise_rng = Rng::derived(cfg.seed, Purpose::Noise, race as u64);
     let mut ms = Vec::with_capacity(cfg.train_steps);
     for _ in 0..cfg.train_steps {
         let batch = replay.sample(cfg.batch, cfg.seq_len, &mut sample_rng);

@@ -10,13 +10,13 @@
 //! it for any checkpoint; `checkpoint:FILE.safetensors` and `baseline:` agents race from it.
 
 use crate::config::DlcConfig;
-use crate::files::write_atomic;
 use crate::model::Nets;
 use crate::rssm::ACT;
 use anyhow::{Context, Result, anyhow, bail};
 use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
 use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor};
+use foundation::files::write_atomic;
 use safetensors::tensor::{Dtype, TensorView};
 use safetensors::{SafeTensors, serialize};
 use serde::{Deserialize, Serialize};

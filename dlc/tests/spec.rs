@@ -10,8 +10,8 @@ use dlc::checkpoint::{self, CheckpointMeta};
 use dlc::config::{DlcConfig, Method, conv_geometry};
 use dlc::nets::{frozen, read_params, swap_halves, write_params};
 use dlc::replay::{Batch, Episode, Replay};
+use dlc::rng::Rng;
 use dlc::rssm::Rssm;
-use dlc::seeds::Rng;
 use dlc::train::{Behaviour, Representation, StepNoise, Trainer};
 use dlc::train_loop::{Driver, McrEnv, RaceEnv, TrainOptions, run_race, train};
 

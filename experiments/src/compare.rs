@@ -185,11 +185,11 @@ pub fn run(
     for c in &configs {
         c.validate(registry)?;
     }
-    dlc::files::ensure_ours(out, MANIFEST, "comparison", &[])?;
-    let _lock = dlc::files::DirLock::acquire(out)?;
+    foundation::files::ensure_ours(out, MANIFEST, "comparison", &[])?;
+    let _lock = foundation::files::DirLock::acquire(out)?;
     // A compare killed mid-write left its temp files here.
-    dlc::files::remove_temp_files(out)?;
-    dlc::files::write_atomic(
+    foundation::files::remove_temp_files(out)?;
+    foundation::files::write_atomic(
         &out.join(MANIFEST),
         serde_json::to_string_pretty(cfg)?.as_bytes(),
     )?;

@@ -84,7 +84,7 @@ pub fn save<F: Figure>(fig: &F, base: &Path) -> Result<[PathBuf; 2]> {
         fig.draw(&root)?;
         root.present().map_err(pe)?;
     }
-    dlc::files::write_atomic(&svg_path, svg.as_bytes())?;
+    foundation::files::write_atomic(&svg_path, svg.as_bytes())?;
     Ok([png_path, svg_path])
 }
 
@@ -168,7 +168,7 @@ pub fn write_png(img: &Rgb, path: &Path) -> Result<()> {
         let mut wr = enc.write_header().context("encoding PNG")?;
         wr.write_image_data(&img.data).context("encoding PNG")?;
     }
-    dlc::files::write_atomic(path, &bytes)
+    foundation::files::write_atomic(path, &bytes)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -270,7 +270,7 @@ pub fn summarize(panel: &StagePanel, reps: usize, seed: u64) -> Result<Vec<Stage
                 panel.tag
             );
             let s = Scores::single_task(vals.clone())?;
-            let cell_seed = arena::seeds::stage_cell_bootstrap(seed, mi as u64, stage);
+            let cell_seed = foundation::seeds::stage_cell_bootstrap(seed, mi as u64, stage);
             let est = stats::aggregate_estimates(&s, reps, cell_seed)?;
             out.push(StageSummary {
                 method: method.clone(),

@@ -58,7 +58,7 @@ impl GifRecorder {
                 prev = Some(rgb);
             }
         }
-        dlc::files::write_atomic(path, &bytes)
+        foundation::files::write_atomic(path, &bytes)
     }
 }
 

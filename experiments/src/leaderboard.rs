@@ -69,7 +69,7 @@ pub fn leaderboard(runs: &[TournamentSummary]) -> Result<Leaderboard> {
         }
         bt_games.extend(r.race_games.iter().copied());
     }
-    let seed = arena::seeds::leaderboard_bootstrap(runs[0].config.races as u64);
+    let seed = foundation::seeds::leaderboard_bootstrap(runs[0].config.races as u64);
     let elo = stats::bradley_terry_estimates(k, &bt_games, &BtOptions::default(), REPS, seed)?;
     let method_idx: Vec<Option<usize>> = Method::ALL
         .iter()
@@ -91,7 +91,7 @@ pub fn leaderboard(runs: &[TournamentSummary]) -> Result<Leaderboard> {
             mean_estimate(
                 s,
                 REPS,
-                arena::seeds::leaderboard_agent_bootstrap(seed, i as u64, tag),
+                foundation::seeds::leaderboard_agent_bootstrap(seed, i as u64, tag),
             )
         };
         standings.push(Standing {
@@ -147,7 +147,7 @@ pub fn improvement(
                 &scores[i],
                 &scores[j],
                 reps,
-                arena::seeds::leaderboard_improvement_bootstrap(seed, i as u64, j as u64),
+                foundation::seeds::leaderboard_improvement_bootstrap(seed, i as u64, j as u64),
             )?;
             out[i][j] = Some(e);
             out[j][i] = Some(Estimate {

@@ -156,7 +156,7 @@ impl Page {
     /// Writes the page as `dir/index.html` (atomically).
     pub fn write(&self, dir: &Path) -> Result<PathBuf> {
         let p = dir.join(INDEX);
-        dlc::files::write_atomic(&p, self.html()?.as_bytes())?;
+        foundation::files::write_atomic(&p, self.html()?.as_bytes())?;
         Ok(p)
     }
 }

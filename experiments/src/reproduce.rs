@@ -13,11 +13,11 @@
 use crate::report;
 use anyhow::{Context, Result, bail};
 use arena::run_dir::RunConfig;
-use arena::seeds;
 use arena::{eval, tournament};
 use baselines::Registry;
 use baselines::{AgentSpec, LabeledSpec};
 use dlc::config::{DlcConfig, Method};
+use foundation::seeds;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -299,15 +299,15 @@ pub fn open(root: &Path, cfg: &ReproduceConfig) -> Result<()> {
         return Ok(());
     }
     // `slurm/`: scripts/slurm/reproduce.sh makes it for its logs before the first unit runs.
-    dlc::files::ensure_ours(root, "reproduce.json", "reproduce experiment", &["slurm"])?;
+    foundation::files::ensure_ours(root, "reproduce.json", "reproduce experiment", &["slurm"])?;
     std::fs::create_dir_all(root).with_context(|| format!("creating {}", root.display()))?;
-    dlc::files::write_atomic(&manifest, serde_json::to_string_pretty(cfg)?.as_bytes())
+    foundation::files::write_atomic(&manifest, serde_json::to_string_pretty(cfg)?.as_bytes())
 }
 
 /// Where two experiments' configs differ (`train.races: 60 → 500, …`).
 fn differing_fields(a: &ReproduceConfig, b: &ReproduceConfig) -> String {
     let json = |c: &ReproduceConfig| serde_json::to_value(c).expect("a config serialises");
-    dlc::files::describe_changes(&json(a), &json(b))
+    foundation::files::describe_changes(&json(a), &json(b))
 }
 
 fn meta(
@@ -448,9 +448,9 @@ pub fn run_unit(
             say_if_resumed(unit, &outcomes);
         }
         Unit::Report => {
-            let _lock = dlc::files::DirLock::acquire(root)?;
+            let _lock = foundation::files::DirLock::acquire(root)?;
             // A report killed mid-write left its temp files at the root.
-            dlc::files::remove_temp_files(root)?;
+            foundation::files::remove_temp_files(root)?;
             let outcome = report::rebuild(root)?;
             eprintln!(
                 "report: {} run(s) summarised, {} file(s) written",
@@ -469,7 +469,7 @@ pub fn run_unit(
                 );
                 let mut lines = outcome.missing.clone();
                 lines.extend(pending.iter().map(|u| format!("{u}: not run yet")));
-                dlc::files::write_atomic(
+                foundation::files::write_atomic(
                     &root.join("missing.txt"),
                     (lines.join("\n") + "\n").as_bytes(),
                 )?;

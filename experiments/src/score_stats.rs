@@ -9,7 +9,7 @@
 use crate::stats::{self, Estimate, Scores};
 use crate::table::Table;
 use anyhow::{Result, bail, ensure};
-use arena::seeds;
+use foundation::seeds;
 use serde_json::{Map, Value, json};
 use std::collections::BTreeMap;
 

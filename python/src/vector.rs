@@ -3,7 +3,7 @@
 //! the `bytearray` that numpy then wraps.
 //!
 //! Seeds: `reset(seed=S)` resets env i with `env_seed(S, i) = arena::race::track_seed(S, i)`
-//! (`mix(&[TAG_TRACK, S, i]) >> 33`, baselines::seed), the track seed the harness gives track i
+//! (the seed plan's `foundation::seeds::track`), the track seed the harness gives track i
 //! of master seed S. Each env is deterministic and independent, so results do not depend on
 //! the thread count.
 

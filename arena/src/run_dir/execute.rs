@@ -45,8 +45,8 @@ pub fn execute(
     cfg.validate(registry)?;
     let all = schedule(cfg);
     // Nothing is written into a directory of something else, not even the lock.
-    dlc::files::ensure_ours(dir, super::MANIFEST, "run", &[])?;
-    let _lock = dlc::files::DirLock::acquire(dir)?;
+    foundation::files::ensure_ours(dir, super::MANIFEST, "run", &[])?;
+    let _lock = foundation::files::DirLock::acquire(dir)?;
     open_run_dir(dir, cfg)?;
     let header = raw_csv::header(cfg.kind);
     let path = dir.join(raw_csv::file_name(cfg.kind));
@@ -64,7 +64,7 @@ pub fn execute(
         done.values().for_each(|b| bytes.extend_from_slice(b));
         bytes
     };
-    dlc::files::write_atomic(&path, &log_of(&done))?;
+    foundation::files::write_atomic(&path, &log_of(&done))?;
     let pending: Vec<&Job> = all.iter().filter(|j| !done.contains_key(&j.race)).collect();
     let what = format!("{:?} {}", cfg.kind, dir.display()).to_lowercase();
     let bar = Progress::new(&what, all.len() as u64, done.len() as u64, progress);
@@ -110,7 +110,7 @@ pub fn execute(
         done.len(),
         all.len()
     );
-    dlc::files::write_atomic(&path, &log_of(&done))?;
+    foundation::files::write_atomic(&path, &log_of(&done))?;
     Ok(RunOutcome {
         dir: dir.to_path_buf(),
         races_total: all.len(),

@@ -21,8 +21,8 @@ struct Manifest {
 /// Prepares `dir` for `cfg`: creates it, or checks that it holds the same config (resume), and
 /// removes the temp files an interrupted run left. Call it holding the directory's lock.
 pub fn open_run_dir(dir: &Path, cfg: &RunConfig) -> Result<()> {
-    dlc::files::ensure_ours(dir, MANIFEST, "run", &[])?;
-    dlc::files::remove_temp_files(dir)?;
+    foundation::files::ensure_ours(dir, MANIFEST, "run", &[])?;
+    foundation::files::remove_temp_files(dir)?;
     let manifest_path = dir.join(MANIFEST);
     let want = Manifest {
         format: RUN_FORMAT,
@@ -42,13 +42,13 @@ pub fn open_run_dir(dir: &Path, cfg: &RunConfig) -> Result<()> {
             bail!(
                 "{} holds a different run; refusing to touch it (use another --out, or delete it). It differs in {} (directory → now)",
                 dir.display(),
-                dlc::files::describe_changes(&json(&have), &json(&want))
+                foundation::files::describe_changes(&json(&have), &json(&want))
             );
         }
         return Ok(());
     }
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    dlc::files::write_atomic(
+    foundation::files::write_atomic(
         &manifest_path,
         serde_json::to_string_pretty(&want)?.as_bytes(),
     )

@@ -4,7 +4,7 @@ use super::{SUMMARY_REPS, six, write_rows};
 use crate::stats::{self, Estimate, Scores};
 use anyhow::{Result, ensure};
 use arena::run_dir::{self, RunConfig, RunKind, SCORES_CSV, ScoreRow};
-use arena::seeds;
+use foundation::seeds;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 

@@ -52,7 +52,7 @@ pub(crate) fn write_csv(path: &Path, header: &[String], rows: &[Vec<String>]) ->
         w.write_record(r)?;
     }
     let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))?;
-    dlc::files::write_atomic(path, &bytes)
+    foundation::files::write_atomic(path, &bytes)
 }
 
 /// Typed rows as a CSV (the header is the struct's field names); returns the path written.
@@ -62,7 +62,7 @@ pub(crate) fn write_rows<R: serde::Serialize>(path: &Path, rows: &[R]) -> Result
         w.serialize(r)?;
     }
     let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))?;
-    dlc::files::write_atomic(path, &bytes)?;
+    foundation::files::write_atomic(path, &bytes)?;
     Ok(path.to_path_buf())
 }
 
@@ -80,7 +80,7 @@ fn six<S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
 pub fn rebuild_run(dir: &Path) -> Result<Vec<PathBuf>> {
     let cfg = run_dir::read_config(dir)?;
     // What a report killed mid-write left here (a write of a live process is left alone).
-    dlc::files::remove_dead_temp_files(dir)?;
+    foundation::files::remove_dead_temp_files(dir)?;
     match cfg.kind {
         RunKind::Tournament => write_tournament(dir, &summarize_tournament(dir)?),
         RunKind::Eval => write_eval(dir, &summarize_eval(dir)?.1),
@@ -125,7 +125,7 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
             missing: vec![],
         });
     }
-    dlc::files::remove_dead_temp_files(dir)?;
+    foundation::files::remove_dead_temp_files(dir)?;
     let mut runs = Vec::new();
     find_runs(dir, &mut runs)?;
     ensure!(
@@ -160,7 +160,7 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
         let _ = std::fs::remove_file(dir.join("missing.txt"));
     } else {
         let p = dir.join("missing.txt");
-        dlc::files::write_atomic(&p, (out.missing.join("\n") + "\n").as_bytes())?;
+        foundation::files::write_atomic(&p, (out.missing.join("\n") + "\n").as_bytes())?;
         out.files.push(p);
     }
     Ok(out)

@@ -10,7 +10,7 @@ use super::{SUMMARY_REPS, f, six, write_csv, write_rows};
 use crate::figures::{self, StagePanel};
 use anyhow::Result;
 use arena::run_dir::{self, RunConfig, RunKind};
-use arena::seeds;
+use foundation::seeds;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
@@ -60,7 +60,7 @@ pub(super) fn stage_grid(
             stage.unwrap_or(0),
             who,
         );
-        dlc::files::remove_dead_temp_files(run)?;
+        foundation::files::remove_dead_temp_files(run)?;
         let result = match cfg.kind {
             RunKind::Tournament => summarize_tournament(run).and_then(|s| {
                 out.files.extend(write_tournament(run, &s)?);

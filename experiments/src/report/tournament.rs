@@ -6,7 +6,7 @@ use crate::figures;
 use crate::stats::{self, BtOptions, Estimate, Game};
 use anyhow::{Context, Result, ensure};
 use arena::run_dir::{self, Outcome, RACES_CSV, RaceRow, RunConfig, RunKind};
-use arena::seeds;
+use foundation::seeds;
 use serde::Serialize;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};

@@ -1,22 +1,13 @@
-//! Seeds and random numbers. No global RNG: every stream is a ChaCha8 generator whose seed derives from
-//! (master seed, purpose, index) by [`derive`], so any race or train step can be recomputed anywhere
-//! (`docs/protocol.md`: the seeds of everything derive from (master seed, unit, race index)).
+//! The trainer's random numbers. No global RNG: every stream is a ChaCha8 generator seeded from
+//! (master seed, purpose, index) by the seed plan ([`foundation::seeds::trainer`]), so any race or
+//! train step can be recomputed anywhere (docs/protocol.md#seeds).
 //!
 //! Because every stream is re-derived at race boundaries, and checkpoints are taken only at race
 //! boundaries, a checkpoint's RNG state is exactly (master seed, race index): nothing else to store.
 
-use baselines::seed::{fnv1a, splitmix64};
+pub use foundation::seeds::Purpose;
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
-
-/// The documented seed function: `derive(master, purpose, index)`
-/// = splitmix64(splitmix64(splitmix64(master) ^ fnv1a(purpose)) ^ index). Purposes used by the trainer:
-/// `"init"` (weights), `"track"` (env reset seed of race k), `"explore"` (acting noise of race k),
-/// `"sample"` (replay sampling after race k), `"noise"` (reparameterisation noise after race k),
-/// `"prefill"` (random actions of prefill race k).
-pub fn derive(master: u64, purpose: &str, index: u64) -> u64 {
-    splitmix64(splitmix64(splitmix64(master) ^ fnv1a(purpose.as_bytes())) ^ index)
-}
 
 /// A seeded stream with the samplers the agent needs.
 #[derive(Clone, Debug)]
@@ -27,8 +18,9 @@ impl Rng {
         Rng(ChaCha8Rng::seed_from_u64(seed))
     }
 
-    pub fn derived(master: u64, purpose: &str, index: u64) -> Self {
-        Self::new(derive(master, purpose, index))
+    /// The trainer's stream `purpose` at `index` under master seed `master`.
+    pub fn derived(master: u64, purpose: Purpose, index: u64) -> Self {
+        Self::new(foundation::seeds::trainer(master, purpose, index))
     }
 
     pub fn next_u64(&mut self) -> u64 {
@@ -72,14 +64,6 @@ impl Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn derive_separates_purposes_and_indices() {
-        assert_ne!(derive(1, "track", 0), derive(1, "explore", 0));
-        assert_ne!(derive(1, "track", 0), derive(1, "track", 1));
-        assert_ne!(derive(1, "track", 0), derive(2, "track", 0));
-        assert_eq!(derive(5, "noise", 9), derive(5, "noise", 9));
-    }
 
     #[test]
     fn normals_have_unit_moments() {
