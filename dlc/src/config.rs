@@ -104,10 +104,9 @@ pub enum ActionMap {
     /// both pedals half-way, and a half-braked car barely moves.
     #[default]
     Affine,
-    /// max(a, 0): a zero-mean policy presses each pedal only half of the time (the pedal is 0 for
-    /// a ≤ 0), so the random prefill and the untrained learner brake less and the replay holds more of
-    /// the tile rewards the model must learn from. `quick` uses it: with the affine map its trained
-    /// agent did not drive (`docs/experiments.md#why-quicks-actor-settings`).
+    /// max(a, 0) **[choice]**: a zero-mean policy releases each pedal half of the time, so an
+    /// untrained car moves and the replay holds tile rewards. `quick`'s
+    /// (`docs/experiments.md#why-quicks-actor-settings`).
     Clip,
 }
 
@@ -233,90 +232,65 @@ pub struct DlcConfig {
     /// Policy gas/brake → env pedals (paper preset: affine, `docs/dlc.md#networks`).
     #[serde(default)]
     pub action_map: ActionMap,
-    /// Train steps at the start of training during which the action model is not updated (the world
-    /// and value models are) **[choice]**, 0 in `paper` (which updates all three from the first step).
-    /// Why: at small budgets the actor, following a world model that has not yet learned what driving
-    /// pays, saturates its tanh at a corner of the action box, where its gradient vanishes
+    /// Train steps at the start during which only the world and value models are updated **[choice]**
+    /// (0 in `paper`): so the actor does not saturate before the model knows what driving pays
     /// (`docs/experiments.md#why-quicks-actor-settings`).
     #[serde(default)]
     pub actor_warmup: usize,
-    /// Store the first reward of every training race without the spawn credit **[choice]** (scores
-    /// keep it). The env pays the tiles under the spawned wheels in the first step whatever the action
-    /// (`docs/env.md#start-credit`), so a car standing on the start grid seems to earn
-    /// it. Off in every preset: it did not help (`docs/experiments.md#options-that-did-not-help`).
+    /// Store each training race's first reward without the spawn credit (`docs/env.md#start-credit`)
+    /// **[choice]**; scores keep it. Off in every preset
+    /// (`docs/experiments.md#options-that-did-not-help`).
     #[serde(default)]
     pub drop_start_credit: bool,
-    /// Weight of a penalty mean((m/s)²) on the action model's raw mean output m (s =
-    /// `action_mean_scale`) added to the actor loss **[choice]**, 0 in every preset. Why: Adam can drive
-    /// m far past where s·tanh(m/s) saturates and the world model's gradient vanishes; this pulls m
-    /// back. It did not help (`docs/experiments.md#options-that-did-not-help`).
+    /// Weight of a penalty mean((m/s)²) on the action model's raw mean m (s = `action_mean_scale`)
+    /// in the actor loss **[choice]**, to keep s·tanh(m/s) out of saturation. 0 in every preset
+    /// (`docs/experiments.md#options-that-did-not-help`).
     #[serde(default)]
     pub action_mean_reg: f64,
-    /// Weight η of an entropy bonus −η·H(π) on the actor loss **[choice]**, 0 in every preset (Dreamer
-    /// v1 has none; Dreamer v2 uses 1e-4 for continuous actions). H is the one-sample estimate
-    /// `ActorModel::sample_entropy`, whose tanh term keeps a gradient where the mean saturates (see
-    /// `actor_warmup`). It did not help (`docs/experiments.md#options-that-did-not-help`).
+    /// Weight η of an entropy bonus −η·H(π) on the actor loss **[choice]** (Dreamer v1 has none),
+    /// H the one-sample estimate `ActorModel::sample_entropy`. 0 in every preset
+    /// (`docs/experiments.md#options-that-did-not-help`).
     #[serde(default)]
     pub actor_entropy: f64,
-    /// Bootstrap the λ-returns from a slow copy of the value model, refreshed every this many train
-    /// steps **[choice]**, 0 (off) in `paper`: Dreamer v1, which the paper follows, bootstraps from
-    /// the current value model. Dreamer v2's slow target critic (refreshed every 100 steps there).
-    /// Why: with the live critic as its own target, the critic can chase its own extrapolation
+    /// Bootstrap the λ-returns from a copy of the value model refreshed every this many train steps
+    /// (Dreamer v2's slow critic) **[choice]**; 0 (Dreamer v1's live critic) in `paper`
     /// (`docs/experiments.md#the-slow-value-copy`). Must divide `train_steps`, so every checkpoint
-    /// (taken between races) falls on a refresh and the copy needs no storage.
+    /// falls on a refresh and the copy needs no storage.
     #[serde(default)]
     pub value_target_every: usize,
 
     // ---- data and loop (docs/dlc.md#training-loop, docs/protocol.md) ----
     /// Sequences per batch (paper 50).
     pub batch: usize,
-    /// Data-parallel shards of every train batch **[choice]** (computation, not algorithm): the B
-    /// sequences are split into this many shards (`Batch::shards`) whose forward and backward passes
-    /// run on rayon's threads (one after another on one thread), and their gradients are summed. The
-    /// maths is the whole batch's: every loss is a mean over sequences, weighted by shard size, and
-    /// the free-nats clamp is decided on the whole batch's KL (`Trainer::gradients`). What the shard
-    /// count changes is which noise a sequence draws and the float rounding; the thread count changes
-    /// nothing (tested on 1 and 2 threads). Why: burn-flex splits a single op across threads only
-    /// above a size the small networks never reach, so shards give each core a whole half-batch
-    /// (`docs/experiments.md#data-parallel-shards`).
-    /// Absent from configs written before it existed, which is what they ran: 1.
+    /// Data-parallel shards of every train batch **[choice]** (computation, not algorithm): each
+    /// shard's forward and backward run on rayon's threads and their gradients are summed; the
+    /// losses stay the whole batch's (`docs/dlc.md#determinism`). The count changes which noise a
+    /// sequence draws and the rounding, the thread count nothing
+    /// (`docs/experiments.md#data-parallel-shards`). Absent from older configs, which ran 1.
     #[serde(default = "one")]
     pub grad_shards: usize,
     /// The GRU cell's gate arithmetic as one fused autodiff node (`fused::gru_gates`) instead of
-    /// burn's 18 **[choice]** (computation, not algorithm). The fused op's values and gradients equal
-    /// the composition's bit for bit (tested), but burn runs a backward pass deepest node first, and a
-    /// shorter chain changes the order in which some gradient sums accumulate: training is as
-    /// deterministic and thread-independent as before, with curves that differ from `false` from the
-    /// float rounding on. On in every preset, for speed
-    /// (`docs/experiments.md#fused-elu-and-gru-gates`). ELU is fused always: that changes
-    /// no bit. Absent from configs written before it existed, which is what they ran: `false`.
+    /// burn's 18 **[choice]** (computation, not algorithm): the same values and gradients, summed in
+    /// another order, so curves differ from `false` in the rounding. On in every preset
+    /// (`docs/experiments.md#fused-elu-and-gru-gates`). Absent from older configs, which ran `false`.
     #[serde(default)]
     pub fused_gru: bool,
-    /// The ELU's exponential and the fused GRU gates' sigmoids and tanh by `kernels::vmath`'s
-    /// eight-lane code instead of glibc's scalar `expf`/`tanhf` **[choice]** (computation, not
-    /// algorithm), in training and acting alike. Within a few ulp of glibc's (tested), so curves
-    /// differ from `false` from the float rounding on; the bits are the same on every CPU (the scalar
-    /// fallback runs the same operations). On in `long`, off in the other presets (`quick` keeps its
-    /// committed reference's kernels; `docs/experiments.md#vector-exp-sigmoid-and-tanh`). Written to
-    /// `config.json` only when on, so every config written before it existed reads, and writes, as
-    /// what it ran.
+    /// The ELU's exponential and the GRU gates' sigmoids and tanh by `kernels::vmath` instead of
+    /// glibc's `expf`/`tanhf` **[choice]** (computation, not algorithm), in training and acting;
+    /// within a few ulp, the same bits on every CPU. On in `long` only, so `quick`'s reference reruns
+    /// (`docs/experiments.md#vector-exp-sigmoid-and-tanh`). Written to `config.json` only when on.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub simd_math: bool,
-    /// The encoder's and decoder's conv layers as im2col / col2im + one GEMM per chunk of images
-    /// (`conv_gemm`) instead of burn-flex's one-image-at-a-time convs and burn's kernel gradients by
-    /// a conv over swapped axes **[choice]** (computation, not algorithm). The same sums to float
-    /// rounding (tested against burn's on every layer geometry the networks use), in another order:
-    /// training is as deterministic and thread-independent as before, with curves that differ from
-    /// `false` from the rounding on. On in every preset, for speed
-    /// (`docs/experiments.md#gemm-convs`).
-    /// Absent from configs written before it existed, which is what they ran: `false`.
+    /// The encoder's and decoder's convs as im2col / col2im + one GEMM per chunk of images
+    /// (`conv_gemm`) instead of burn-flex's convs **[choice]** (computation, not algorithm): the same
+    /// sums in another order. On in every preset (`docs/experiments.md#gemm-convs`). Absent from
+    /// older configs, which ran `false`.
     #[serde(default)]
     pub gemm_convs: bool,
     /// With `gemm_convs`, the encoder's first and the decoder's last layer by `conv_gemm` with their
-    /// strides instead of the space-to-depth / sub-pixel rearrangement of `kernels::conv` **[choice]**
-    /// (computation, not algorithm): the same sums in another order. On in `long`, off in the other
-    /// presets (`docs/experiments.md#direct-image-layers`).
-    /// Written to `config.json` only when on.
+    /// strides instead of `kernels::conv`'s space-to-depth / sub-pixel form **[choice]** (computation,
+    /// not algorithm). On in `long` only (`docs/experiments.md#direct-image-layers`). Written to
+    /// `config.json` only when on.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub direct_convs: bool,
     /// Sequence length (paper 50).
@@ -403,23 +377,11 @@ impl DlcConfig {
         }
     }
 
-    /// A real training on 2 cores in minutes per run (`docs/experiments.md#training-minutes`): 32×32
-    /// images, small networks, 400-step races with action repeat 2, 60 train steps per race, 60 races
-    /// (3,600 updates; `paper` has 100,000). At this budget Dreamer's actor as `paper` configures it
-    /// locked its tanh-normal mean at a corner of the action box within a few races and never drove.
-    /// Six **[choice]**s, each measured (`docs/experiments.md#why-quicks-actor-settings`):
-    /// * `action_init_std` 1 instead of 5: with 5 the mode saturated and early scores got worse;
-    /// * `action_map` clip: the prefill and the untrained learner move, so the replay holds the tile
-    ///   rewards the model must learn from;
-    /// * `actor_warmup` 240 (4 races) and `actor_lr` 4e-4: the actor waits until the world model has
-    ///   learned that driving pays, then follows it fast enough;
-    /// * 60 races: some seeds only started to drive after race 24;
-    /// * `train_steps` 60 instead of 30: with 30, few runs beat `random` clearly at race 60;
-    /// * `value_target_every` 60 (Dreamer v2's slow critic, refreshed once per race): without it the
-    ///   weakest runs were those whose value loss blew up (`docs/experiments.md#the-slow-value-copy`).
-    ///
-    /// `action_mean_reg`, `actor_entropy` and `drop_start_credit` did not make learning less
-    /// seed-dependent (`docs/experiments.md#options-that-did-not-help`).
+    /// A real training on 2 cores in minutes per run: 32×32 images, small networks, 400-step races
+    /// with action repeat 2, 60 train steps per race, 60 races. Its actor settings (`action_init_std`,
+    /// `action_map`, `actor_warmup`, `actor_lr`, `train_steps`, `value_target_every`) are
+    /// **[choice]**s that make the actor learn to drive at this budget (`docs/dlc.md#presets`,
+    /// `docs/experiments.md#why-quicks-actor-settings`).
     pub fn quick(method: Method, seed: u64) -> Self {
         Self {
             preset: "quick".into(),

@@ -507,6 +507,19 @@ pub fn leaderboard_table(lb: &Leaderboard) -> (Vec<String>, Vec<Vec<Cell>>) {
     (header, rows)
 }
 
+/// A line of `improvement.csv`: P(agent > over) with its 95 % CI.
+#[derive(serde::Serialize)]
+struct ImprovementRow<'a> {
+    agent: &'a str,
+    over: &'a str,
+    #[serde(serialize_with = "report::six")]
+    probability: f64,
+    #[serde(serialize_with = "report::six")]
+    lo: f64,
+    #[serde(serialize_with = "report::six")]
+    hi: f64,
+}
+
 /// `leaderboard.csv`, `improvement.csv` and `leaderboard.png`/`.svg`.
 pub fn write(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<Vec<PathBuf>> {
     let (header, cells) = leaderboard_table(lb);
@@ -520,19 +533,17 @@ pub fn write(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<Vec<Pa
     for a in &lb.standings {
         for b in &lb.standings {
             if let Some(e) = lb.improvement_of(&a.agent, &b.agent) {
-                pairs.push(vec![
-                    a.agent.clone(),
-                    b.agent.clone(),
-                    f(e.point),
-                    f(e.ci[0]),
-                    f(e.ci[1]),
-                ]);
+                pairs.push(ImprovementRow {
+                    agent: &a.agent,
+                    over: &b.agent,
+                    probability: e.point,
+                    lo: e.ci[0],
+                    hi: e.ci[1],
+                });
             }
         }
     }
-    let improvement = out.join(IMPROVEMENT_CSV);
-    let head = ["agent", "over", "probability", "lo", "hi"].map(String::from);
-    report::write_csv(&improvement, &head, &pairs)?;
+    let improvement = report::write_rows(&out.join(IMPROVEMENT_CSV), &pairs)?;
     let fig = LeaderboardFigure {
         lb,
         title: format!(

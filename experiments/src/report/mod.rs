@@ -27,7 +27,7 @@ mod tournament;
 use eval::write_eval;
 pub use eval::{EvalSummary, summarize_eval};
 pub use stages::stage_panels;
-use stages::{missing_units, stage_grid, write_checkpoint_ratings, write_panels};
+use stages::{missing_units, stage_grid, write_panels};
 pub use tournament::{
     AgentSummary, TournamentSummary, TrackRecord, summarize_tournament, write_tournament,
 };
@@ -72,7 +72,7 @@ fn f(x: f64) -> String {
 }
 
 /// [`f`]'s form for a typed row's field (`#[serde(serialize_with = "six")]`).
-fn six<S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+pub(crate) fn six<S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
     s.collect_str(&format_args!("{x:.6}"))
 }
 
@@ -138,8 +138,10 @@ pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
     let grid = stage_grid(dir, &runs, &mut out)?;
     out.missing.extend(missing_units(&grid.units));
     if !grid.checkpoint_ratings.is_empty() {
-        out.files
-            .push(write_checkpoint_ratings(dir, &grid.checkpoint_ratings)?);
+        out.files.push(write_rows(
+            &dir.join("checkpoint_ratings.csv"),
+            &grid.checkpoint_ratings,
+        )?);
     }
     let grid_preset = grid.preset.clone();
     if !grid.cells.is_empty() {

@@ -6,7 +6,7 @@ use super::REFERENCES;
 use super::ReportOutcome;
 use super::eval::{summarize_eval, write_eval};
 use super::tournament::{TournamentSummary, summarize_tournament, write_tournament};
-use super::{SUMMARY_REPS, f, six, write_csv, write_rows};
+use super::{SUMMARY_REPS, six, write_rows};
 use crate::figures::{self, StagePanel};
 use anyhow::Result;
 use arena::run_dir::{self, RunConfig, RunKind};
@@ -24,7 +24,7 @@ pub(super) struct StageGrid {
     pub(super) cells: PanelCells,
     /// Every checkpoint's rating within its own tournament (checkpoints of different replicates
     /// or stages never meet, so there is no common scale across tournaments to fit jointly).
-    pub(super) checkpoint_ratings: Vec<Vec<String>>,
+    pub(super) checkpoint_ratings: Vec<CheckpointRatingRow>,
     pub(super) units: UnitMap,
     pub(super) preset: Option<String>,
     /// The dashed levels of the references in panels A–D.
@@ -172,16 +172,16 @@ pub(super) fn add_tournament(
 ) {
     let b = baseline_index(cfg, s);
     for (i, a) in s.agents.iter().enumerate() {
-        grid.checkpoint_ratings.push(vec![
-            rep.to_string(),
-            stage.to_string(),
-            a.agent.clone(),
-            f(s.ratings[i].point),
-            f(s.ratings[i].ci[0]),
-            f(s.ratings[i].ci[1]),
-            f(a.win_ratio),
-            run.to_string(),
-        ]);
+        grid.checkpoint_ratings.push(CheckpointRatingRow {
+            replicate: rep.to_string(),
+            stage,
+            method: a.agent.clone(),
+            rating: s.ratings[i].point,
+            ci_low: s.ratings[i].ci[0],
+            ci_high: s.ratings[i].ci[1],
+            win_ratio: a.win_ratio,
+            run: run.to_string(),
+        });
         put(&mut grid.cells, 'A', &a.agent, stage, rep, a.win_ratio);
         put(&mut grid.cells, 'C', &a.agent, stage, rep, a.mean_score);
         if let Some(w) = (i != b).then(|| s.win_ratio(i, b)).flatten() {
@@ -218,23 +218,32 @@ pub(super) fn missing_units(units: &UnitMap) -> Vec<String> {
     missing
 }
 
-pub(super) fn write_checkpoint_ratings(dir: &Path, rows: &[Vec<String>]) -> Result<PathBuf> {
-    let header: Vec<String> = [
-        "replicate",
-        "stage",
-        "method",
-        "rating",
-        "ci_low",
-        "ci_high",
-        "win_ratio",
-        "run",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    let p = dir.join("checkpoint_ratings.csv");
-    write_csv(&p, &header, rows)?;
-    Ok(p)
+/// A line of `checkpoint_ratings.csv`: one checkpoint's rating in its stage tournament.
+#[derive(serde::Serialize)]
+pub(super) struct CheckpointRatingRow {
+    replicate: String,
+    stage: u64,
+    method: String,
+    #[serde(serialize_with = "six")]
+    rating: f64,
+    #[serde(serialize_with = "six")]
+    ci_low: f64,
+    #[serde(serialize_with = "six")]
+    ci_high: f64,
+    #[serde(serialize_with = "six")]
+    win_ratio: f64,
+    run: String,
+}
+
+/// A line of `reference_levels.csv`: a reference's level in a panel at a stage (none: every stage).
+#[derive(serde::Serialize)]
+struct ReferenceLevelRow {
+    panel: String,
+    agent: String,
+    stage: Option<u64>,
+    seeds: usize,
+    #[serde(serialize_with = "six")]
+    mean: f64,
 }
 
 pub(super) type PanelCells = ByPanel<u64>;
@@ -341,13 +350,13 @@ pub(super) fn write_panels(
         let tag = p.tag.chars().next().expect("a panel has a tag");
         for (agent, level, rows) in panel_levels(levels, tag) {
             for (stage, reps, mean) in rows {
-                level_rows.push(vec![
-                    p.tag.clone(),
-                    agent.clone(),
-                    stage.map(|s| s.to_string()).unwrap_or_default(),
-                    reps.to_string(),
-                    f(mean),
-                ]);
+                level_rows.push(ReferenceLevelRow {
+                    panel: p.tag.clone(),
+                    agent: agent.clone(),
+                    stage,
+                    seeds: reps,
+                    mean,
+                });
             }
             p.levels.push((agent, level));
         }
@@ -384,12 +393,7 @@ pub(super) fn write_panels(
     let p = write_rows(&dir.join("stage_summary.csv"), &rows)?;
     files.push(p);
     if !level_rows.is_empty() {
-        let header: Vec<String> = ["panel", "agent", "stage", "seeds", "mean"]
-            .map(String::from)
-            .to_vec();
-        let p = dir.join("reference_levels.csv");
-        write_csv(&p, &header, &level_rows)?;
-        files.push(p);
+        files.push(write_rows(&dir.join("reference_levels.csv"), &level_rows)?);
     }
     let combined = figures::CombinedFigure {
         panels: panels.iter().zip(&sums).map(|(p, s)| (p, &s[..])).collect(),
