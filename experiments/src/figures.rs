@@ -558,6 +558,12 @@ fn draw_stage_legend<DB: DrawingBackend>(
     seeds: usize,
 ) -> Result<()> {
     let text = (FONT, 15).into_font();
+    let say = |s: &str, at: (i32, i32)| legend.draw(&Text::new(s, at, text.clone())).map_err(pe);
+    let stroke = |from: i32, to: i32, y: i32, style: ShapeStyle| {
+        legend
+            .draw(&PathElement::new(vec![(from, y), (to, y)], style))
+            .map_err(pe)
+    };
     let mut y = 70;
     for (method, color) in drawn {
         legend
@@ -566,63 +572,24 @@ fn draw_stage_legend<DB: DrawingBackend>(
                 color.mix(0.18).filled(),
             ))
             .map_err(pe)?;
-        legend
-            .draw(&PathElement::new(
-                vec![(4, y), (30, y)],
-                color.stroke_width(3),
-            ))
-            .map_err(pe)?;
-        legend
-            .draw(&Text::new(
-                short_label(method, 16),
-                (38, y - 8),
-                text.clone(),
-            ))
-            .map_err(pe)?;
+        stroke(4, 30, y, color.stroke_width(3))?;
+        say(&short_label(method, 16), (38, y - 8))?;
         y += 26;
     }
     y += 6;
-    legend
-        .draw(&Text::new("line: mean", (4, y - 8), text.clone()))
-        .map_err(pe)?;
-    legend
-        .draw(&Text::new("band: 95% CI", (4, y + 14), text.clone()))
-        .map_err(pe)?;
-    legend
-        .draw(&Text::new(
-            format!("  over {seeds} seed(s)"),
-            (4, y + 34),
-            text.clone(),
-        ))
-        .map_err(pe)?;
+    say("line: mean", (4, y - 8))?;
+    say("band: 95% CI", (4, y + 14))?;
+    say(&format!("  over {seeds} seed(s)"), (4, y + 34))?;
     legend
         .draw(&TriangleMarker::new((14, y + 66), 7, BLACK.stroke_width(2)))
         .map_err(pe)?;
-    legend
-        .draw(&Text::new("IQM", (30, y + 58), text.clone()))
-        .map_err(pe)?;
+    say("IQM", (30, y + 58))?;
     let mut y = y + 92;
     for (li, (agent, _)) in panel.levels.iter().enumerate() {
         let ink = level_ink(li);
-        legend
-            .draw(&PathElement::new(
-                vec![(4, y), (12, y)],
-                ink.stroke_width(2),
-            ))
-            .map_err(pe)?;
-        legend
-            .draw(&PathElement::new(
-                vec![(18, y), (26, y)],
-                ink.stroke_width(2),
-            ))
-            .map_err(pe)?;
-        legend
-            .draw(&Text::new(
-                short_label(agent, 14),
-                (32, y - 8),
-                text.clone(),
-            ))
-            .map_err(pe)?;
+        stroke(4, 12, y, ink.stroke_width(2))?;
+        stroke(18, 26, y, ink.stroke_width(2))?;
+        say(&short_label(agent, 14), (32, y - 8))?;
         y += 24;
     }
     if let Some((_, level)) = panel.levels.first() {
@@ -630,9 +597,7 @@ fn draw_stage_legend<DB: DrawingBackend>(
             Level::Flat(_) => "  same tracks",
             Level::PerStage(_) => "  vs the methods",
         };
-        legend
-            .draw(&Text::new(note, (4, y - 8), text.clone()))
-            .map_err(pe)?;
+        say(note, (4, y - 8))?;
     }
     Ok(())
 }
