@@ -5,7 +5,7 @@ use crate::bench::{BenchResult, bench_train};
 use crate::config::{Device, DlcConfig, Method};
 use crate::imagine::Image;
 use crate::train_loop::{McrEnv, RaceEnv, TrainOptions, TrainSummary, train};
-use anyhow::{Result, anyhow};
+use anyhow::Result;
 
 /// The config of `--method M --preset P --seed S [--set KEY=VALUE ...] [--device D]`.
 pub fn config(
@@ -15,11 +15,9 @@ pub fn config(
     sets: &[String],
     device: Device,
 ) -> Result<DlcConfig> {
-    let m = Method::parse(method).map_err(|e| anyhow!(e))?;
-    DlcConfig::preset(preset, m, seed)
-        .and_then(|c| c.with_overrides(sets))
-        .map(|c| c.on_device(device))
-        .map_err(|e| anyhow!(e))
+    let m = Method::parse(method)?;
+    let c = DlcConfig::preset(preset, m, seed)?.with_overrides(sets)?;
+    Ok(c.on_device(device))
 }
 
 /// `harness train --method M --preset P --seed S --out DIR`: runs or resumes Algorithm 1 in DIR.

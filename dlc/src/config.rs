@@ -31,14 +31,12 @@ impl Method {
         }
     }
 
-    pub fn parse(s: &str) -> Result<Self, String> {
+    pub fn parse(s: &str) -> Result<Self, ConfigError> {
         match s {
             "individual" => Ok(Method::Individual),
             "joint" => Ok(Method::Joint),
             "dlc" => Ok(Method::Dlc),
-            _ => Err(format!(
-                "unknown method {s:?}: expected individual, joint or dlc"
-            )),
+            _ => Err(ConfigError::UnknownMethod(s.to_string())),
         }
     }
 
@@ -75,14 +73,11 @@ pub enum Device {
 impl Device {
     pub const NAMES: [&'static str; 2] = ["cpu", "wgpu"];
 
-    pub fn parse(s: &str) -> Result<Self, String> {
+    pub fn parse(s: &str) -> Result<Self, ConfigError> {
         match s {
             "cpu" => Ok(Device::Cpu),
             "wgpu" => Ok(Device::Wgpu),
-            other => Err(format!(
-                "unknown device {other:?}; valid devices: {}",
-                Self::NAMES.join(", ")
-            )),
+            other => Err(ConfigError::UnknownDevice(other.to_string())),
         }
     }
 
@@ -178,6 +173,23 @@ pub fn conv_geometry(image_size: usize) -> Option<([ConvLayer; 4], [ConvLayer; 4
         )),
         _ => None,
     }
+}
+
+/// What is wrong with a method, device or preset name, a `--set` override, or a config's field.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ConfigError {
+    #[error("unknown method {0:?}: expected individual, joint or dlc")]
+    UnknownMethod(String),
+    #[error("unknown device {0:?}; valid devices: cpu, wgpu")]
+    UnknownDevice(String),
+    #[error("unknown preset {0:?}: expected paper, long, quick or smoke")]
+    UnknownPreset(String),
+    /// A `--set KEY=VALUE` that names no field or gives it a value of the wrong type.
+    #[error("--set {set:?}: {why}")]
+    BadOverride { set: String, why: String },
+    /// A field out of its range; the message names the field.
+    #[error("{0}")]
+    Invalid(String),
 }
 
 /// All hyperparameters. Field docs give the paper value; `docs/dlc.md` describes what each part does.
@@ -454,15 +466,13 @@ impl DlcConfig {
         }
     }
 
-    pub fn preset(name: &str, method: Method, seed: u64) -> Result<Self, String> {
+    pub fn preset(name: &str, method: Method, seed: u64) -> Result<Self, ConfigError> {
         match name {
             "paper" => Ok(Self::paper(method, seed)),
             "quick" => Ok(Self::quick(method, seed)),
             "long" => Ok(Self::long(method, seed)),
             "smoke" => Ok(Self::smoke(method, seed)),
-            _ => Err(format!(
-                "unknown preset {name:?}: expected paper, long, quick or smoke"
-            )),
+            _ => Err(ConfigError::UnknownPreset(name.to_string())),
         }
     }
 
@@ -472,7 +482,7 @@ impl DlcConfig {
     /// as JSON (numbers, booleans, `[2,1,1]`), else as a string. An unknown key or a value of the wrong
     /// type is an error naming the valid keys; the result is validated. `method` and `seed` have their
     /// own flags and cannot be set here. The overridden config is what `config.json` records.
-    pub fn with_overrides<S: AsRef<str>>(&self, sets: &[S]) -> Result<Self, String> {
+    pub fn with_overrides<S: AsRef<str>>(&self, sets: &[S]) -> Result<Self, ConfigError> {
         if sets.is_empty() {
             return Ok(self.clone());
         }
@@ -490,15 +500,19 @@ impl DlcConfig {
         let mut out = self.clone();
         for set in sets {
             let set = set.as_ref();
+            let bad = |why: String| ConfigError::BadOverride {
+                set: set.to_string(),
+                why,
+            };
             let (key, val) = set
                 .split_once('=')
-                .ok_or_else(|| format!("--set {set:?}: expected KEY=VALUE"))?;
+                .ok_or_else(|| bad("expected KEY=VALUE".into()))?;
             let key = key.trim();
             if !keys.iter().any(|k| k == key) {
-                return Err(format!(
-                    "--set {set:?}: unknown key {key:?}; valid keys: {}",
+                return Err(bad(format!(
+                    "unknown key {key:?}; valid keys: {}",
                     keys.join(", ")
-                ));
+                )));
             }
             let val = serde_json::from_str(val.trim())
                 .unwrap_or_else(|_| serde_json::Value::String(val.trim().to_string()));
@@ -506,7 +520,7 @@ impl DlcConfig {
             // Parse after every key, so a bad value's error names its key.
             out = serde_json::from_value(serde_json::Value::Object(obj.clone())).map_err(|e| {
                 let was = old.map(|o| o.to_string()).unwrap_or_default();
-                format!("--set {set:?}: {e} (the preset has {key}={was})")
+                bad(format!("{e} (the preset has {key}={was})"))
             })?;
         }
         out.validate()?;
@@ -534,12 +548,12 @@ impl DlcConfig {
     }
 
     /// Every field checked; the message names the field.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ConfigError> {
         if conv_geometry(self.image_size).is_none() {
-            return Err(format!(
+            return Err(ConfigError::Invalid(format!(
                 "image_size must be 96 or 32 (got {})",
                 self.image_size
-            ));
+            )));
         }
         let pos = [
             ("cnn_depth", self.cnn_depth),
@@ -558,7 +572,7 @@ impl DlcConfig {
         ];
         for (name, v) in pos {
             if v == 0 {
-                return Err(format!("{name} must be at least 1"));
+                return Err(ConfigError::Invalid(format!("{name} must be at least 1")));
             }
         }
         // Sizes far beyond `paper`'s are refused before anything is allocated: a typo, or a hostile
@@ -577,38 +591,46 @@ impl DlcConfig {
         ];
         for (name, v, most) in max {
             if v > most {
-                return Err(format!("{name} must be at most {most} (got {v})"));
+                return Err(ConfigError::Invalid(format!(
+                    "{name} must be at most {most} (got {v})"
+                )));
             }
         }
         if !(1..=self.batch).contains(&self.grad_shards) {
-            return Err(format!(
+            return Err(ConfigError::Invalid(format!(
                 "grad_shards must be between 1 and batch ({}) (got {})",
                 self.batch, self.grad_shards
-            ));
+            )));
         }
         if self.value_target_every > 0 && !self.train_steps.is_multiple_of(self.value_target_every)
         {
-            return Err(format!(
+            return Err(ConfigError::Invalid(format!(
                 "value_target_every ({}) must divide train_steps ({}) or be 0 (off): a checkpoint between races must fall on a refresh of the target copy",
                 self.value_target_every, self.train_steps
-            ));
+            )));
         }
         if self.horizon < 2 {
-            return Err("horizon must be at least 2 (λ-returns need a bootstrap step)".into());
+            return Err(ConfigError::Invalid(
+                "horizon must be at least 2 (λ-returns need a bootstrap step)".into(),
+            ));
         }
         if self.prefill_races == 0 {
-            return Err("prefill_races must be at least 1 (training needs data)".into());
+            return Err(ConfigError::Invalid(
+                "prefill_races must be at least 1 (training needs data)".into(),
+            ));
         }
         if self.seq_len > self.agent_steps() + 1 {
-            return Err(format!(
+            return Err(ConfigError::Invalid(format!(
                 "seq_len {} is longer than a race ({} agent steps + the first frame)",
                 self.seq_len,
                 self.agent_steps()
-            ));
+            )));
         }
         for (name, v) in [("gamma", self.gamma), ("lambda", self.lambda)] {
             if !(0.0..=1.0).contains(&v) {
-                return Err(format!("{name} must be in [0, 1] (got {v})"));
+                return Err(ConfigError::Invalid(format!(
+                    "{name} must be in [0, 1] (got {v})"
+                )));
             }
         }
         for (name, v) in [
@@ -619,7 +641,9 @@ impl DlcConfig {
             ("min_std", self.min_std),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{name} must be a positive number (got {v})"));
+                return Err(ConfigError::Invalid(format!(
+                    "{name} must be a positive number (got {v})"
+                )));
             }
         }
         for (name, v) in [
@@ -627,9 +651,9 @@ impl DlcConfig {
             ("actor_entropy", self.actor_entropy),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!(
+                return Err(ConfigError::Invalid(format!(
                     "{name} must be 0 (off) or a positive number (got {v})"
-                ));
+                )));
             }
         }
         Ok(())
@@ -706,19 +730,21 @@ mod tests {
             ("mine", Method::Dlc, 3)
         );
         assert_eq!(base.with_overrides::<&str>(&[]).unwrap(), base);
-        let e = base.with_overrides(&["actor_rate=1"]).unwrap_err();
+        let msg = |sets: &[&str]| base.with_overrides(sets).unwrap_err().to_string();
+        let e = msg(&["actor_rate=1"]);
         assert!(e.contains("unknown key") && e.contains("actor_lr"), "{e}");
-        let e = base.with_overrides(&["seed=1"]).unwrap_err();
-        assert!(e.contains("unknown key"), "{e}");
-        let e = base.with_overrides(&["races=many"]).unwrap_err();
+        assert!(msg(&["seed=1"]).contains("unknown key"));
+        let e = msg(&["races=many"]);
         assert!(e.contains("races=many") && e.contains("races=60"), "{e}");
-        let e = base.with_overrides(&["batch=0"]).unwrap_err();
-        assert!(e.contains("batch must be at least 1"), "{e}");
-        assert!(
-            base.with_overrides(&["batch"])
-                .unwrap_err()
-                .contains("KEY=VALUE")
+        assert!(matches!(
+            base.with_overrides(&["races=many"]),
+            Err(ConfigError::BadOverride { set, .. }) if set == "races=many"
+        ));
+        assert_eq!(
+            base.with_overrides(&["batch=0"]),
+            Err(ConfigError::Invalid("batch must be at least 1".into()))
         );
+        assert!(msg(&["batch"]).contains("KEY=VALUE"));
     }
 
     #[test]
@@ -775,7 +801,9 @@ mod tests {
             let d = a.differences(b);
             assert!(d.iter().any(|l| l.starts_with("device:")), "{d:?}");
         }
-        assert!(Device::parse("tpu").unwrap_err().contains("cpu, wgpu"));
+        let e = Device::parse("tpu").unwrap_err();
+        assert_eq!(e, ConfigError::UnknownDevice("tpu".into()));
+        assert!(e.to_string().contains("cpu, wgpu"));
     }
 
     #[test]

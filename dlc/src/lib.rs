@@ -39,7 +39,7 @@ pub mod train;
 pub mod train_loop;
 pub mod weights;
 
-pub use config::{ActionMap, DlcConfig, Method};
+pub use config::{ActionMap, ConfigError, DlcConfig, Method};
 
 use burn::tensor::Device;
 

@@ -364,7 +364,7 @@ fn value_target_holds_the_value_model_of_the_last_refresh() {
     assert!(Trainer::new(c.clone(), d).value_target.is_none());
     // A period that does not divide the train steps per race is refused up front.
     c.value_target_every = 3;
-    let e = c.validate().unwrap_err();
+    let e = c.validate().unwrap_err().to_string();
     assert!(
         e.contains("value_target_every") && e.contains("train_steps"),
         "{e}"

@@ -54,7 +54,7 @@ impl ReproduceConfig {
             "smoke" => (2, 2, 2, 120),
             other => bail!("unknown preset `{other}`; presets are: paper, long, quick, smoke"),
         };
-        let train = DlcConfig::preset(name, Method::Dlc, 0).map_err(anyhow::Error::msg)?;
+        let train = DlcConfig::preset(name, Method::Dlc, 0)?;
         Ok(ReproduceConfig {
             preset: name.into(),
             master_seed,
