@@ -5,191 +5,24 @@
 //! config is written beside the outputs (`config.json`), so a smaller preset can never claim the
 //! paper's numbers.
 
+mod action_map;
+mod device;
+mod error;
+mod geometry;
+mod method;
+mod overrides;
+mod validate;
+
+pub use action_map::ActionMap;
+pub use device::Device;
+pub use error::ConfigError;
+pub use geometry::{ConvLayer, conv_geometry};
+pub use method::Method;
+
 use serde::{Deserialize, Serialize};
-
-/// Which of the three methods (`docs/dlc.md#the-three-methods`). One code path; this switch picks the
-/// transition and the inputs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Hash, PartialOrd, Ord)]
-#[serde(rename_all = "lowercase")]
-pub enum Method {
-    /// One RSSM per agent over its own latent state (parameters shared by the two cars: self-play).
-    Individual,
-    /// One joint RSSM over both agents; when racing it sees the opponent's true image (privileged).
-    Joint,
-    /// Joint RSSM plus the observer head that predicts the opponent's embedding from the ego image.
-    Dlc,
-}
-
-impl Method {
-    pub const ALL: [Method; 3] = [Method::Individual, Method::Joint, Method::Dlc];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Individual => "individual",
-            Method::Joint => "joint",
-            Method::Dlc => "dlc",
-        }
-    }
-
-    pub fn parse(s: &str) -> Result<Self, ConfigError> {
-        match s {
-            "individual" => Ok(Method::Individual),
-            "joint" => Ok(Method::Joint),
-            "dlc" => Ok(Method::Dlc),
-            _ => Err(ConfigError::UnknownMethod(s.to_string())),
-        }
-    }
-
-    /// Agents inside one RSSM cell: 2 for the joint transition, 1 for `individual`.
-    pub fn cell_agents(self) -> usize {
-        match self {
-            Method::Individual => 1,
-            Method::Joint | Method::Dlc => 2,
-        }
-    }
-
-    pub fn is_joint(self) -> bool {
-        self.cell_agents() == 2
-    }
-}
-
-impl std::fmt::Display for Method {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// The device a training runs on (`docs/dlc.md#devices`): burn's flex backend on the CPU, or burn's
-/// wgpu backend (Vulkan, Metal, DX12) in a build with the `gpu` feature.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize, Default)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-#[serde(rename_all = "lowercase")]
-pub enum Device {
-    #[default]
-    Cpu,
-    Wgpu,
-}
-
-impl Device {
-    pub const NAMES: [&'static str; 2] = ["cpu", "wgpu"];
-
-    pub fn parse(s: &str) -> Result<Self, ConfigError> {
-        match s {
-            "cpu" => Ok(Device::Cpu),
-            "wgpu" => Ok(Device::Wgpu),
-            other => Err(ConfigError::UnknownDevice(other.to_string())),
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        Self::NAMES[self as usize]
-    }
-
-    pub fn is_cpu(&self) -> bool {
-        *self == Device::Cpu
-    }
-}
-
-/// How the policy's [−1, 1] gas and brake outputs become the env's [0, 1] pedals (steering is [−1, 1] in
-/// both). The paper is silent; Dreamer's `NormalizeActions` wrapper is affine.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum ActionMap {
-    /// (a + 1)/2 (**[choice]**, Dreamer's wrapper; `docs/dlc.md#networks`): a zero-mean policy presses
-    /// both pedals half-way, and a half-braked car barely moves.
-    #[default]
-    Affine,
-    /// max(a, 0) **[choice]**: a zero-mean policy releases each pedal half of the time, so an
-    /// untrained car moves and the replay holds tile rewards. `quick`'s
-    /// (`docs/experiments.md#why-quicks-actor-settings`).
-    Clip,
-}
-
-impl ActionMap {
-    /// Policy space → env action (steer, gas, brake).
-    pub fn to_env(self, a: [f32; 3]) -> [f32; 3] {
-        let affine = |x: f32| ((x + 1.0) / 2.0).clamp(0.0, 1.0);
-        let clip = |x: f32| x.clamp(0.0, 1.0);
-        let (gas, brake) = match self {
-            ActionMap::Affine => (affine(a[1]), affine(a[2])),
-            ActionMap::Clip => (clip(a[1]), clip(a[2])),
-        };
-        [a[0].clamp(-1.0, 1.0), gas, brake]
-    }
-
-    /// Env action → policy space: the inverse of [`Self::to_env`] (for `Clip`, the preimage of pedal p
-    /// is taken to be p itself; a released pedal maps to 0). Used for the privileged opponent action of
-    /// `joint` when the opponent is not a DLC agent.
-    pub fn from_env(self, steer: f64, gas: f64, brake: f64) -> [f32; 3] {
-        let affine = |x: f64| (2.0 * x - 1.0).clamp(-1.0, 1.0) as f32;
-        let clip = |x: f64| x.clamp(0.0, 1.0) as f32;
-        let (g, b) = match self {
-            ActionMap::Affine => (affine(gas), affine(brake)),
-            ActionMap::Clip => (clip(gas), clip(brake)),
-        };
-        [steer.clamp(-1.0, 1.0) as f32, g, b]
-    }
-}
 
 fn one() -> usize {
     1
-}
-
-/// One conv / transposed-conv layer: kernel, stride, output padding (transposed only).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct ConvLayer {
-    pub kernel: usize,
-    pub stride: usize,
-    #[serde(default)]
-    pub out_pad: usize,
-}
-
-const fn cl(kernel: usize, stride: usize, out_pad: usize) -> ConvLayer {
-    ConvLayer {
-        kernel,
-        stride,
-        out_pad,
-    }
-}
-
-/// Encoder and decoder layer geometry for an image size.
-///
-/// * 96 (paper, `docs/dlc.md#networks`): encoder k4 s3, k4 s2 ×3 → 31, 14, 6, 2 (2×2×8d = 1024 for
-///   d = 32); decoder 1 → k5 s2 → 5 → k5 s2 → 13 → k6 s2 (+output_padding 1 **[choice]**: the table's
-///   31 is unreachable otherwise) → 31 → k6 s3 → 96.
-/// * 32 (`quick`, `smoke`: the env's 96×96 frame block-averaged 3×3) **[choice]**: encoder k4 s2 ×3 then
-///   k2 s1 → 15, 6, 2, 1 (1×1×8d); decoder 1 → k2 s1 → 2 → k4 s2 → 6 → k4 s2 → 14 → k6 s2 → 32. Same
-///   number of layers as the paper so the code path is the same; this decoder costs about a third of
-///   Dreamer's 64 px stack adapted to 32 (`docs/experiments.md#the-32-px-decoder`).
-pub fn conv_geometry(image_size: usize) -> Option<([ConvLayer; 4], [ConvLayer; 4])> {
-    match image_size {
-        96 => Some((
-            [cl(4, 3, 0), cl(4, 2, 0), cl(4, 2, 0), cl(4, 2, 0)],
-            [cl(5, 2, 0), cl(5, 2, 0), cl(6, 2, 1), cl(6, 3, 0)],
-        )),
-        32 => Some((
-            [cl(4, 2, 0), cl(4, 2, 0), cl(4, 2, 0), cl(2, 1, 0)],
-            [cl(2, 1, 0), cl(4, 2, 0), cl(4, 2, 0), cl(6, 2, 0)],
-        )),
-        _ => None,
-    }
-}
-
-/// What is wrong with a method, device or preset name, a `--set` override, or a config's field.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-pub enum ConfigError {
-    #[error("unknown method {0:?}: expected individual, joint or dlc")]
-    UnknownMethod(String),
-    #[error("unknown device {0:?}; valid devices: cpu, wgpu")]
-    UnknownDevice(String),
-    #[error("unknown preset {0:?}: expected paper, long, quick or smoke")]
-    UnknownPreset(String),
-    /// A `--set KEY=VALUE` that names no field or gives it a value of the wrong type.
-    #[error("--set {set:?}: {why}")]
-    BadOverride { set: String, why: String },
-    /// A field out of its range; the message names the field.
-    #[error("{0}")]
-    Invalid(String),
 }
 
 /// All hyperparameters. Field docs give the paper value; `docs/dlc.md` describes what each part does.
@@ -478,55 +311,6 @@ impl DlcConfig {
 
     pub const PRESETS: [&'static str; 4] = ["paper", "long", "quick", "smoke"];
 
-    /// Applies `KEY=VALUE` overrides (`harness train --set actor_lr=4e-4 --set races=40`): VALUE is read
-    /// as JSON (numbers, booleans, `[2,1,1]`), else as a string. An unknown key or a value of the wrong
-    /// type is an error naming the valid keys; the result is validated. `method` and `seed` have their
-    /// own flags and cannot be set here. The overridden config is what `config.json` records.
-    pub fn with_overrides<S: AsRef<str>>(&self, sets: &[S]) -> Result<Self, ConfigError> {
-        if sets.is_empty() {
-            return Ok(self.clone());
-        }
-        let mut v = serde_json::to_value(self).expect("config serialises");
-        let obj = v.as_object_mut().expect("config is an object");
-        // A field `config.json` leaves out at its default can be set too.
-        obj.entry("simd_math").or_insert(self.simd_math.into());
-        obj.entry("direct_convs")
-            .or_insert(self.direct_convs.into());
-        let keys: Vec<String> = obj
-            .keys()
-            .filter(|k| !matches!(k.as_str(), "method" | "seed"))
-            .cloned()
-            .collect();
-        let mut out = self.clone();
-        for set in sets {
-            let set = set.as_ref();
-            let bad = |why: String| ConfigError::BadOverride {
-                set: set.to_string(),
-                why,
-            };
-            let (key, val) = set
-                .split_once('=')
-                .ok_or_else(|| bad("expected KEY=VALUE".into()))?;
-            let key = key.trim();
-            if !keys.iter().any(|k| k == key) {
-                return Err(bad(format!(
-                    "unknown key {key:?}; valid keys: {}",
-                    keys.join(", ")
-                )));
-            }
-            let val = serde_json::from_str(val.trim())
-                .unwrap_or_else(|_| serde_json::Value::String(val.trim().to_string()));
-            let old = obj.insert(key.to_string(), val);
-            // Parse after every key, so a bad value's error names its key.
-            out = serde_json::from_value(serde_json::Value::Object(obj.clone())).map_err(|e| {
-                let was = old.map(|o| o.to_string()).unwrap_or_default();
-                bad(format!("{e} (the preset has {key}={was})"))
-            })?;
-        }
-        out.validate()?;
-        Ok(out)
-    }
-
     /// Embedding size of one encoder (8d·side², the last conv's output flattened).
     pub fn embed_size(&self) -> usize {
         let (enc, _) = conv_geometry(self.image_size).expect("validated image size");
@@ -545,118 +329,6 @@ impl DlcConfig {
     /// Agent steps in one race.
     pub fn agent_steps(&self) -> usize {
         (self.race_steps as usize).div_ceil(self.action_repeat)
-    }
-
-    /// Every field checked; the message names the field.
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        if conv_geometry(self.image_size).is_none() {
-            return Err(ConfigError::Invalid(format!(
-                "image_size must be 96 or 32 (got {})",
-                self.image_size
-            )));
-        }
-        let pos = [
-            ("cnn_depth", self.cnn_depth),
-            ("deter", self.deter),
-            ("stoch", self.stoch),
-            ("rssm_hidden", self.rssm_hidden),
-            ("head_units", self.head_units),
-            ("horizon", self.horizon),
-            ("batch", self.batch),
-            ("seq_len", self.seq_len),
-            ("action_repeat", self.action_repeat),
-            ("replay_races", self.replay_races),
-            ("checkpoint_every", self.checkpoint_every),
-            ("resume_every", self.resume_every),
-            ("race_steps", self.race_steps as usize),
-        ];
-        for (name, v) in pos {
-            if v == 0 {
-                return Err(ConfigError::Invalid(format!("{name} must be at least 1")));
-            }
-        }
-        // Sizes far beyond `paper`'s are refused before anything is allocated: a typo, or a hostile
-        // weights file, would otherwise abort the process on an allocation of hundreds of GB.
-        let max = [
-            ("cnn_depth", self.cnn_depth, 256),
-            ("deter", self.deter, 2048),
-            ("stoch", self.stoch, 2048),
-            ("rssm_hidden", self.rssm_hidden, 2048),
-            ("head_units", self.head_units, 2048),
-            ("horizon", self.horizon, 1000),
-            ("batch", self.batch, 4096),
-            ("seq_len", self.seq_len, 10_000),
-            ("action_repeat", self.action_repeat, 1000),
-            ("race_steps", self.race_steps as usize, 1_000_000),
-        ];
-        for (name, v, most) in max {
-            if v > most {
-                return Err(ConfigError::Invalid(format!(
-                    "{name} must be at most {most} (got {v})"
-                )));
-            }
-        }
-        if !(1..=self.batch).contains(&self.grad_shards) {
-            return Err(ConfigError::Invalid(format!(
-                "grad_shards must be between 1 and batch ({}) (got {})",
-                self.batch, self.grad_shards
-            )));
-        }
-        if self.value_target_every > 0 && !self.train_steps.is_multiple_of(self.value_target_every)
-        {
-            return Err(ConfigError::Invalid(format!(
-                "value_target_every ({}) must divide train_steps ({}) or be 0 (off): a checkpoint between races must fall on a refresh of the target copy",
-                self.value_target_every, self.train_steps
-            )));
-        }
-        if self.horizon < 2 {
-            return Err(ConfigError::Invalid(
-                "horizon must be at least 2 (λ-returns need a bootstrap step)".into(),
-            ));
-        }
-        if self.prefill_races == 0 {
-            return Err(ConfigError::Invalid(
-                "prefill_races must be at least 1 (training needs data)".into(),
-            ));
-        }
-        if self.seq_len > self.agent_steps() + 1 {
-            return Err(ConfigError::Invalid(format!(
-                "seq_len {} is longer than a race ({} agent steps + the first frame)",
-                self.seq_len,
-                self.agent_steps()
-            )));
-        }
-        for (name, v) in [("gamma", self.gamma), ("lambda", self.lambda)] {
-            if !(0.0..=1.0).contains(&v) {
-                return Err(ConfigError::Invalid(format!(
-                    "{name} must be in [0, 1] (got {v})"
-                )));
-            }
-        }
-        for (name, v) in [
-            ("model_lr", self.model_lr),
-            ("value_lr", self.value_lr),
-            ("actor_lr", self.actor_lr),
-            ("grad_clip", self.grad_clip),
-            ("min_std", self.min_std),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ConfigError::Invalid(format!(
-                    "{name} must be a positive number (got {v})"
-                )));
-            }
-        }
-        for (name, v) in [
-            ("action_mean_reg", self.action_mean_reg),
-            ("actor_entropy", self.actor_entropy),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(ConfigError::Invalid(format!(
-                    "{name} must be 0 (off) or a positive number (got {v})"
-                )));
-            }
-        }
-        Ok(())
     }
 
     /// True when a run trained with `self` may be continued as `new`: every field equal except
