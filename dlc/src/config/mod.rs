@@ -1,7 +1,7 @@
 //! Every hyperparameter of DLC and its baselines in one struct, with named presets.
 //!
 //! `paper` is the paper's appendix table, Algorithm 1 and the protocol's stages (`docs/dlc.md#presets`).
-//! `quick` and `smoke` keep the same pipeline with smaller numbers; whatever preset runs, its full
+//! `long`, `quick` and `smoke` keep the same pipeline with smaller numbers; whatever preset runs, its full
 //! config is written beside the outputs (`config.json`), so a smaller preset can never claim the
 //! paper's numbers.
 
