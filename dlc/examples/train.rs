@@ -5,7 +5,7 @@ fn main() -> anyhow::Result<()> {
     let a: Vec<String> = std::env::args().collect();
     let get = |i: usize, d: &str| a.get(i).cloned().unwrap_or_else(|| d.to_string());
     let cfg = dlc::commands::config(
-        &get(1, "dlc"),
+        dlc::Method::parse(&get(1, "dlc"))?,
         &get(2, "quick"),
         get(3, "0").parse()?,
         &[],

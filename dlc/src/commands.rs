@@ -9,14 +9,13 @@ use anyhow::Result;
 
 /// The config of `--method M --preset P --seed S [--set KEY=VALUE ...] [--device D]`.
 pub fn config(
-    method: &str,
+    method: Method,
     preset: &str,
     seed: u64,
     sets: &[String],
     device: Device,
 ) -> Result<DlcConfig> {
-    let m = Method::parse(method)?;
-    let c = DlcConfig::preset(preset, m, seed)?.with_overrides(sets)?;
+    let c = DlcConfig::preset(preset, method, seed)?.with_overrides(sets)?;
     Ok(c.on_device(device))
 }
 

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 /// Which of the three methods (`docs/dlc.md#the-three-methods`). One code path; this switch picks the
 /// transition and the inputs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
     /// One RSSM per agent over its own latent state (parameters shared by the two cars: self-play).

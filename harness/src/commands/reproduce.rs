@@ -15,7 +15,7 @@ pub struct Args {
     /// 1000-step evaluations on 2 cores, measured), long (the protocol's 500 races × 5 seeds and
     /// 100-race round robins at quick's size; about a day on 2 cores (a dlc training 2 h), measured in
     /// docs/experiments.md#the-long-run) or paper (the protocol's numbers).
-    #[arg(long, default_value = "smoke")]
+    #[arg(long, default_value = "smoke", value_parser = clap::builder::PossibleValuesParser::new(dlc::DlcConfig::PRESETS))]
     pub preset: String,
     /// Master seed: every unit's seeds derive from it.
     #[arg(long, default_value_t = 0)]

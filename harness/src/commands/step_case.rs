@@ -8,10 +8,10 @@ use std::path::PathBuf;
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// individual, joint or dlc.
-    #[arg(long, default_value = "dlc")]
-    pub method: String,
+    #[arg(long, value_enum, default_value = "dlc")]
+    pub method: dlc::Method,
     /// paper, long, quick or smoke.
-    #[arg(long, default_value = "quick")]
+    #[arg(long, default_value = "quick", value_parser = clap::builder::PossibleValuesParser::new(dlc::DlcConfig::PRESETS))]
     pub preset: String,
     /// Master seed: the initial weights, the synthetic batch and the step's noise.
     #[arg(long, default_value_t = 0)]
@@ -27,7 +27,7 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let cfg = dlc::commands::config(
-        &a.method,
+        a.method,
         &a.preset,
         a.seed,
         &a.sets,

@@ -10,10 +10,10 @@ use std::path::PathBuf;
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// individual, joint or dlc.
-    #[arg(long)]
-    pub method: String,
+    #[arg(long, value_enum)]
+    pub method: dlc::Method,
     /// paper, long, quick or smoke (the full config is written to DIR/config.json).
-    #[arg(long, default_value = "quick")]
+    #[arg(long, default_value = "quick", value_parser = clap::builder::PossibleValuesParser::new(dlc::DlcConfig::PRESETS))]
     pub preset: String,
     /// Training seed: every random draw of the run (weights, tracks, noise, minibatches) derives
     /// from it.
@@ -35,7 +35,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let cfg = dlc::commands::config(&a.method, &a.preset, a.seed, &a.sets, a.device)?;
+    let cfg = dlc::commands::config(a.method, &a.preset, a.seed, &a.sets, a.device)?;
     let mut opts = dlc::train_loop::TrainOptions::new(&a.out);
     opts.progress = a.log;
     if !a.log {
