@@ -47,8 +47,8 @@ seed_of() {
 # Minutes a unit takes on a 2-core machine, rounded up from the measured ones.
 minutes() {
     case "$1" in
-        train:dlc:*) echo 120 ;;
-        train:joint:*) echo 85 ;;
+        train:dlc:*) echo 140 ;;
+        train:joint:*) echo 100 ;;
         train:individual:*) echo 60 ;;
         tournament:*) echo 2 ;;
         references:*:*) echo 2 ;;
