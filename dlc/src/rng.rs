@@ -29,7 +29,7 @@ impl Rng {
 
     /// Uniform in [0, 1) with 53 bits.
     pub fn uniform(&mut self) -> f64 {
-        (self.0.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+        foundation::seeds::unit_f64(self.0.next_u64())
     }
 
     /// Uniform integer in [0, n) (rejection-free multiply-shift; bias < 2⁻³² for our n).

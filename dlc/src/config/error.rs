@@ -5,7 +5,7 @@
 pub enum ConfigError {
     #[error("unknown method {0:?}: expected individual, joint or dlc")]
     UnknownMethod(String),
-    #[error("unknown device {0:?}; valid devices: cpu, wgpu")]
+    #[error("unknown device {0:?}; valid devices: {valid}", valid = super::Device::NAMES.join(", "))]
     UnknownDevice(String),
     #[error("unknown preset {0:?}: expected paper, long, quick or smoke")]
     UnknownPreset(String),
