@@ -1,7 +1,7 @@
 //! A trained checkpoint as a harness agent: `checkpoint:DIR` (newest stage checkpoint of a `harness
 //! train` output directory), `checkpoint:DIR@N` (the one taken after N races), `checkpoint:FILE` (a
-//! checkpoint, or weights exported as `FILE.safetensors`), and `baseline:METHOD[:sK]`, the committed
-//! weights of the `quick` reference (`docs/dlc.md#weights-files`).
+//! checkpoint, or weights exported as `FILE.safetensors`), and `baseline:[SET:]METHOD[:sK]`, a
+//! committed set's weights ([`crate::baseline_set`], `docs/dlc.md#weights-files`).
 //!
 //! Evaluation mode (`docs/dlc.md#acting`): action mode and posterior mean, so the agent is
 //! deterministic and needs no seed. Loaded policies are cached by path (the registry builds one agent
@@ -14,6 +14,7 @@
 //! read only `obs.pixels`.
 
 use crate::agent::{Policy, Racer, View, to_env_action};
+use crate::baseline_set::{BaselineSet, DEFAULT_BASELINES, baseline_path};
 use crate::checkpoint;
 use crate::config::{Device, DlcConfig, Method};
 use crate::rng::Rng;
@@ -59,51 +60,6 @@ pub fn load_policy_on(spec: &str, on: Device) -> anyhow::Result<Policy> {
 
 fn is_weights_file(p: &Path) -> bool {
     p.extension().is_some_and(|e| e == "safetensors")
-}
-
-/// The committed baseline sets: `results/reference/SET/agents/` (only `quick` so far).
-pub const BASELINE_SETS: [&str; 1] = ["quick"];
-/// Seeds of each committed set.
-pub const BASELINE_SEEDS: usize = 3;
-
-/// Where the committed baselines of `set` live: `$MCR_BASELINES/SET/agents/` if that variable is set,
-/// else the repository's `results/reference/SET/agents/`.
-pub fn baselines_dir(set: &str) -> PathBuf {
-    match std::env::var_os("MCR_BASELINES") {
-        Some(root) => PathBuf::from(root).join(set).join("agents"),
-        None => Path::new(env!("CARGO_MANIFEST_DIR"))
-            .parent()
-            .expect("the dlc crate sits in the repository root")
-            .join("results/reference")
-            .join(set)
-            .join("agents"),
-    }
-}
-
-/// `baseline:METHOD[:sK]` → the committed weights file of that method and seed (seed 0 by default).
-pub fn baseline_path(set: &str, arg: &str) -> anyhow::Result<PathBuf> {
-    let valid = || {
-        let methods: Vec<String> = Method::ALL.iter().map(|m| m.to_string()).collect();
-        format!(
-            "valid: baseline:METHOD[:sK] with METHOD one of {} and K in 0..{BASELINE_SEEDS} (default s0), e.g. baseline:dlc, baseline:joint:s2",
-            methods.join(", ")
-        )
-    };
-    let (method, seed) = arg.split_once(':').unwrap_or((arg, "s0"));
-    let m = Method::parse(method)
-        .map_err(|_| anyhow::anyhow!("baseline:{arg}: unknown method {method:?}; {}", valid()))?;
-    let k: usize = seed
-        .strip_prefix('s')
-        .and_then(|k| k.parse().ok())
-        .filter(|&k| k < BASELINE_SEEDS)
-        .ok_or_else(|| anyhow::anyhow!("baseline:{arg}: no seed {seed:?}; {}", valid()))?;
-    let f = baselines_dir(set).join(format!("{m}-s{k}.safetensors"));
-    anyhow::ensure!(
-        f.is_file(),
-        "baseline:{arg}: {} not found (the committed baselines live in results/reference/{set}/agents/ of the repository; MCR_BASELINES points elsewhere)",
-        f.display()
-    );
-    Ok(f)
 }
 
 /// Env action → policy space (inverse of [`to_env_action`] under the checkpoint's action map).
@@ -171,15 +127,22 @@ pub fn checkpoint_kind() -> AgentKind {
     }
 }
 
-/// The `baseline` agent kind: the committed `quick` weights of a method and seed.
+/// The `baseline` agent kind: a committed set's weights of a method and seed.
 pub fn baseline_kind() -> AgentKind {
     AgentKind {
         name: "baseline".into(),
-        usage: "baseline:METHOD[:sK]".into(),
-        about: "a committed trained agent of the quick reference (race 60): individual, joint or dlc, seed s0 (default), s1 or s2".into(),
+        usage: "baseline:[SET:]METHOD[:sK]".into(),
+        about: format!(
+            "a committed trained agent: individual, joint or dlc of set {} (default {DEFAULT_BASELINES}), seed s0 by default",
+            BaselineSet::listing()
+        ),
         factory: Arc::new(|spec| {
-            let arg = spec.arg.as_deref().ok_or_else(|| AgentError("baseline needs a method: baseline:METHOD[:sK], e.g. baseline:dlc".into()))?;
-            let f = baseline_path("quick", arg).map_err(|e| AgentError(format!("{e:#}")))?;
+            let arg = spec.arg.as_deref().ok_or_else(|| {
+                AgentError(
+                    "baseline needs a method: baseline:[SET:]METHOD[:sK], e.g. baseline:dlc".into(),
+                )
+            })?;
+            let f = baseline_path(arg).map_err(|e| AgentError(format!("{e:#}")))?;
             let p = load_policy(&f.to_string_lossy()).map_err(|e| AgentError(format!("{e:#}")))?;
             Ok(Box::new(CheckpointAgent::new(p)))
         }),

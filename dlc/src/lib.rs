@@ -11,13 +11,15 @@
 //! [`flops`] (the step's FLOP count) and [`rng`] (the trainer's random streams) →
 //! [`agent`] (acting) → [`train_loop`] (Algorithm 1) with [`checkpoint`] (exact resume) and [`weights`] (the parameters as safetensors).
 //! [`kernels`] holds the faster CPU forms of burn ops (same maths). A trained DLC outside
-//! training: [`checkpoint_agent`] (the `checkpoint:` and `baseline:` agents), [`bench`] and
+//! training: [`checkpoint_agent`] (the `checkpoint:` and `baseline:` agents) with
+//! [`baseline_set`] (the committed sets of trained agents), [`bench`] and
 //! [`profile`] (train-step timings and phases), [`imagine`] (the open-loop prediction figure),
 //! [`step_case`] (one train step as files) and [`commands`] (what the harness's `train`,
 //! `bench-train` and `imagine` subcommands call).
 
 pub mod agent;
 pub mod alloc;
+pub mod baseline_set;
 pub mod bench;
 pub mod checkpoint;
 pub mod checkpoint_agent;

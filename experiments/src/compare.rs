@@ -1,7 +1,7 @@
 //! `harness compare`: agents raced against the committed baselines (docs/protocol.md#harness-compare).
 //!
 //! For each baseline seed K, one round robin (the protocol's: paired tracks, both start orders,
-//! 1000-step races) of the given agents, the three committed methods of seed K (`baseline:M:sK`,
+//! 1000-step races) of the given agents, the three committed methods of seed K (`baseline:SET:M:sK`,
 //! labelled `dlc`, `individual`, `joint`) and the fixed references `racer` and `random`, with
 //! tournament seed 1000 + K, in `DIR/sK/` (an ordinary tournament run: it resumes). The
 //! [`leaderboard`] pools the seeds; `leaderboard.csv`, `improvement.csv`, the figure and
@@ -11,11 +11,12 @@ use crate::figures::{self, Figure, IntervalsFigure, WinMatrixFigure};
 use crate::leaderboard::{self, Leaderboard};
 use crate::report;
 use crate::stats::Estimate;
-use anyhow::{Result, bail, ensure};
+use anyhow::{Context, Result, bail, ensure};
 use arena::run_dir::RunConfig;
 use arena::tournament;
 use baselines::{AgentSpec, LabeledSpec, Registry};
 use dlc::Method;
+use dlc::baseline_set::BaselineSet;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -67,7 +68,7 @@ impl CompareConfig {
     /// The method spec of seed `k`: the committed baseline, or the run's checkpoint at the stage.
     fn method_spec(&self, m: Method, k: usize) -> String {
         match &self.run {
-            None => format!("baseline:{m}:s{k}"),
+            None => format!("baseline:{}:{m}:s{k}", self.baselines),
             Some(r) => format!("checkpoint:{}/train/{m}-s{k}@{}", r.dir, r.stage),
         }
     }
@@ -127,6 +128,13 @@ pub fn tournament_config(cfg: &CompareConfig, k: usize) -> Result<RunConfig> {
     Ok(t)
 }
 
+/// The seeds a comparison of the committed baselines races when none are named: every seed of
+/// the set.
+pub fn default_seeds(baselines: &str) -> Result<Vec<usize>> {
+    let set = BaselineSet::named(baselines).with_context(|| format!("--baselines {baselines}"))?;
+    Ok((0..set.seeds).collect())
+}
+
 /// Races (or resumes) the comparison into `out` and writes its leaderboard; returns it.
 pub fn run(
     cfg: &CompareConfig,
@@ -161,20 +169,17 @@ pub fn run(
             );
         }
     } else {
-        let valid = dlc::checkpoint_agent::BASELINE_SEEDS;
+        let set = BaselineSet::named(&cfg.baselines)
+            .with_context(|| format!("--baselines {}", cfg.baselines))?;
         for &k in &cfg.seeds {
             ensure!(
-                k < valid,
-                "--seeds {k}: the {} baselines have seeds 0..{valid} (0,1,2)",
-                cfg.baselines
+                k < set.seeds,
+                "--seeds {k}: the {} baselines have seeds 0..{} (0 to {})",
+                set.name,
+                set.seeds,
+                set.seeds - 1
             );
         }
-        ensure!(
-            dlc::checkpoint_agent::BASELINE_SETS.contains(&cfg.baselines.as_str()),
-            "--baselines {}: the committed sets are {}",
-            cfg.baselines,
-            dlc::checkpoint_agent::BASELINE_SETS.join(", ")
-        );
     }
     let configs: Vec<RunConfig> = cfg
         .seeds

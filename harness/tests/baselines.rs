@@ -1,7 +1,10 @@
-//! The committed baselines (`results/reference/quick/agents/`): they are the weights of the runs
-//! whose CSVs are committed (their race-60 single-agent evaluation rows rerun to the digit from the
-//! safetensors files), `baseline:` resolves them with clear errors, and `harness compare` races them.
+//! The committed baselines (`results/reference/{quick,long}/agents/`): they are the weights of the
+//! runs whose CSVs are committed (their last stage's single-agent evaluation rows rerun to the digit
+//! from the safetensors files), `baseline:` resolves them with clear errors, and `harness compare`
+//! races them.
 use baselines::{AgentSpec, LabeledSpec};
+use dlc::Method;
+use dlc::baseline_set::{BASELINE_SETS, BaselineSet};
 use harness::compare::{self, CompareConfig};
 use harness::race::default_registry;
 use std::path::{Path, PathBuf};
@@ -9,8 +12,10 @@ use std::path::{Path, PathBuf};
 mod common;
 use common::same_cpu_class;
 
-fn reference() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../results/reference/quick")
+fn reference(set: &BaselineSet) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../results/reference")
+        .join(set.name)
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -19,14 +24,15 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
-/// The first races of the committed race-60 evaluation of `method` seed `k`, rerun with
-/// `baseline:METHOD:sK` in place of the training's checkpoint, give the committed rows.
-fn evaluation_rows_rerun(method: &str, k: usize, races: usize) {
-    let committed = reference().join(format!("single/{method}/s{k}/stage-00060"));
+/// The first races of the committed last-stage evaluation of `method` seed `k` of a set, rerun
+/// with `baseline:SET:METHOD:sK` in place of the training's checkpoint, give the committed rows.
+fn evaluation_rows_rerun(set: &str, method: &str, k: usize, races: usize) {
+    let set = BaselineSet::named(set).unwrap();
+    let committed = reference(set).join(format!("single/{method}/s{k}/stage-{:05}", set.races));
     let mut cfg = harness::run_dir::read_config(&committed).unwrap();
-    cfg.agents[0].spec = AgentSpec::parse(&format!("baseline:{method}:s{k}")).unwrap();
+    cfg.agents[0].spec = AgentSpec::parse(&format!("baseline:{}:{method}:s{k}", set.name)).unwrap();
     cfg.races = races;
-    let out = tmp(&format!("eval-{method}-{k}"));
+    let out = tmp(&format!("eval-{}-{method}-{k}", set.name));
     harness::eval::run(&cfg, &out, &default_registry(), false).unwrap();
     let read = |p: &Path| -> Vec<String> {
         std::fs::read_to_string(p.join("scores.csv"))
@@ -48,13 +54,28 @@ fn committed_weights_rerun_the_reference_evaluation_rows() {
         );
         return;
     }
-    evaluation_rows_rerun("dlc", 0, 3);
-    evaluation_rows_rerun("joint", 2, 2);
+    evaluation_rows_rerun("quick", "dlc", 0, 3);
+    evaluation_rows_rerun("quick", "joint", 2, 2);
+    evaluation_rows_rerun("long", "individual", 0, 2);
+    evaluation_rows_rerun("long", "dlc", 0, 1);
 }
 
 #[test]
 fn every_committed_baseline_loads_and_bad_specs_say_what_exists() {
     let registry = default_registry();
+    // Each set's seeds, as far as its run has finished (the long run commits seed by seed).
+    for set in &BASELINE_SETS {
+        let done = (0..set.seeds)
+            .take_while(|&k| set.file(Method::Individual, k).is_file())
+            .count();
+        assert!(done > 0, "{}: no seed committed", set.name);
+        for m in Method::ALL {
+            for k in 0..done {
+                let spec = AgentSpec::parse(&format!("baseline:{}:{m}:s{k}", set.name)).unwrap();
+                registry.build(&spec).unwrap_or_else(|e| panic!("{e}"));
+            }
+        }
+    }
     for m in ["individual", "joint", "dlc"] {
         for k in 0..3 {
             let spec = AgentSpec::parse(&format!("baseline:{m}:s{k}")).unwrap();
@@ -73,8 +94,13 @@ fn every_committed_baseline_loads_and_bad_specs_say_what_exists() {
         e.contains("unknown method") && e.contains("individual, joint, dlc"),
         "{e}"
     );
-    let e = err("baseline:dlc:s3");
-    assert!(e.contains("no seed") && e.contains("0..3"), "{e}");
+    let e = err("baseline:quick:dlc:s3");
+    assert!(e.contains("no seed") && e.contains("s0–s2"), "{e}");
+    let e = err("baseline:medium:dlc");
+    assert!(
+        e.contains("no baseline set") && e.contains("quick") && e.contains("long"),
+        "{e}"
+    );
     let e = err("baseline:dlc:seven");
     assert!(e.contains("no seed"), "{e}");
 }

@@ -24,8 +24,8 @@ def compare(agents, baselines="quick", seeds=None, races_per_pairing=20, out=Non
     ``f(observation, state) -> action``, raced in-process. Races run on several threads; a callable
     is called from one of them at a time, with its car's (96, 96, 3) uint8 observation and the race
     state, whose ``state["car"]`` is the index of the car it drives (``state["cars"][state["car"]]``
-    its own car) and ``state["step"]`` 0 at a race's start. ``seeds``: the baseline seeds (default
-    ``[0, 1, 2]``). ``out``: the directory to write (``DIR/sK/``, ``leaderboard.csv``,
+    its own car) and ``state["step"]`` 0 at a race's start. ``seeds``: the baseline seeds (default:
+    every seed of the set, ``[0, 1, 2]`` for ``"quick"``, ``[0, …, 4]`` for ``"long"``). ``out``: the directory to write (``DIR/sK/``, ``leaderboard.csv``,
     ``improvement.csv``, ``index.html``; rerunning resumes it, so give a new one when an agent
     changes); by default a temporary one, removed afterwards. ``max_steps``: steps per race (the
     protocol's 1000); ``references=False`` leaves out ``racer`` and ``random``; ``progress=True``
@@ -49,11 +49,10 @@ def compare(agents, baselines="quick", seeds=None, races_per_pairing=20, out=Non
                 f"agents[{label!r}] must be a spec string, an Agent or a callable f(observation, state); got {a!r}")
     if not isinstance(baselines, str):
         raise ValueError(f"baselines must be the name of a committed set such as 'quick', got {baselines!r}")
-    if seeds is None:
-        seeds = [0, 1, 2]
-    if isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__"):
+    if seeds is not None and (isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__")):
         raise ValueError(f"seeds must be a list of baseline seeds such as [0, 1, 2], got {seeds!r}")
-    seeds = [_checks.check_int(k, "seeds[]", 0, 2**32 - 1) for k in seeds]
+    if seeds is not None:
+        seeds = [_checks.check_int(k, "seeds[]", 0, 2**32 - 1) for k in seeds]
     races_per_pairing = _checks.check_int(races_per_pairing, "races_per_pairing", 2, 2**32 - 1)
     if races_per_pairing % 2:
         raise ValueError(

@@ -12,7 +12,8 @@ use std::path::PathBuf;
 
 /// Runs the comparison into `out` and returns its leaderboard as JSON `{"header": [...], "rows":
 /// [[...], ...]}` (leaderboard.csv's columns, numbers in full). `entries` are `(label, spec)`
-/// with `spec` a spec string or an adapter callable (raced as `python:LABEL`).
+/// with `spec` a spec string or an adapter callable (raced as `python:LABEL`); `seeds` None races
+/// every seed of the set.
 #[pyfunction]
 #[pyo3(signature = (entries, baselines, seeds, races_per_pairing, max_steps, out, references, progress))]
 #[allow(clippy::too_many_arguments)]
@@ -20,7 +21,7 @@ pub fn compare_json(
     py: Python<'_>,
     entries: Vec<Bound<'_, PyTuple>>,
     baselines: String,
-    seeds: Vec<usize>,
+    seeds: Option<Vec<usize>>,
     races_per_pairing: usize,
     max_steps: u32,
     out: PathBuf,
@@ -48,6 +49,12 @@ pub fn compare_json(
             };
             agents.push(LabeledSpec { label, spec });
         }
+        // By default every seed of the set, as `harness compare`.
+        let seeds = match seeds {
+            Some(s) => s,
+            None => compare::default_seeds(&baselines)
+                .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("{e:#}")))?,
+        };
         let cfg = CompareConfig {
             agents,
             baselines,

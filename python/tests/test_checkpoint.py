@@ -39,9 +39,10 @@ def test_checkpoint_agent_acts_and_races_as_in_the_harness(harness, trained):
         mcr_bench.Agent(f"{spec}@99")
 
 
-@pytest.mark.parametrize("spec", ["baseline:dlc", "baseline:joint:s0", "baseline:individual:s0"])
+@pytest.mark.parametrize("spec", ["baseline:dlc", "baseline:joint:s0", "baseline:individual:s0",
+                                  "baseline:quick:joint:s2", "baseline:long:dlc:s0"])
 def test_committed_baselines_race_as_in_the_harness(harness, spec):
-    """The committed trained agents (results/reference/quick/agents/) need no training."""
+    """The committed trained agents (results/reference/{quick,long}/agents/) need no training."""
     want = json.loads(
         harness("race", "--track-seed", "3", "--agents", f"{spec},racer", "--max-steps", "150",
                 "--direction", "ccw", "--start-order", "identity", "--json")
@@ -54,6 +55,8 @@ def test_bad_baseline_specs_say_what_exists():
         mcr_bench.Agent("baseline:dreamer")
     with pytest.raises(mcr_bench.AgentSpecError, match="no seed"):
         mcr_bench.Agent("baseline:dlc:s9")
+    with pytest.raises(mcr_bench.AgentSpecError, match="no baseline set .*quick.*long"):
+        mcr_bench.Agent("baseline:medium:dlc")
 
 
 def _rewritten_weights(tmp_path, edit_meta=None, edit_values=None):

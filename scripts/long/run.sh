@@ -4,7 +4,8 @@
 # first (dlc, joint, individual), so a working session that ends cuts off the shortest unit;
 # a cut-off training restarts from its last resume checkpoint, or from race 0 in a fresh clone
 # (it is deterministic, so it gives the same rows). Finished units are skipped, and so is an
-# evaluation unit of a seed whose three trainings are not all done.
+# evaluation unit of a seed whose three trainings are not all done. A finished training's weights
+# go into the long baseline set (scripts/long/agents.sh).
 #
 # With `--until HH:MM` (UTC) a unit starts only if its expected length (below; the measured times
 # are in docs/experiments.md#the-long-run) ends before then, so a session's end cuts off none.
@@ -80,4 +81,6 @@ for u in "${units[@]}"; do
     echo "== $u start $(date -u +%FT%TZ)"
     "$harness" reproduce --preset long --out "$out" --unit "$u" --log
     echo "== $u done in $(($(date +%s) - start)) s"
+    # A finished training's race-500 weights join the long baseline set.
+    [[ $u == train:* ]] && scripts/long/agents.sh --harness "$harness"
 done

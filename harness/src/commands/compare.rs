@@ -13,8 +13,10 @@ pub struct Args {
     /// `"mine@external:python3 scripts/external_agent.py"`.
     #[arg(long = "agent", required_unless_present = "run")]
     pub agents: Vec<String>,
-    /// The committed baseline set (results/reference/SET/agents/).
-    #[arg(long, default_value = "quick", conflicts_with = "run")]
+    /// The committed baseline set (results/reference/SET/agents/): quick (race 60, seeds 0-2) or
+    /// long (race 500, seeds 0-4).
+    #[arg(long, default_value = dlc::baseline_set::DEFAULT_BASELINES, conflicts_with = "run",
+          value_parser = clap::builder::PossibleValuesParser::new(dlc::baseline_set::BASELINE_SETS.iter().map(|s| s.name)))]
     pub baselines: String,
     /// Race the methods' checkpoints of a finished `harness reproduce` DIR (with --stage) instead
     /// of the committed baselines.
@@ -26,7 +28,7 @@ pub struct Args {
     /// Leave out the fixed references `racer` and `random`.
     #[arg(long)]
     pub no_references: bool,
-    /// Seeds, comma-separated: one round robin each (default 0,1,2; with --run, every seed of the
+    /// Seeds, comma-separated: one round robin each (default: every seed of the set; with --run, every seed of the
     /// run).
     #[arg(long)]
     pub seeds: Option<String>,
@@ -59,7 +61,7 @@ pub fn run(a: Args) -> Result<()> {
             })
             .collect::<Result<Vec<_>>>()?,
         (None, Some(r)) => (0..r.seeds).collect(),
-        (None, None) => vec![0, 1, 2],
+        (None, None) => compare::default_seeds(&a.baselines)?,
     };
     let agents = a
         .agents
