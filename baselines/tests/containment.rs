@@ -1,8 +1,9 @@
 //! An external agent's whole process tree ends with the process that holds the agent, however
 //! that process ends (`guardian.rs`). The holder is this test binary run again as a "host" (the
 //! `host` test, inert unless `MCR_CONTAIN_HOST` is set), so it can be killed or made to panic,
-//! exit or abort. The agent forks a child and a grandchild, the grandchild in its own session
-//! (out of the process group), and records every pid.
+//! exit or abort. The agent forks a child, a grandchild in its own session (out of the process
+//! group) and a great-grandchild, and every process of the tree records its pid, the wrapper's
+//! included.
 #![cfg(target_os = "linux")]
 
 use baselines::external::ExternalAgent;
@@ -13,18 +14,32 @@ use std::time::{Duration, Instant};
 
 const AGENT: &str = r#"#!/bin/sh
 echo $$ >> "$PIDS"
-sh -c 'echo $$ >> "$PIDS"; setsid sh -c "echo \$\$ >> \"\$PIDS\"; exec sleep 1000" & exec sleep 1000' &
-while [ "$(wc -l < "$PIDS")" -lt 3 ]; do sleep 0.02; done
+sh "$(dirname "$0")/tree.sh" 2 &
+while [ "$(wc -l < "$PIDS")" -lt "${TREE:-4}" ]; do sleep 0.02; done
 printf '{"name": "tree", "uses_pixels": false, "uses_state": false}\n'
 while read -r line; do
   case "$line" in *'"act"'*) printf '{"steer": 0, "gas": 0, "brake": 0}\n';; esac
 done
 "#;
 
+/// `tree.sh D`: one level of the agent's descendants. It records its pid and forks the next level
+/// until D is 0; the agent's grandchild (level 1) starts a session of its own by `setsid`, out of
+/// the agent's process group, and its child, the great-grandchild, lives in that session.
+const TREE: &str = r#"#!/bin/sh
+echo $$ >> "$PIDS"
+next="$(dirname "$0")/tree.sh"
+case "$1" in
+  2) setsid sh "$next" 1 & ;;
+  1) sh "$next" 0 & ;;
+esac
+exec sleep 1000
+"#;
+
 /// A wrapper that forks the agent (the trailing command keeps `sh` from exec'ing it), as pyenv's
 /// shims, `conda run` and `uv run` do.
 const WRAPPER: &str = r#"#!/bin/sh
-sh "$(dirname "$0")/agent.sh"
+echo $$ >> "$PIDS"
+TREE=5 sh "$(dirname "$0")/agent.sh"
 echo "wrapper: agent ended" >&2
 "#;
 
@@ -61,6 +76,7 @@ fn dir(name: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     std::fs::write(d.join("agent.sh"), AGENT).unwrap();
     std::fs::write(d.join("wrapper.sh"), WRAPPER).unwrap();
+    std::fs::write(d.join("tree.sh"), TREE).unwrap();
     d
 }
 
@@ -118,7 +134,9 @@ fn check(shape: &str, how: &str) {
         );
     }
     let tree = pids(&pid_file);
-    assert_eq!(tree.len(), 3, "{shape}/{how}: {tree:?}");
+    // The agent, its child, grandchild and great-grandchild, and the wrapper that forked the agent.
+    let expected = if shape == "wrapper" { 5 } else { 4 };
+    assert_eq!(tree.len(), expected, "{shape}/{how}: {tree:?}");
     assert!(tree.iter().all(|&p| alive(p)), "{shape}/{how}: {tree:?}");
     writeln!(host.stdin.as_mut().unwrap(), "go").unwrap();
     let sig = match how {

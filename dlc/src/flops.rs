@@ -144,7 +144,7 @@ mod tests {
 
     /// PyTorch's `FlopCounterMode` over one step of `scripts/reference/torch_train_step.py` (torch
     /// 2.16; `paper` at batch 2, since every product's rows scale with the batch):
-    /// `docs/experiments.md#the-train-steps-flops`.
+    /// `docs/experiments.md#the-train-steps-flops-and-this-machines-limit`.
     const TORCH: [(Method, &str, usize, f64); 6] = [
         (Method::Individual, "quick", 12, 2_777_029_632.0),
         (Method::Joint, "quick", 12, 4_509_904_896.0),

@@ -1,6 +1,6 @@
 //! `harness bench-train --profile`: where a train step's time goes, by phase
-//! (`docs/experiments.md#train-step-profile`). The step is taken apart into its phases, run one after
-//! another on the benchmark's threads, shard by shard: the world model's forward pass (encoder, filter,
+//! (`docs/experiments.md#the-train-steps-flops-and-this-machines-limit`). The step is taken apart
+//! into its phases, run one after another on the benchmark's threads, shard by shard: the world model's forward pass (encoder, filter,
 //! decoder and reward head, the losses) and its backward pass, imagination's forward pass (the rollout,
 //! the heads over it, the returns, the actor and value losses), the actor's and the value model's
 //! backward passes, and the three optimizer steps. The three backward passes are separate here (the
