@@ -47,15 +47,33 @@ pub fn load_policy_on(spec: &str, on: Device) -> anyhow::Result<Policy> {
         return Ok(p.clone());
     }
     let device = crate::device(on)?;
-    let p = if is_weights_file(&path) {
-        let (meta, nets) = weights::load(&path, &device)?;
-        Policy::new(&meta.config, &device, &nets.world, &nets.actor)
+    let loaded = if is_weights_file(&path) {
+        weights::load(&path, &device)
+            .map(|(meta, nets)| Policy::new(&meta.config, &device, &nets.world, &nets.actor))
     } else {
-        let (tr, _) = checkpoint::load_trainer(&path, None, &device)?;
-        Policy::new(&tr.cfg, &device, &tr.nets.world, &tr.nets.actor)
+        checkpoint::load_trainer(&path, None, &device)
+            .map(|(tr, _)| Policy::new(&tr.cfg, &device, &tr.nets.world, &tr.nets.actor))
+    };
+    let p = match (loaded, training_of(&path)) {
+        (Ok(p), _) => p,
+        (Err(e), Some(dir)) => {
+            return Err(e.context(format!(
+                "{1}: a stage file of the training in {0}; it cannot be repaired: delete {0} and rerun the training (it is deterministic and recreates every file)",
+                dir.display(),
+                path.display()
+            )));
+        }
+        (Err(e), None) => return Err(e),
     };
     cache.lock().unwrap().insert(key, p.clone());
     Ok(p)
+}
+
+/// The `harness train` directory a stage file `DIR/checkpoints/FILE` belongs to, if it is one.
+fn training_of(file: &Path) -> Option<&Path> {
+    let ck = file.parent()?;
+    let dir = ck.parent()?;
+    (ck.file_name()? == "checkpoints" && dir.join("config.json").is_file()).then_some(dir)
 }
 
 fn is_weights_file(p: &Path) -> bool {

@@ -528,10 +528,19 @@ fn resume(
     device: &burn::tensor::Device,
     progress: bool,
 ) -> Result<(Trainer, CheckpointMeta, Replay)> {
-    let (tr, meta) = checkpoint::load_trainer(resume_path, Some(cfg), device)?;
+    // A corrupted resume checkpoint or episode cannot be repaired, but the training is
+    // deterministic: rerun from scratch, it recreates the same rows and files.
+    let recover = || {
+        format!(
+            "cannot resume the training in {0} from its files; delete {0} and rerun the training (it is deterministic and recreates the same rows and files)",
+            out.display()
+        )
+    };
+    let (tr, meta) =
+        checkpoint::load_trainer(resume_path, Some(cfg), device).with_context(recover)?;
     let mut replay = Replay::new(cfg.replay_races);
     for name in &meta.episodes {
-        replay.add(checkpoint::load_episode(&out.join(name))?);
+        replay.add(checkpoint::load_episode(&out.join(name)).with_context(recover)?);
     }
     if meta.races_done >= cfg.races {
         stages_present(out, cfg, meta.races_done)?;

@@ -682,7 +682,11 @@ fn interrupted_training_resumes_to_the_same_result() {
     bytes[mid] ^= 0x40;
     std::fs::write(&p, &bytes).unwrap();
     let e = train(&c, &mut TrainOptions::new(b.clone()), &mut mk(c.race_steps)).unwrap_err();
-    assert!(format!("{e:#}").contains("resume.ckpt"), "{e:#}");
+    assert!(
+        format!("{e:#}").contains("resume.ckpt")
+            && format!("{e:#}").contains(&format!("delete {} and rerun", b.display())),
+        "{e:#}"
+    );
     let e = checkpoint::load_trainer(&p, None, &d).err().unwrap();
     assert!(
         format!("{e:#}").contains("resume.ckpt") && format!("{e:#}").contains("checksum"),
@@ -785,6 +789,14 @@ fn a_pruned_training_keeps_its_rows_and_stage_weights_and_reads_as_done() {
     );
     let e = checkpoint::resolve(&format!("{}@1", a.display())).unwrap_err();
     assert!(format!("{e:#}").contains("rerun the training"), "{e:#}");
+    // A corrupted (here truncated) stage says the same where the evaluation loads it.
+    std::fs::write(&w1, &saved[..saved.len() / 2]).unwrap();
+    let e = dlc::checkpoint_agent::load_policy(w1.to_str().unwrap()).unwrap_err();
+    assert!(
+        format!("{e:#}").contains("ckpt-00001.safetensors")
+            && format!("{e:#}").contains(&format!("delete {} and rerun", a.display())),
+        "{e:#}"
+    );
     std::fs::write(&w1, saved).unwrap();
     // Training it longer is an error that says why.
     let longer = DlcConfig {

@@ -179,8 +179,19 @@ fn compare_races_the_baselines_and_resumes() {
         assert!(lo_hi[0] <= s.win_ratio.point && s.win_ratio.point <= lo_hi[1]);
     }
     let races = std::fs::read_to_string(out.join("s1/races.csv")).unwrap();
+    // A compare killed mid-write leaves its temp files; the rerun removes them.
+    let debris = [
+        out.join(".leaderboard.png.4000000.tmp"),
+        out.join("s1/.races.csv.4000000.tmp"),
+    ];
+    for d in &debris {
+        std::fs::write(d, "half a file").unwrap();
+    }
     let again = compare::run(&cfg, &out, &registry, false).unwrap();
     assert_eq!(again, lb);
+    for d in &debris {
+        assert!(!d.exists(), "{} is left", d.display());
+    }
     assert_eq!(
         std::fs::read_to_string(out.join("s1/races.csv")).unwrap(),
         races

@@ -414,15 +414,7 @@ pub fn race_json(
         if let Some(e) = error.lock().unwrap().take() {
             return Err(e);
         }
-        let result = result.map_err(|e| {
-            // An action the env refused is the InvalidActionError the env raises, with the agent named.
-            match e.chain().find_map(|c| c.downcast_ref::<env::EnvError>()) {
-                Some(
-                    env::EnvError::ActionOutOfRange { .. } | env::EnvError::NonFiniteAction { .. },
-                ) => crate::errors::InvalidActionError::new_err(format!("{e:#}")),
-                _ => PyRuntimeError::new_err(format!("{e:#}")),
-            }
-        })?;
+        let result = result.map_err(crate::errors::race_err)?;
         serde_json::to_string(&result).map_err(|e| PyRuntimeError::new_err(e.to_string()))
     })
 }

@@ -74,7 +74,7 @@ pub fn compare_json(
         if let Some(e) = error.lock().unwrap().take() {
             return Err(e);
         }
-        let lb = result.map_err(|e| PyRuntimeError::new_err(format!("{e:#}")))?;
+        let lb = result.map_err(crate::errors::race_err)?;
         let (header, rows) = compare::leaderboard_table(&lb);
         serde_json::to_string(&serde_json::json!({ "header": header, "rows": rows }))
             .map_err(|e| PyRuntimeError::new_err(e.to_string()))

@@ -46,6 +46,18 @@ pub fn env_err(e: EnvError) -> PyErr {
     }
 }
 
+/// A race's or a comparison's error: an action the env refused is the `InvalidActionError` the env
+/// raises (the message names the agent's label, car, track and step), anything else a
+/// `RuntimeError`.
+pub fn race_err(e: anyhow::Error) -> PyErr {
+    match e.chain().find_map(|c| c.downcast_ref::<EnvError>()) {
+        Some(EnvError::ActionOutOfRange { .. } | EnvError::NonFiniteAction { .. }) => {
+            InvalidActionError::new_err(format!("{e:#}"))
+        }
+        _ => PyRuntimeError::new_err(format!("{e:#}")),
+    }
+}
+
 /// Runs `f`, turning a panic into `RustPanicError` (with the panic's message).
 pub fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
     match catch_unwind(AssertUnwindSafe(f)) {

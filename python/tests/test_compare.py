@@ -100,5 +100,11 @@ def test_bad_arguments_and_failing_callables_say_what_happened(tmp_path):
     def wild(observation, state):
         return [0.0, 2.0, 0.0]
 
-    with pytest.raises((mcr_bench.InvalidActionError, RuntimeError), match="gas"):
+    with pytest.raises(mcr_bench.InvalidActionError, match="agent `w` .*gas"):
         mcr_bench.compare({"w": wild}, out=tmp_path / "wild", **SMALL)
+
+    def not_a_number(observation, state):
+        return [float("nan"), 0.0, 0.0]
+
+    with pytest.raises(mcr_bench.InvalidActionError, match="agent `nan-policy` .*non-finite steer"):
+        mcr_bench.compare({"nan-policy": not_a_number}, out=tmp_path / "nan", **SMALL)
