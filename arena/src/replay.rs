@@ -387,7 +387,8 @@ mod tests {
     #[test]
     fn a_replay_is_its_race_and_is_small() {
         let reg = baselines::Registry::builtin();
-        let agents: Vec<(String, baselines::AgentSpec)> = ["racer", "pure-pursuit"]
+        // Neither car finishes a lap at these speeds, so the race runs its whole 1000 steps.
+        let agents: Vec<(String, baselines::AgentSpec)> = ["pure-pursuit:speed=20", "random"]
             .iter()
             .map(|s| (s.to_string(), reg.check(s).unwrap()))
             .collect();
@@ -398,8 +399,9 @@ mod tests {
             agent_seeds: vec![1, 2],
             max_steps: 1000,
         };
-        let mut rec = ReplayRecorder::new(vec!["racer".into(), "pure-pursuit".into()]);
+        let mut rec = ReplayRecorder::new(vec!["pure-pursuit:speed=20".into(), "random".into()]);
         let result = run_race(&reg, &agents, &setup, Some(&mut rec)).unwrap();
+        assert_eq!(result.steps, 1000, "a 1000-step race");
         let replay = rec.finish(&result).unwrap();
         replay.check_against(&result).unwrap();
         assert_eq!(
@@ -421,12 +423,12 @@ mod tests {
         let p = dir.join("race.json");
         replay.write(&p).unwrap();
         let size = std::fs::metadata(&p).unwrap().len();
-        assert!(size < 100_000, "{size} bytes");
+        assert!(size < 100_000, "{size} bytes for a 1000-step two-car race");
         assert_eq!(Replay::read(&p).unwrap(), replay);
         let mut other = result.clone();
         other.cars[1].total_reward += 1e-9;
         let e = replay.check_against(&other).unwrap_err().to_string();
-        assert!(e.contains("car 1 (pure-pursuit)"), "{e}");
+        assert!(e.contains("car 1 (random)"), "{e}");
         std::fs::write(
             &p,
             serde_json::to_string(&Replay {
