@@ -1,14 +1,18 @@
 #!/usr/bin/env python3
 """A results page (index.html of `harness compare` or `harness report`) in a real browser.
 
-Reads the page's embedded replays, and computes on its own, from the first replay's file data, where
-each car's nose is on the canvas at step K when the player follows that car (the player's view:
-a 640-pixel canvas 60 env units wide centred on the car, y up). Loads the page from file:// in
-headless Chromium (Debian's `chromium`; scripts/install_chromium.sh) with `#selftest&step=K&probes=…`,
-which makes the player follow each car at step K and write, into the DOM, the canvas pixels at the
-car's hull origin and at the probe, and every script error. Then:
-- no script error;
-- both pixels of each car are the car's colour from the replay file;
+Reads the page's embedded replays, and computes on its own, from the first replay's file data, the
+probes at step K: in the view that follows car i (the player's view: a 640-pixel canvas 60 env
+units wide centred on the car, y up), a point of car i's nose and the hull origin of every other
+car on the canvas. Loads the page from file:// in headless Chromium (Debian's `chromium`;
+scripts/install_chromium.sh) with `#selftest&step=K&probes=…`, which makes the player follow each
+car at step K and write, into the DOM, the canvas pixels at the car's hull origin and at the
+probes, and every error the page saw (script errors, failed loads, unhandled rejections,
+console.error). Then:
+- no error;
+- each probe's pixel is the colour of its car in the replay file (so the poses are decoded right:
+  the other cars sit where the file puts them relative to the followed one);
+- nothing is loaded from the network, and every file the page names is beside it;
 - with --leaderboard, the page's leaderboard rows are leaderboard.csv's, value for value (as rounded
   on the page);
 - a screenshot of the page is written to --screenshot.
@@ -26,6 +30,7 @@ import html.parser
 import json
 import math
 import pathlib
+import re
 import shutil
 import subprocess
 import sys
@@ -103,17 +108,41 @@ def embedded_data(page: pathlib.Path) -> dict:
     return json.loads(text[start:end].replace("<\\/", "</"))
 
 
-def nose_probes(data: dict, step: int) -> tuple[list[list[float]], int]:
-    """Each car's nose pixel at `step` in the view that follows it, from the replay data alone."""
+def absolute(deltas: list[int], k: int) -> int:
+    return sum(deltas[: k + 1])
+
+
+def probes_of(data: dict, step: int) -> tuple[list[tuple[int, float, float, int]], int]:
+    """From the replay data alone, the probes at `step`: in the view that follows car i, a point of
+    car i's nose and the hull origin of every other car inside the canvas. Each is
+    (view, x, y, the car whose colour it must be)."""
     r = data["replays"][data["first"]]
     k = min(step, r["frames"] - 1)
+    pose = [(absolute(c["x"], k), absolute(c["y"], k), absolute(c["angle"], k) / 1000) for c in r["cars"]]
     probes = []
-    for c in r["cars"]:
-        a = sum(c["angle"][: k + 1]) / 1000
+    for i, (xi, yi, a) in enumerate(pose):
         dx = 100 * (math.cos(a) * NOSE[0] - math.sin(a) * NOSE[1])
         dy = 100 * (math.sin(a) * NOSE[0] + math.cos(a) * NOSE[1])
-        probes.append([CANVAS / 2 + dx * FOLLOW_SCALE, CANVAS / 2 - dy * FOLLOW_SCALE])
+        probes.append((i, CANVAS / 2 + dx * FOLLOW_SCALE, CANVAS / 2 - dy * FOLLOW_SCALE, i))
+        for j, (xj, yj, _) in enumerate(pose):
+            x, y = CANVAS / 2 + (xj - xi) * FOLLOW_SCALE, CANVAS / 2 - (yj - yi) * FOLLOW_SCALE
+            if j != i and 10 <= x < CANVAS - 10 and 10 <= y < CANVAS - 10:
+                probes.append((i, x, y, j))
     return probes, k
+
+
+def resource_problems(page: pathlib.Path) -> list[str]:
+    """The page loads nothing from the network, and every file it names beside it exists."""
+    text = page.read_text()
+    problems = []
+    for m in re.finditer(r'(?:src|href)="([^"#]+)"|url\(([^)]+)\)', text):
+        ref = (m.group(1) or m.group(2)).strip("'\"")
+        if re.match(r"[a-z]+:", ref):
+            if not ref.startswith(("data:", "file:")):
+                problems.append(f"the page loads {ref} from the network")
+        elif not (page.parent / ref).exists():
+            problems.append(f"the page names {ref}, which is not beside it")
+    return problems
 
 
 def leaderboard_problems(dom: str, csv_path: pathlib.Path) -> list[str]:
@@ -173,8 +202,8 @@ def main():
     data = embedded_data(page)
     if not data.get("first"):
         sys.exit(f"{page}: the page embeds no replay")
-    probes, step = nose_probes(data, args.step)
-    probe_arg = ";".join(f"{x:.3f},{y:.3f}" for x, y in probes)
+    probes, step = probes_of(data, args.step)
+    probe_arg = ";".join(f"{v},{x:.3f},{y:.3f}" for v, x, y, _ in probes)
     url = f"{page.as_uri()}#selftest&step={step}&probes={probe_arg}"
     dom = run_browser(["--dump-dom", url])
     st = Selftest()
@@ -186,21 +215,30 @@ def main():
     else:
         result = json.loads(st.text)
         problems += [f"script error: {e}" for e in result["errors"]]
-        for i, c in enumerate(result["cars"]):
-            for what, rgb in (("hull origin", c["origin"]), (f"nose {c['probe']}", c["at_probe"])):
-                if rgb != c["color"]:
-                    problems.append(
-                        f"car {i} ({c['agent']}) at step {result['step']}: the pixel at its {what} is {rgb}, "
-                        f"its colour {c['color']}")
+        cars = result["cars"]
+        for i, c in enumerate(cars):
+            if c["origin"] != c["color"]:
+                problems.append(f"car {i} ({c['agent']}) at step {result['step']}: the pixel at its hull "
+                                f"origin is {c['origin']}, its colour {c['color']}")
+            mine = [p for p in probes if p[0] == i]
+            if len(c["probes"]) != len(mine):
+                problems.append(f"view of car {i}: {len(c['probes'])} probes read, {len(mine)} sent")
+            for (_, x, y, j), got in zip(mine, c["probes"]):
+                what = f"car {i}'s nose" if i == j else f"car {j}'s hull origin"
+                if j < len(cars) and got["rgb"] != cars[j]["color"]:
+                    problems.append(f"following car {i} at step {result['step']}: the pixel at {what} "
+                                    f"({x:.1f}, {y:.1f}) is {got['rgb']}, car {j}'s colour {cars[j]['color']}")
         if not result["cars"]:
             problems.append("the first replay has no cars")
+    problems += resource_problems(page)
     if args.leaderboard:
         problems += leaderboard_problems(dom, args.leaderboard)
     if args.screenshot:
         args.screenshot.parent.mkdir(parents=True, exist_ok=True)
         run_browser([f"--screenshot={args.screenshot.resolve()}", "--window-size=1200,2400", page.as_uri()])
     print(json.dumps({"page": str(args.page), "replay": result.get("replay"), "step": result.get("step"),
-                      "cars": len(result.get("cars", [])), "ok": not problems, "problems": problems}))
+                      "cars": len(result.get("cars", [])), "probes": len(probes), "ok": not problems,
+                      "problems": problems}))
     sys.exit(1 if problems else 0)
 
 

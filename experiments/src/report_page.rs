@@ -1,12 +1,17 @@
 //! The results page `harness report` writes at the root of a directory of runs (a reproduce
-//! experiment; docs/protocol.md#results-pages): the figures, the stage table, the reference levels,
-//! and the races of the round robins that have replays, with the player.
+//! experiment) or in a single tournament run (docs/protocol.md#results-pages): the figures, the
+//! stage table, the reference levels, the win matrices, and the races of the round robins that
+//! have replays, with the player.
 
 use crate::page::{Page, esc, figure, table, watch_button};
 use crate::table::Table;
 use anyhow::Result;
 use arena::run_dir::{self, RunKind};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+
+/// The header cell of a win matrix's label column.
+const BEATS: &str = "row beats column";
 
 /// A CSV beside the page as a table (its own header and cells), if it exists.
 fn csv_section(p: &mut Page, dir: &Path, file: &str, heading: &str, note: &str) -> Result<()> {
@@ -35,18 +40,123 @@ fn csv_section(p: &mut Page, dir: &Path, file: &str, heading: &str, note: &str) 
     Ok(())
 }
 
-/// Writes `dir/index.html` for the runs under `dir` (tournaments with replays get a race list).
+/// One win matrix: each cell the mean, over the round robins given (one per seed), of the row's
+/// win ratio against the column (each run's `summary.csv`, columns `vs AGENT`).
+fn win_matrix(id: &str, runs: &[&PathBuf]) -> Result<String> {
+    let mut agents: Vec<String> = Vec::new();
+    let mut sums: BTreeMap<(String, String), (f64, usize)> = BTreeMap::new();
+    for run in runs {
+        let t = Table::read(&run.join("summary.csv"))?;
+        let agent = t.col("agent")?;
+        for (r, row) in t.rows.iter().enumerate() {
+            let a = &row[agent];
+            if !agents.contains(a) {
+                agents.push(a.clone());
+            }
+            for (c, h) in t.header.iter().enumerate() {
+                let Some(b) = h.strip_prefix("vs ") else {
+                    continue;
+                };
+                if row[c].is_empty() {
+                    continue;
+                }
+                let e = sums.entry((a.clone(), b.to_string())).or_default();
+                e.0 += t.num(r, c)?;
+                e.1 += 1;
+            }
+        }
+    }
+    let mut header = vec![BEATS.to_string()];
+    header.extend(agents.iter().cloned());
+    let rows: Vec<Vec<String>> = agents
+        .iter()
+        .map(|a| {
+            std::iter::once(a.clone())
+                .chain(
+                    agents
+                        .iter()
+                        .map(|b| match sums.get(&(a.clone(), b.clone())) {
+                            Some((sum, n)) => format!("{:.2}", sum / *n as f64),
+                            None => "–".into(),
+                        }),
+                )
+                .collect()
+        })
+        .collect();
+    let h: Vec<&str> = header.iter().map(String::as_str).collect();
+    Ok(table(id, &h, &rows, &[BEATS]))
+}
+
+/// The methods' round robins' win matrices, one per stage over the seeds, the last stage first and
+/// open; for a single tournament run, its own matrix. Empty if there is no round robin.
+fn win_matrices(dir: &Path, runs: &[PathBuf]) -> Result<String> {
+    let mut stages: BTreeMap<usize, Vec<&PathBuf>> = BTreeMap::new();
+    for run in runs {
+        let cfg = run_dir::read_config(run)?;
+        if cfg.kind != RunKind::Tournament || !run.join("summary.csv").is_file() {
+            continue;
+        }
+        if run == dir {
+            return Ok(win_matrix("win-matrix", &[run])?
+                + "<p class=\"note\">Each cell: the row's win ratio against the column (a draw counts \
+                   half), from <a href=\"summary.csv\">summary.csv</a>.</p>");
+        }
+        let stage = cfg.meta.get("stage").and_then(|s| s.parse().ok());
+        if let (Some(stage), false) = (stage, cfg.meta.contains_key("reference")) {
+            stages.entry(stage).or_default().push(run);
+        }
+    }
+    let mut body = String::new();
+    for (i, (stage, rs)) in stages.iter().rev().enumerate() {
+        body += &format!(
+            "<details{}><summary>stage {stage} ({} seed{})</summary>{}</details>",
+            if i == 0 { " open" } else { "" },
+            rs.len(),
+            if rs.len() == 1 { "" } else { "s" },
+            win_matrix(&format!("win-matrix-{stage}"), rs)?
+        );
+    }
+    if !body.is_empty() {
+        body += "<p class=\"note\">Each cell: the row's win ratio against the column in the stage's \
+                 round robins (a draw counts half), the mean over the seeds.</p>";
+    }
+    Ok(body)
+}
+
+/// Writes `dir/index.html` for the runs under `dir`, or for `dir` itself when `runs` is `[dir]`
+/// (tournaments with replays get a race list).
 pub fn write(dir: &Path, runs: &[PathBuf], preset: &str) -> Result<PathBuf> {
     // Nothing of the directory's own path goes in: a copy rebuilds the same page.
-    let mut p = Page::new(
-        format!("harness report: {preset}"),
+    let single = runs.len() == 1 && runs[0] == dir;
+    let subtitle = if single {
+        let cfg = run_dir::read_config(dir)?;
+        format!(
+            "one round robin of {} agents, {} races per pairing of {} steps",
+            cfg.agents.len(),
+            cfg.races,
+            cfg.max_steps
+        )
+    } else {
         format!(
             "{} runs: round robins, single-agent runs and references",
             runs.len()
-        ),
-    );
+        )
+    };
+    let mut p = Page::new(format!("harness report: {preset}"), subtitle);
     let figs = figure(dir, "competition_combined.png", "panels A–D");
-    if !figs.is_empty() {
+    if single {
+        p.section(
+            "Figures",
+            figure(dir, "ratings.png", "ratings") + &figure(dir, "win_matrix.png", "win matrix"),
+        );
+        csv_section(
+            &mut p,
+            dir,
+            "summary.csv",
+            "Standings",
+            "Per agent: races, wins, draws, losses, win ratio, mean score and tiles, and the rating with its 95 % CI.",
+        )?;
+    } else if !figs.is_empty() {
         p.section(
             "Figures",
             figs + "<p class=\"note\">A: round-robin win ratio per stage; B: the joint-model \
@@ -69,6 +179,10 @@ pub fn write(dir: &Path, runs: &[PathBuf], preset: &str) -> Result<PathBuf> {
         "Reference levels",
         "The scripted references' levels (the dashed lines).",
     )?;
+    let matrices = win_matrices(dir, runs)?;
+    if !matrices.is_empty() {
+        p.section(if single { "Win matrix" } else { "Win matrices" }, matrices);
+    }
     let mut rows = String::new();
     // The methods' round robins first, then the references'.
     let mut ordered: Vec<&PathBuf> = runs.iter().collect();
@@ -81,13 +195,21 @@ pub fn write(dir: &Path, runs: &[PathBuf], preset: &str) -> Result<PathBuf> {
         if cfg.kind != RunKind::Tournament || !run.join("replays").is_dir() {
             continue;
         }
-        let rel = run.strip_prefix(dir).unwrap_or(run).display().to_string();
+        let rel = match run.strip_prefix(dir) {
+            Ok(r) if r.as_os_str().is_empty() => ".".to_string(),
+            Ok(r) => r.display().to_string(),
+            Err(_) => run.display().to_string(),
+        };
         for r in arena::replay::recorded_races(run)? {
             let Some(replay) = r.replay else {
                 continue;
             };
             let vs = r.agents.join(" vs ");
-            let name = format!("{rel} race {}: {vs}", r.race);
+            let name = if single {
+                format!("race {}: {vs}", r.race)
+            } else {
+                format!("{rel} race {}: {vs}", r.race)
+            };
             p.replay(name.clone(), replay);
             let scores: Vec<String> = r.scores.iter().map(|x| format!("{x:.1}")).collect();
             rows += &format!(

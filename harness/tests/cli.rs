@@ -14,6 +14,35 @@ fn harness(args: &[&str]) -> (i32, String) {
     )
 }
 
+/// The exit status, stdout and stderr of `harness ARGS`.
+fn harness_full(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(args)
+        .output()
+        .expect("harness runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// A results page loads nothing from the network: no remote `src`, `href` or `url(…)`.
+fn assert_self_contained(page: &str) {
+    for remote in [
+        "src=\"http",
+        "href=\"http",
+        "url(http",
+        "src=\"//",
+        "href=\"//",
+    ] {
+        assert!(
+            !page.contains(remote),
+            "the page loads from the network: {remote}"
+        );
+    }
+}
+
 fn tmp(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("mcr-cli-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -61,7 +90,55 @@ fn smoke_reproduce(name: &str) -> (std::path::PathBuf, String) {
     let page = std::fs::read_to_string(d.join("index.html")).unwrap();
     assert!(page.contains("<table id=\"stage-summary\">"));
     assert!(page.contains("data-replay=\"tournament/s0/stage-00000 race 0: "));
+    // A win matrix per stage, the last one open.
+    assert!(
+        page.contains(
+            "<details open><summary>stage 2 (2 seeds)</summary><table id=\"win-matrix-2\">"
+        )
+    );
+    assert!(page.contains("<table id=\"win-matrix-0\">"));
+    assert_self_contained(&page);
     (d, s)
+}
+
+/// `harness report` on one tournament run writes its own results page (standings, win matrix,
+/// races with replays) and names it on its last line.
+#[test]
+fn report_writes_a_single_round_robins_page() {
+    let d = tmp("report-page");
+    let s = d.to_string_lossy().into_owned();
+    let (rc, _, err) = harness_full(&[
+        "tournament",
+        "--agents",
+        "racer,pure-pursuit,random",
+        "--races-per-pairing",
+        "2",
+        "--seed",
+        "0",
+        "--max-steps",
+        "300",
+        "--out",
+        &s,
+    ]);
+    assert_eq!(rc, 0, "{err}");
+    let (rc, out, err) = harness_full(&["report", "--run", &s]);
+    assert_eq!(rc, 0, "{err}");
+    assert_eq!(
+        out.lines().last().unwrap(),
+        format!("results page: {}", d.join("index.html").display())
+    );
+    let page = std::fs::read_to_string(d.join("index.html")).unwrap();
+    for want in [
+        "<table id=\"summary\">",
+        "<table id=\"win-matrix\">",
+        "<td class=\"agent\">racer</td><td>–</td><td>1.00</td><td>1.00</td>",
+        "data-replay=\"race 0: racer vs pure-pursuit\"",
+        "<img class=\"figure\" src=\"win_matrix.png\"",
+    ] {
+        assert!(page.contains(want), "{want}");
+    }
+    assert_self_contained(&page);
+    let _ = std::fs::remove_dir_all(&d);
 }
 
 #[test]
@@ -460,7 +537,7 @@ fn compare_on_a_reproduce_stage_is_the_protocol_tournament() {
     let (d, s) = smoke_reproduce("protocol-run");
     let out = tmp("protocol-compare");
     let o = out.to_string_lossy().into_owned();
-    let (rc, err) = harness(&[
+    let (rc, stdout, err) = harness_full(&[
         "compare",
         "--run",
         &s,
@@ -473,6 +550,10 @@ fn compare_on_a_reproduce_stage_is_the_protocol_tournament() {
         &o,
     ]);
     assert_eq!(rc, 0, "{err}");
+    assert_eq!(
+        stdout.lines().last().unwrap(),
+        format!("results page: {}", out.join("index.html").display())
+    );
     // The results page: the leaderboard's agents, the races, and the pairings' first replays.
     let page = std::fs::read_to_string(out.join("index.html")).unwrap();
     for want in [
@@ -484,6 +565,7 @@ fn compare_on_a_reproduce_stage_is_the_protocol_tournament() {
     ] {
         assert!(page.contains(want), "{want}");
     }
+    assert_self_contained(&page);
     assert_eq!(
         page.matches("data-replay=").count(),
         2 * 3,

@@ -1,6 +1,15 @@
-// Errors anywhere on the page are kept for the self-test (scripts/page_check.py).
+// Errors anywhere on the page are kept for the self-test (scripts/page_check.py): script errors,
+// resources that fail to load, rejected promises nobody handles, and console.error calls.
 window.mcrErrors = [];
-window.addEventListener("error", (e) => window.mcrErrors.push(String(e.message)));
+window.addEventListener("error", (e) => {
+  const t = e.target;
+  window.mcrErrors.push(t && t !== window ? `failed to load ${t.src || t.href || t.tagName}` : String(e.message));
+}, true);
+window.addEventListener("unhandledrejection", (e) => window.mcrErrors.push(`unhandled rejection: ${e.reason}`));
+{
+  const consoleError = console.error.bind(console);
+  console.error = (...a) => { window.mcrErrors.push(`console.error: ${a.map(String).join(" ")}`); consoleError(...a); };
+}
 // The race replay player of a results page (docs/protocol.md#results-pages): draws a replay file
 // (harness/src/replay.rs) top-down on a canvas with the env's colours and car shapes.
 "use strict";
@@ -165,10 +174,11 @@ window.addEventListener("error", (e) => window.mcrErrors.push(String(e.message))
       return toCanvas(c.x[frame], c.y[frame]);
     },
   };
-  // `#selftest&step=K&probes=X,Y;…`: for each car i of the first replay at step K, follow it and
-  // read the canvas pixels at its hull origin and at probe i (scripts/page_check.py computes the
-  // probes from the replay file on its own: a point of the car's nose); the result goes into the
-  // DOM as JSON (chromium --dump-dom).
+  // `#selftest&step=K&probes=V,X,Y;…`: for each car i of the first replay at step K, follow it
+  // and read the canvas pixels at its hull origin and at every probe of view V = i
+  // (scripts/page_check.py computes the probes from the replay file on its own: points of the
+  // cars' noses and the other cars' hull origins); the result goes into the DOM as JSON (chromium
+  // --dump-dom).
   function selftest(k, probes) {
     const name = data.first;
     const out = { errors: window.mcrErrors, replay: name, step: k, cars: [] };
@@ -179,8 +189,8 @@ window.addEventListener("error", (e) => window.mcrErrors.push(String(e.message))
         ui.view.value = String(i);
         seek(k);
         const [ox, oy] = window.mcrPlayer.pixelOf(i);
-        const probe = probes[i] || [ox, oy];
-        out.cars.push({ agent: car.agent, origin: px(ox, oy), probe, at_probe: px(probe[0], probe[1]),
+        const mine = probes.filter((p) => p[0] === i).map((p) => ({ at: [p[1], p[2]], rgb: px(p[1], p[2]) }));
+        out.cars.push({ agent: car.agent, origin: px(ox, oy), probes: mine,
           color: car.color.map((c) => Math.round(c * 255)) });
       });
       out.step = frame;
@@ -201,6 +211,7 @@ window.addEventListener("error", (e) => window.mcrErrors.push(String(e.message))
   }
   if (want.has("selftest")) {
     const probes = (want.get("probes") || "").split(";").filter((p) => p).map((p) => p.split(",").map(Number));
-    selftest(Number(want.get("step") || 50), probes);
+    // After the load event, so errors of anything after this script count too.
+    window.addEventListener("load", () => setTimeout(() => selftest(Number(want.get("step") || 50), probes), 0));
   }
 })();

@@ -117,8 +117,12 @@ fn find_runs(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
 pub fn rebuild(dir: &Path) -> Result<ReportOutcome> {
     ensure!(dir.is_dir(), "{} is not a directory", dir.display());
     if dir.join(MANIFEST).is_file() {
-        // A single run: its errors are the command's errors.
-        let files = rebuild_run(dir)?;
+        // A single run: its errors are the command's errors. A round robin gets its own page.
+        let mut files = rebuild_run(dir)?;
+        if run_dir::read_config(dir)?.kind == RunKind::Tournament {
+            let runs = [dir.to_path_buf()];
+            files.push(crate::report_page::write(dir, &runs, "tournament")?);
+        }
         return Ok(ReportOutcome {
             runs: vec![dir.to_path_buf()],
             files,
