@@ -81,7 +81,17 @@ impl Figure for IntervalsFigure<'_> {
         let (_, h) = area.dim_in_pixel();
         // The same caption, margin and x-label area as the win matrix, so that beside it (the
         // leaderboard) the rows of both line up.
-        let foot_h = if self.note.is_some() { 30 } else { 0 };
+        let (w, _) = area.dim_in_pixel();
+        let note_font = (FONT, 13).into_font().color(&RGBColor(80, 80, 80));
+        let note = self.note.as_deref().map(|n| {
+            wrap(n, |line| {
+                area.estimate_text_size(line, &note_font)
+                    .map_or(true, |(lw, _)| lw + 40 <= w)
+            })
+        });
+        let foot_h = note
+            .as_ref()
+            .map_or(0, |lines| 30 + 16 * (lines.len() as u32 - 1));
         let (chart_area, foot) = area.split_vertically(h.saturating_sub(foot_h));
         let mut chart = ChartBuilder::on(&chart_area)
             .caption(&self.title, (FONT, 22).into_font())
@@ -145,14 +155,53 @@ impl Figure for IntervalsFigure<'_> {
             ))
             .map_err(pe)?;
         }
-        if let Some(note) = &self.note {
+        for (i, line) in note.iter().flatten().enumerate() {
             foot.draw(&Text::new(
-                note.clone(),
-                (20, 4),
-                (FONT, 13).into_font().color(&RGBColor(80, 80, 80)),
+                line.clone(),
+                (20, 4 + 16 * i as i32),
+                note_font.clone(),
             ))
             .map_err(pe)?;
         }
         Ok(())
+    }
+}
+
+/// `text` in lines broken at spaces, each line as long as `fits` allows (a word longer than a line
+/// has a line of its own).
+fn wrap(text: &str, fits: impl Fn(&str) -> bool) -> Vec<String> {
+    let mut lines: Vec<String> = vec![String::new()];
+    for word in text.split(' ') {
+        let line = lines.last_mut().expect("one line at least");
+        let longer = if line.is_empty() {
+            word.to_string()
+        } else {
+            format!("{line} {word}")
+        };
+        if line.is_empty() || fits(&longer) {
+            *line = longer;
+        } else {
+            lines.push(word.to_string());
+        }
+    }
+    lines
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wrap;
+
+    #[test]
+    fn a_footnote_wraps_at_spaces_within_its_width() {
+        let within = |n: usize| move |l: &str| l.len() <= n;
+        assert_eq!(wrap("short note", within(100)), ["short note"]);
+        let text = "word ".repeat(40);
+        let lines = wrap(text.trim_end(), within(54));
+        assert!(
+            lines.len() > 1 && lines.iter().all(|l| l.len() <= 54),
+            "{lines:?}"
+        );
+        assert_eq!(lines.join(" "), text.trim_end());
+        assert_eq!(wrap("a enormous b", within(3)), ["a", "enormous", "b"]);
     }
 }
