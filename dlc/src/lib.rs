@@ -41,7 +41,7 @@ pub mod train;
 pub mod train_loop;
 pub mod weights;
 
-pub use config::{ActionMap, ConfigError, DlcConfig, Method};
+pub use config::{ActionMap, ConfigError, DlcConfig, Method, Preset};
 
 use burn::tensor::Device;
 

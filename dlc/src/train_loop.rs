@@ -395,19 +395,22 @@ fn stages_present(out: &Path, cfg: &DlcConfig, done: usize) -> Result<()> {
     Ok(())
 }
 
-/// The `env_steps` and `train_steps` cells of `train.csv`'s last row.
+/// The `env_steps` and `train_steps` of `train.csv`'s last row, read by column name and type.
 fn last_counts(out: &Path) -> Result<(u64, u64)> {
+    #[derive(serde::Deserialize)]
+    struct Counts {
+        env_steps: u64,
+        train_steps: u64,
+    }
     let csv = out.join("train.csv");
-    let text =
-        std::fs::read_to_string(&csv).with_context(|| format!("reading {}", csv.display()))?;
-    text.lines()
-        .rev()
-        .find(|l| !l.is_empty())
-        .and_then(|l| {
-            let mut cells = l.split(',').skip(1);
-            Some((cells.next()?.parse().ok()?, cells.next()?.parse().ok()?))
-        })
-        .ok_or_else(|| anyhow::anyhow!("{}: no step counts in its last row", csv.display()))
+    let mut last = None;
+    let mut rd =
+        ::csv::Reader::from_path(&csv).with_context(|| format!("reading {}", csv.display()))?;
+    for row in rd.deserialize::<Counts>() {
+        last = Some(row.with_context(|| format!("{}: a row without step counts", csv.display()))?);
+    }
+    let c = last.ok_or_else(|| anyhow::anyhow!("{}: no rows", csv.display()))?;
+    Ok((c.env_steps, c.train_steps))
 }
 
 /// Runs (or resumes) Algorithm 1 in `opts.out` with `env_factory` building the race env.

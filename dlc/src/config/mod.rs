@@ -11,6 +11,7 @@ mod error;
 mod geometry;
 mod method;
 mod overrides;
+mod preset;
 mod validate;
 
 pub use action_map::ActionMap;
@@ -18,6 +19,7 @@ pub use device::Device;
 pub use error::ConfigError;
 pub use geometry::{ConvLayer, conv_geometry};
 pub use method::Method;
+pub use preset::Preset;
 
 use serde::{Deserialize, Serialize};
 
@@ -309,6 +311,7 @@ impl DlcConfig {
         }
     }
 
+    /// The presets' names ([`Preset`]).
     pub const PRESETS: [&'static str; 4] = ["paper", "long", "quick", "smoke"];
 
     /// Embedding size of one encoder (8d·side², the last conv's output flattened).
@@ -445,6 +448,10 @@ mod tests {
 
     #[test]
     fn presets_validate_and_roundtrip() {
+        let names: Vec<&str> = Preset::ALL.iter().map(|p| p.name()).collect();
+        assert_eq!(names, DlcConfig::PRESETS);
+        assert_eq!(Preset::parse("long").unwrap(), Preset::Long);
+        assert!(Preset::parse("medium").is_err());
         for p in DlcConfig::PRESETS {
             for m in Method::ALL {
                 let c = DlcConfig::preset(p, m, 7).unwrap();

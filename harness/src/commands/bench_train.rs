@@ -9,8 +9,8 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "dlc")]
     pub method: dlc::Method,
     /// paper, long, quick or smoke: the network sizes, batch and sequence length timed.
-    #[arg(long, default_value = "quick", value_parser = clap::builder::PossibleValuesParser::new(dlc::DlcConfig::PRESETS))]
-    pub preset: String,
+    #[arg(long, value_enum, default_value_t = dlc::Preset::Quick)]
+    pub preset: dlc::Preset,
     /// Train steps timed (after one warm-up step).
     #[arg(long, default_value_t = 5)]
     pub steps: usize,
@@ -30,7 +30,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let cfg = dlc::commands::config(a.method, &a.preset, 0, &a.sets, a.device)?;
+    let cfg = dlc::commands::config(a.method, a.preset.name(), 0, &a.sets, a.device)?;
     let r = dlc::commands::bench_command(&cfg, a.steps, a.profile)?;
     if a.json {
         println!("{}", serde_json::to_string(&r)?);

@@ -15,8 +15,8 @@ pub struct Args {
     /// 1000-step evaluations on 2 cores, measured), long (the protocol's 500 races × 5 seeds and
     /// 100-race round robins at quick's size; about a day on 2 cores (a dlc training 2 h), measured in
     /// docs/experiments.md#the-long-run) or paper (the protocol's numbers).
-    #[arg(long, default_value = "smoke", value_parser = clap::builder::PossibleValuesParser::new(dlc::DlcConfig::PRESETS))]
-    pub preset: String,
+    #[arg(long, value_enum, default_value_t = dlc::Preset::Smoke)]
+    pub preset: dlc::Preset,
     /// Master seed: every unit's seeds derive from it.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -49,7 +49,7 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let device = a.device;
-    let mut cfg = ReproduceConfig::preset(&a.preset, a.seed)?;
+    let mut cfg = ReproduceConfig::preset(a.preset.name(), a.seed)?;
     cfg.train = cfg.train.on_device(device);
     let units = reproduce::plan(&cfg);
     if a.plan {

@@ -11,8 +11,8 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "dlc")]
     pub method: dlc::Method,
     /// paper, long, quick or smoke.
-    #[arg(long, default_value = "quick", value_parser = clap::builder::PossibleValuesParser::new(dlc::DlcConfig::PRESETS))]
-    pub preset: String,
+    #[arg(long, value_enum, default_value_t = dlc::Preset::Quick)]
+    pub preset: dlc::Preset,
     /// Master seed: the initial weights, the synthetic batch and the step's noise.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -28,7 +28,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let cfg = dlc::commands::config(
         a.method,
-        &a.preset,
+        a.preset.name(),
         a.seed,
         &a.sets,
         dlc::config::Device::Cpu,

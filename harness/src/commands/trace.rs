@@ -2,6 +2,7 @@
 //! [--observations-dir DIR]`: a race driven by actions from a CSV, one state row per car per step.
 
 use anyhow::{Context, Result, bail};
+use arena::race::StartChoice;
 use env::{Action, Direction, EnvConfig, Flat, MultiCarRacing, StartOrder};
 use sha2::{Digest, Sha256};
 use std::fs::File;
@@ -28,18 +29,32 @@ pub struct Args {
     pub observations_hash: bool,
     /// Replace the track by an unbounded road or grass surface, one car at the origin (as
     /// env/tests/golden/dynamics.json was recorded).
-    #[arg(long, value_parser = ["road", "grass"])]
-    pub flat: Option<String>,
+    #[arg(long, value_enum)]
+    pub flat: Option<FlatChoice>,
     /// Write every observation as step{K}_car{C}.png (K = 0 is the reset observation).
     #[arg(long)]
     pub observations_dir: Option<PathBuf>,
     /// Driving direction (fixed: a trace never draws it).
-    #[arg(long, value_parser = ["ccw", "cw"], default_value = "ccw")]
-    pub direction: String,
+    #[arg(long, value_enum, default_value_t = TraceDirection::Ccw)]
+    pub direction: TraceDirection,
     /// Start grid: identity (car i in grid slot i) or random (the env shuffles the slots from
     /// --seed).
-    #[arg(long, value_parser = ["identity", "random"], default_value = "identity")]
-    pub start_order: String,
+    #[arg(long, value_enum, default_value_t = StartChoice::Identity)]
+    pub start_order: StartChoice,
+}
+
+/// `--flat`: the surface of the calibration setting (`env::Flat`).
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FlatChoice {
+    Road,
+    Grass,
+}
+
+/// `--direction` of a trace: fixed, since a trace never draws it.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TraceDirection {
+    Ccw,
+    Cw,
 }
 
 /// The steps of an actions CSV, read as the race needs them (a file of any length costs one line
@@ -185,30 +200,27 @@ pub fn run(a: Args) -> Result<()> {
         bail!("pass --csv (the trace is printed as CSV)");
     }
     let mut steps = ActionRows::open(&a.actions, if a.flat.is_some() { 1 } else { a.agents })?;
-    let mut env = match a.flat.as_deref() {
+    let mut env = match a.flat {
         Some(surface) => {
             if a.agents != 1 {
                 bail!("--flat runs one car; got --agents {}", a.agents);
             }
-            MultiCarRacing::new_flat(if surface == "road" {
-                Flat::Road
-            } else {
-                Flat::Grass
+            MultiCarRacing::new_flat(match surface {
+                FlatChoice::Road => Flat::Road,
+                FlatChoice::Grass => Flat::Grass,
             })
         }
         None => {
             let config = EnvConfig {
                 num_agents: a.agents,
                 use_random_direction: false,
-                direction: if a.direction == "cw" {
-                    Direction::Cw
-                } else {
-                    Direction::Ccw
+                direction: match a.direction {
+                    TraceDirection::Ccw => Direction::Ccw,
+                    TraceDirection::Cw => Direction::Cw,
                 },
-                start_order: if a.start_order == "random" {
-                    StartOrder::Random
-                } else {
-                    StartOrder::Identity
+                start_order: match a.start_order {
+                    StartChoice::Identity => StartOrder::Identity,
+                    StartChoice::Random => StartOrder::Random,
                 },
                 render_observations: a.observations_hash || a.observations_dir.is_some(),
                 ..Default::default()

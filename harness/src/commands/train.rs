@@ -13,8 +13,8 @@ pub struct Args {
     #[arg(long, value_enum)]
     pub method: dlc::Method,
     /// paper, long, quick or smoke (the full config is written to DIR/config.json).
-    #[arg(long, default_value = "quick", value_parser = clap::builder::PossibleValuesParser::new(dlc::DlcConfig::PRESETS))]
-    pub preset: String,
+    #[arg(long, value_enum, default_value_t = dlc::Preset::Quick)]
+    pub preset: dlc::Preset,
     /// Training seed: every random draw of the run (weights, tracks, noise, minibatches) derives
     /// from it.
     #[arg(long, default_value_t = 0)]
@@ -35,7 +35,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let cfg = dlc::commands::config(a.method, &a.preset, a.seed, &a.sets, a.device)?;
+    let cfg = dlc::commands::config(a.method, a.preset.name(), a.seed, &a.sets, a.device)?;
     let mut opts = dlc::train_loop::TrainOptions::new(&a.out);
     opts.progress = a.log;
     if !a.log {
