@@ -223,9 +223,12 @@ fn open_run_dir(out: &Path, cfg: &DlcConfig, pruned: bool) -> Result<PathBuf> {
     let ck_dir = out.join("checkpoints");
     let ep_dir = out.join("episodes");
     let cfg_path = out.join("config.json");
-    if cfg_path.exists() && has_training(out)? {
-        let old: DlcConfig = serde_json::from_slice(&std::fs::read(&cfg_path)?)
-            .with_context(|| format!("{}: not a DLC config", cfg_path.display()))?;
+    let found = if has_training(out)? {
+        files::read_manifest::<DlcConfig>(&cfg_path, "DLC config")?
+    } else {
+        None
+    };
+    if let Some(old) = found {
         if !old.extended_by(cfg) {
             if old.device != cfg.device {
                 bail!(
@@ -246,12 +249,12 @@ fn open_run_dir(out: &Path, cfg: &DlcConfig, pruned: bool) -> Result<PathBuf> {
         }
         if old != *cfg {
             // Training longer: config.json records the new race count.
-            files::write_atomic(&cfg_path, cfg.to_json().as_bytes())?;
+            files::write_manifest(&cfg_path, cfg)?;
         }
     } else {
         // No config yet, or one whose training never wrote anything (a command killed or failed
         // right after writing it): this command's config becomes the directory's.
-        files::write_atomic(&cfg_path, cfg.to_json().as_bytes())?;
+        files::write_manifest(&cfg_path, cfg)?;
     }
     let dirs = [out, ck_dir.as_path(), ep_dir.as_path()];
     for d in &dirs[..if pruned { 2 } else { 3 }] {

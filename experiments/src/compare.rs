@@ -194,10 +194,7 @@ pub fn run(
     let _lock = foundation::files::DirLock::acquire(out)?;
     // A compare killed mid-write left its temp files here.
     foundation::files::remove_temp_files(out)?;
-    foundation::files::write_atomic(
-        &out.join(MANIFEST),
-        serde_json::to_string_pretty(cfg)?.as_bytes(),
-    )?;
+    foundation::files::write_manifest(&out.join(MANIFEST), cfg)?;
     let mut runs = Vec::new();
     for (&k, c) in cfg.seeds.iter().zip(&configs) {
         let dir = seed_dir(out, k);
@@ -395,14 +392,13 @@ fn improvement_table(lb: &Leaderboard) -> String {
 /// `reproduce.json`.
 pub fn run_stage(dir: &Path, stage: usize) -> Result<RunStage> {
     let manifest = dir.join("reproduce.json");
-    let text = std::fs::read_to_string(&manifest).map_err(|e| {
-        anyhow::anyhow!(
-            "--run {}: no reproduce.json ({e}); --run names the --out of a `harness reproduce`",
-            dir.display()
-        )
-    })?;
-    let cfg: crate::reproduce::ReproduceConfig = serde_json::from_str(&text)
-        .map_err(|e| anyhow::anyhow!("{}: not a reproduce manifest: {e}", manifest.display()))?;
+    let cfg: crate::reproduce::ReproduceConfig =
+        foundation::files::read_manifest(&manifest, "reproduce manifest")?.ok_or_else(|| {
+            anyhow::anyhow!(
+                "--run {}: no reproduce.json; --run names the --out of a `harness reproduce`",
+                dir.display()
+            )
+        })?;
     let every = cfg.train.checkpoint_every;
     ensure!(
         stage <= cfg.train.races && every > 0 && stage.is_multiple_of(every),

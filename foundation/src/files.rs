@@ -105,6 +105,25 @@ pub fn ensure_ours(dir: &Path, manifest: &str, what: &str, own: &[&str]) -> Resu
     Ok(())
 }
 
+/// A directory's manifest (`run.json`, `reproduce.json`, a training's `config.json`, `compare.json`):
+/// the JSON file that says what the directory holds. `None` if there is none yet; an error naming
+/// the file and what it should have been if it cannot be read as one.
+pub fn read_manifest<T: serde::de::DeserializeOwned>(path: &Path, what: &str) -> Result<Option<T>> {
+    let bytes = match fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
+    };
+    serde_json::from_slice(&bytes)
+        .map(Some)
+        .with_context(|| format!("{}: not a {what}", path.display()))
+}
+
+/// Writes a manifest as pretty JSON, atomically.
+pub fn write_manifest<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
+    write_atomic(path, serde_json::to_string_pretty(value)?.as_bytes())
+}
+
 /// An exclusive advisory lock on a run directory (`flock` on `DIR/.lock`), held until dropped;
 /// the kernel releases it when the process ends, however it ends.
 #[derive(Debug)]

@@ -102,5 +102,14 @@ def test_hostile_weights_files_are_errors_not_crashes(tmp_path):
         start = header["actor.mlp.layers.0.weight"]["data_offsets"][0]
         data[start + 8 : start + 12] = struct.pack("<f", float("nan"))
 
-    with pytest.raises(mcr_bench.AgentSpecError, match="tensor actor.mlp.layers.0.weight holds NaN at element 2"):
+    with pytest.raises(mcr_bench.AgentSpecError,
+                       match=r"edited\.safetensors.*tensor actor.mlp.layers.0.weight holds NaN at element 2"):
         mcr_bench.Agent(_rewritten_weights(tmp_path, edit_values=nan))
+
+    def infinite(header, data):
+        start = header["world.rssm.gru.hidden.weight"]["data_offsets"][0]
+        data[start : start + 4] = struct.pack("<f", float("-inf"))
+
+    with pytest.raises(mcr_bench.AgentSpecError,
+                       match=r"edited\.safetensors.*tensor world.rssm.gru.hidden.weight holds -inf at element 0"):
+        mcr_bench.Agent(_rewritten_weights(tmp_path, edit_values=infinite))

@@ -28,15 +28,9 @@ pub fn open_run_dir(dir: &Path, cfg: &RunConfig) -> Result<()> {
         format: RUN_FORMAT,
         config: cfg.clone(),
     };
-    if manifest_path.exists() {
-        let text = std::fs::read_to_string(&manifest_path)
-            .with_context(|| format!("reading {}", manifest_path.display()))?;
-        let have: Manifest = serde_json::from_str(&text).with_context(|| {
-            format!(
-                "{} is not a run manifest of this harness",
-                manifest_path.display()
-            )
-        })?;
+    let found: Option<Manifest> =
+        foundation::files::read_manifest(&manifest_path, "run manifest of this harness")?;
+    if let Some(have) = found {
         if identity(&have.config) != identity(&want.config) || have.format != want.format {
             let json = |m: &Manifest| serde_json::to_value(m).expect("a manifest serialises");
             bail!(
@@ -48,10 +42,7 @@ pub fn open_run_dir(dir: &Path, cfg: &RunConfig) -> Result<()> {
         return Ok(());
     }
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    foundation::files::write_atomic(
-        &manifest_path,
-        serde_json::to_string_pretty(&want)?.as_bytes(),
-    )
+    foundation::files::write_manifest(&manifest_path, &want)
 }
 
 /// What makes two configs the same run. In a reproduce unit (`meta.preset` set) every
@@ -80,10 +71,10 @@ fn identity(cfg: &RunConfig) -> RunConfig {
 /// Reads a run directory's config.
 pub fn read_config(dir: &Path) -> Result<RunConfig> {
     let p = dir.join(MANIFEST);
-    let text = std::fs::read_to_string(&p)
-        .with_context(|| format!("{} is not a run directory (no {MANIFEST})", dir.display()))?;
-    let m: Manifest =
-        serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))?;
+    let m: Manifest = foundation::files::read_manifest(&p, "run manifest of this harness")?
+        .ok_or_else(|| {
+            anyhow::anyhow!("{} is not a run directory (no {MANIFEST})", dir.display())
+        })?;
     ensure!(
         m.format == RUN_FORMAT,
         "{} has format {}, this harness reads {RUN_FORMAT}",

@@ -77,9 +77,9 @@ pub fn not_started(root: &Path, cfg: &ReproduceConfig) -> Vec<String> {
 /// Creates the directory or checks that it holds this same experiment.
 pub fn open(root: &Path, cfg: &ReproduceConfig) -> Result<()> {
     let manifest = root.join("reproduce.json");
-    if manifest.exists() {
-        let old: ReproduceConfig = serde_json::from_slice(&std::fs::read(&manifest)?)
-            .with_context(|| format!("{}: not a reproduce manifest", manifest.display()))?;
+    if let Some(old) =
+        foundation::files::read_manifest::<ReproduceConfig>(&manifest, "reproduce manifest")?
+    {
         if old != *cfg {
             // Same trainings, other evaluations or seed count: say how to keep the hours of
             // training. A training's config is `train` with a seed derived from the master seed.
@@ -106,7 +106,7 @@ pub fn open(root: &Path, cfg: &ReproduceConfig) -> Result<()> {
     // `slurm/`: scripts/slurm/reproduce.sh makes it for its logs before the first unit runs.
     foundation::files::ensure_ours(root, "reproduce.json", "reproduce experiment", &["slurm"])?;
     std::fs::create_dir_all(root).with_context(|| format!("creating {}", root.display()))?;
-    foundation::files::write_atomic(&manifest, serde_json::to_string_pretty(cfg)?.as_bytes())
+    foundation::files::write_manifest(&manifest, cfg)
 }
 
 /// Where two experiments' configs differ (`train.races: 60 → 500, …`).
