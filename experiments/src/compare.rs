@@ -131,8 +131,7 @@ pub fn tournament_config(cfg: &CompareConfig, k: usize) -> Result<RunConfig> {
 /// The seeds a comparison of the committed baselines races when none are named: every seed of
 /// the set.
 pub fn default_seeds(baselines: &str) -> Result<Vec<usize>> {
-    let set = BaselineSet::named(baselines).with_context(|| format!("--baselines {baselines}"))?;
-    Ok((0..set.seeds).collect())
+    Ok((0..BaselineSet::named(baselines)?.seeds).collect())
 }
 
 /// Races (or resumes) the comparison into `out` and writes its leaderboard; returns it.

@@ -49,12 +49,11 @@ pub fn compare_json(
             };
             agents.push(LabeledSpec { label, spec });
         }
-        // By default every seed of the set, as `harness compare`.
-        let seeds = match seeds {
-            Some(s) => s,
-            None => compare::default_seeds(&baselines)
-                .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("{e:#}")))?,
-        };
+        // By default every seed of the set, as `harness compare`; an unknown set is a ValueError.
+        let every = compare::default_seeds(&baselines).map_err(|e| {
+            pyo3::exceptions::PyValueError::new_err(format!("baselines={baselines:?}: {e:#}"))
+        })?;
+        let seeds = seeds.unwrap_or(every);
         let cfg = CompareConfig {
             agents,
             baselines,

@@ -4,6 +4,7 @@ raced in-process."""
 from __future__ import annotations
 
 import csv
+import json
 import sys
 import textwrap
 
@@ -90,6 +91,8 @@ def test_bad_arguments_and_failing_callables_say_what_happened(tmp_path):
         mcr_bench.compare({"x": "racer"}, seeds=[7], races_per_pairing=2)
     with pytest.raises(RuntimeError, match="another label"):
         mcr_bench.compare({"dlc": "racer"}, **SMALL)
+    with pytest.raises(ValueError, match="no baseline set \"medium\".*quick.*long"):
+        mcr_bench.compare({"x": "racer"}, baselines="medium", **SMALL)
 
     def broken(observation, state):
         raise ZeroDivisionError("my policy divided by zero")
@@ -106,5 +109,14 @@ def test_bad_arguments_and_failing_callables_say_what_happened(tmp_path):
     def not_a_number(observation, state):
         return [float("nan"), 0.0, 0.0]
 
-    with pytest.raises(mcr_bench.InvalidActionError, match="agent `nan-policy` .*non-finite steer"):
+    with pytest.raises(mcr_bench.InvalidActionError, match=r"agent 'nan-policy' is \[nan, 0.0, 0.0\]: NaN"):
         mcr_bench.compare({"nan-policy": not_a_number}, out=tmp_path / "nan", **SMALL)
+
+
+def test_the_long_baselines_race_by_name(tmp_path):
+    """`baselines="long"` races the 500-race agents (results/reference/long/agents/)."""
+    rows = mcr_bench.compare({"pp": "pure-pursuit"}, baselines="long", out=tmp_path / "long", **SMALL)
+    assert sorted(r["agent"] for r in rows) == ["dlc", "individual", "joint", "pp", "racer", "random"]
+    manifest = json.loads((tmp_path / "long" / "s0" / "run.json").read_text())
+    specs = {a["label"]: a["spec"] for a in manifest["config"]["agents"]}
+    assert specs["dlc"] == "baseline:long:dlc:s0", specs
