@@ -122,12 +122,23 @@ pub fn baseline_path(arg: &str) -> anyhow::Result<PathBuf> {
             )
         })?;
     let f = set.file(m, k);
-    anyhow::ensure!(
-        f.is_file(),
-        "baseline:{arg}: {} not found (the committed baselines live in results/reference/{}/agents/ of the repository; MCR_BASELINES points elsewhere)",
-        f.display(),
-        set.name
-    );
+    if !f.is_file() {
+        let present: Vec<String> = (0..set.seeds)
+            .filter(|&j| set.file(m, j).is_file())
+            .map(|j| format!("s{j}"))
+            .collect();
+        anyhow::bail!(
+            "baseline:{arg}: {} not found; the {} set's {m} weights here are {} (the committed baselines live in results/reference/{}/agents/ of the repository; MCR_BASELINES points elsewhere)",
+            f.display(),
+            set.name,
+            if present.is_empty() {
+                "none".to_string()
+            } else {
+                present.join(", ")
+            },
+            set.name
+        );
+    }
     Ok(f)
 }
 
