@@ -4,7 +4,8 @@
 Code comments, scripts and documents cite the project's docs by path and heading anchor; a renamed
 heading or a removed file leaves the citation pointing nowhere. Anchors are GitHub's: the heading
 lower-cased, punctuation other than `-` and `_` dropped, spaces as `-`, a repeated heading's
-anchor suffixed `-1`, `-2`, …. Prints each broken citation as `FILE:LINE: docs/X.md#a` and exits 1
+anchor suffixed `-1`, `-2`, …. Docs' file names are lower case, so an upper-case placeholder
+(`docs/NAME.md`) is not a citation. Prints each broken citation as `FILE:LINE: docs/X.md#a` and exits 1
 if there is one.
 
     python3 scripts/doc_links.py [REPO]
@@ -15,7 +16,7 @@ import subprocess
 import sys
 
 # `docs/X.md` is the repository's docs; `CRATE/docs/X.md` a crate's own (dlc/docs/).
-CITE = re.compile(r"(?:\b([a-z_]+)/)?docs/([A-Za-z0-9_-]+\.md)(#[A-Za-z0-9_-]+)?")
+CITE = re.compile(r"(?:\b([a-z_]+)/)?docs/([a-z0-9_-]+\.md)(#[A-Za-z0-9_-]+)?")
 
 
 def anchors(doc: pathlib.Path) -> set[str]:
