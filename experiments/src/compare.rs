@@ -271,20 +271,11 @@ pub fn page(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<PathBuf
     );
     // In leaderboard order, as the figure and the improvement matrix.
     let order = lb.order();
-    let mut header = vec!["row beats column".to_string()];
-    header.extend(order.iter().map(|&i| lb.labels[i].clone()));
-    let matrix: Vec<Vec<String>> = order
-        .iter()
-        .map(|&i| {
-            std::iter::once(lb.labels[i].clone())
-                .chain(order.iter().map(|&j| match lb.games[i][j] {
-                    0 => "–".into(),
-                    n => format!("{:.2}", lb.points[i][j] / n as f64),
-                }))
-                .collect()
-        })
-        .collect();
-    let h: Vec<&str> = header.iter().map(String::as_str).collect();
+    let labels: Vec<&str> = order.iter().map(|&i| lb.labels[i].as_str()).collect();
+    let matrix = crate::page::win_matrix("win-matrix", &labels, |a, b| {
+        let (i, j) = (order[a], order[b]);
+        (lb.games[i][j] > 0).then(|| lb.points[i][j] / lb.games[i][j] as f64)
+    });
     let cycles = lb.cycles();
     let transitivity = if cycles.is_empty() {
         "<p class=\"note\">The win matrix is transitive: no agent beats one that beats one that beats it.</p>".to_string()
@@ -298,10 +289,7 @@ pub fn page(out: &Path, lb: &Leaderboard, cfg: &CompareConfig) -> Result<PathBuf
                 .join("; ")
         )
     };
-    p.section(
-        "Win matrix",
-        table("win-matrix", &h, &matrix, &["row beats column"]) + &transitivity,
-    );
+    p.section("Win matrix", matrix + &transitivity);
     p.section("Probability of improvement", improvement_table(lb));
     let races = races_section(&mut p, out, cfg)?;
     p.player();

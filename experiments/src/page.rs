@@ -77,6 +77,30 @@ pub fn table(id: &str, header: &[&str], rows: &[Vec<String>], left: &[&str]) -> 
     s + "</tbody></table>"
 }
 
+/// A win matrix as a table `id`: row `i`'s win ratio against column `j` (`labels` in both orders),
+/// `–` where `ratio` has none.
+pub fn win_matrix(
+    id: &str,
+    labels: &[&str],
+    ratio: impl Fn(usize, usize) -> Option<f64>,
+) -> String {
+    const BEATS: &str = "row beats column";
+    let header: Vec<&str> = std::iter::once(BEATS)
+        .chain(labels.iter().copied())
+        .collect();
+    let rows: Vec<Vec<String>> = (0..labels.len())
+        .map(|i| {
+            std::iter::once(labels[i].to_string())
+                .chain((0..labels.len()).map(|j| match ratio(i, j) {
+                    Some(r) => format!("{r:.2}"),
+                    None => "–".into(),
+                }))
+                .collect()
+        })
+        .collect();
+    table(id, &header, &rows, &[BEATS])
+}
+
 /// A button of the race list that loads replay `name` into the player.
 pub fn watch_button(name: &str) -> String {
     format!("<button data-replay=\"{}\">watch</button>", esc(name))

@@ -10,9 +10,6 @@ use arena::run_dir::{self, RunKind};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// The header cell of a win matrix's label column.
-const BEATS: &str = "row beats column";
-
 /// A CSV beside the page as a table (its own header and cells), if it exists.
 fn csv_section(p: &mut Page, dir: &Path, file: &str, heading: &str, note: &str) -> Result<()> {
     let path = dir.join(file);
@@ -42,7 +39,7 @@ fn csv_section(p: &mut Page, dir: &Path, file: &str, heading: &str, note: &str) 
 
 /// One win matrix: each cell the mean, over the round robins given (one per seed), of the row's
 /// win ratio against the column (each run's `summary.csv`, columns `vs AGENT`).
-fn win_matrix(id: &str, runs: &[&PathBuf]) -> Result<String> {
+fn pooled_win_matrix(id: &str, runs: &[&PathBuf]) -> Result<String> {
     let mut agents: Vec<String> = Vec::new();
     let mut sums: BTreeMap<(String, String), (f64, usize)> = BTreeMap::new();
     for run in runs {
@@ -66,25 +63,11 @@ fn win_matrix(id: &str, runs: &[&PathBuf]) -> Result<String> {
             }
         }
     }
-    let mut header = vec![BEATS.to_string()];
-    header.extend(agents.iter().cloned());
-    let rows: Vec<Vec<String>> = agents
-        .iter()
-        .map(|a| {
-            std::iter::once(a.clone())
-                .chain(
-                    agents
-                        .iter()
-                        .map(|b| match sums.get(&(a.clone(), b.clone())) {
-                            Some((sum, n)) => format!("{:.2}", sum / *n as f64),
-                            None => "–".into(),
-                        }),
-                )
-                .collect()
-        })
-        .collect();
-    let h: Vec<&str> = header.iter().map(String::as_str).collect();
-    Ok(table(id, &h, &rows, &[BEATS]))
+    let labels: Vec<&str> = agents.iter().map(String::as_str).collect();
+    Ok(crate::page::win_matrix(id, &labels, |i, j| {
+        sums.get(&(agents[i].clone(), agents[j].clone()))
+            .map(|(sum, n)| sum / *n as f64)
+    }))
 }
 
 /// The methods' round robins' win matrices, one per stage over the seeds, the last stage first and
@@ -97,7 +80,7 @@ fn win_matrices(dir: &Path, runs: &[PathBuf]) -> Result<String> {
             continue;
         }
         if run == dir {
-            return Ok(win_matrix("win-matrix", &[run])?
+            return Ok(pooled_win_matrix("win-matrix", &[run])?
                 + "<p class=\"note\">Each cell: the row's win ratio against the column (a draw counts \
                    half), from <a href=\"summary.csv\">summary.csv</a>.</p>");
         }
@@ -113,7 +96,7 @@ fn win_matrices(dir: &Path, runs: &[PathBuf]) -> Result<String> {
             if i == 0 { " open" } else { "" },
             rs.len(),
             if rs.len() == 1 { "" } else { "s" },
-            win_matrix(&format!("win-matrix-{stage}"), rs)?
+            pooled_win_matrix(&format!("win-matrix-{stage}"), rs)?
         );
     }
     if !body.is_empty() {

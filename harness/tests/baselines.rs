@@ -63,7 +63,7 @@ fn committed_weights_rerun_the_reference_evaluation_rows() {
 #[test]
 fn every_committed_baseline_loads_and_bad_specs_say_what_exists() {
     let registry = default_registry();
-    // Each set's seeds, as far as its run has finished (the long run commits seed by seed).
+    // Each set's seeds that are committed, counted from seed 0.
     for set in &BASELINE_SETS {
         let done = (0..set.seeds)
             .take_while(|&k| set.file(Method::Individual, k).is_file())

@@ -57,6 +57,16 @@ def decide_share(e: dict) -> str:
     return "reproduced" if e["lo"] > 0.5 else "undecided"
 
 
+def beyond(per: dict[str, dict], threshold: float, above: bool) -> str:
+    """Reproduced if every CI lies beyond `threshold` on the claimed side (above or below), not
+    reproduced if any lies beyond it on the other side, undecided otherwise."""
+    claimed = (lambda e: e["lo"] > threshold) if above else (lambda e: e["hi"] < threshold)
+    against = (lambda e: e["hi"] < threshold) if above else (lambda e: e["lo"] > threshold)
+    if any(against(e) for e in per.values()):
+        return "not reproduced"
+    return "reproduced" if all(claimed(e) for e in per.values()) else "undecided"
+
+
 def combine(outcomes: list[str]) -> str:
     if "not reproduced" in outcomes:
         return "not reproduced"
@@ -96,17 +106,13 @@ def claims(run: pathlib.Path, improvement: pathlib.Path | None) -> dict:
     c2 = {}
     for s in early:
         per = {m: estimate(b[(m, s)]) for m in JOINT if (m, s) in b}
-        outcome = ("not reproduced" if any(e["lo"] > 0.5 for e in per.values()) else
-                   "reproduced" if all(e["hi"] < 0.5 for e in per.values()) else "undecided")
-        c2[str(s)] = {"vs_individual": per, "outcome": outcome}
+        c2[str(s)] = {"vs_individual": per, "outcome": beyond(per, 0.5, above=False)}
     out["2_individual_ahead_early"] = {"stages": c2, "outcome": combine([v["outcome"] for v in c2.values()])}
     c3 = {}
     for s in stages:
         ind = single_means(run, "individual", s)
         per = {m: paired_difference(ind, single_means(run, m, s)) for m in JOINT}
-        outcome = ("not reproduced" if any(e["hi"] < 0 for e in per.values()) else
-                   "reproduced" if all(e["lo"] > 0 for e in per.values()) else "undecided")
-        c3[str(s)] = {"individual_minus": per, "outcome": outcome}
+        c3[str(s)] = {"individual_minus": per, "outcome": beyond(per, 0.0, above=True)}
     out["3_individual_ahead_alone"] = {"stages": c3, "at_last_stage": c3[str(last)]["outcome"]}
     if improvement:
         imp = {(r["agent"], r["over"]): r for r in read(improvement)}

@@ -78,10 +78,9 @@ impl Figure for IntervalsFigure<'_> {
         let (lo, hi) = min_max(&vals);
         let m = ((hi - lo) * 0.1).max(self.min_margin);
         let kf = k as f64;
-        let (_, h) = area.dim_in_pixel();
+        let (w, h) = area.dim_in_pixel();
         // The same caption, margin and x-label area as the win matrix, so that beside it (the
         // leaderboard) the rows of both line up.
-        let (w, _) = area.dim_in_pixel();
         let note_font = (FONT, 13).into_font().color(&RGBColor(80, 80, 80));
         let note = self.note.as_deref().map(|n| {
             wrap(n, |line| {
